@@ -1,0 +1,14 @@
+#pragma once
+// `laserbt bench NAME`: each benchmark prints human-readable figures and, with json=true,
+// one JSON object on the last line of standard output. Returns the process exit code.
+
+namespace laserbt::apps {
+
+struct BenchOptions {
+  bool json = false;
+  const char* tree_file = nullptr;  ///< bench tick: tree to time (nullptr: the shipped default)
+};
+
+int runTickBench(const BenchOptions& options);
+
+}  // namespace laserbt::apps

@@ -1,0 +1,167 @@
+// `laserbt render --out DIR --frames N --seed S [--set easy|hard|no_spot_mix] [--json]`:
+// writes a labelled image folder (DESIGN.md format) from the simulated camera.
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <ctime>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "apps/commands.h"
+#include "core/clock.h"
+#include "drivers/sim/dataset.h"
+#include "drivers/sim/reference_scene.h"
+
+namespace laserbt::apps {
+
+namespace {
+
+struct RenderArgs {
+  std::string out;
+  int frames = 100;
+  std::uint64_t seed = 1;
+  std::string set = "easy";
+  bool no_depth = false;
+  double no_spot_fraction = 0.2;
+  bool json = false;
+  bool bench = false;
+};
+
+// Render-only timing (no PNG writing): the reference table with 20 primitives and a spot,
+// then hard-set frames (scene building included).
+int runRenderBench(const RenderArgs& args) {
+  using namespace drivers::sim;
+  const int frames = args.frames > 0 ? args.frames : 100;
+  ReferenceSceneOptions options;
+  Scene scene = makeReferenceScene(options);
+  std::mt19937_64 rng(args.seed);
+  std::uniform_real_distribution<double> ux(0.2, 0.7), uy(-0.3, 0.3), us(0.03, 0.08);
+  while (scene.primitives.size() < 16) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    const double s = us(rng);
+    X.translation() = Eigen::Vector3d(ux(rng), uy(rng), 0.5 * s);
+    scene.add(Primitive::box(X, Eigen::Vector3d(s, s, s), Material::plain({0.6, 0.3, 0.2})));
+  }
+  for (int i = 0; i < 4; ++i) {
+    scene.add(Primitive::sphere({ux(rng), uy(rng), 0.004}, 0.004, Material::led({3.0, 0.2, 0.1})));
+  }
+  CameraRenderer renderer(CameraParams{});
+  LaserSpot spot;
+  const auto hit = castRay(scene, spot.emitter, Eigen::Vector3d(0.45, 0.05, 0.0) - spot.emitter);
+  if (hit) {
+    spot.point = hit->point;
+    spot.normal = hit->normal;
+  }
+  RenderedFrame frame;
+  renderer.render(scene, spot, rng, frame);  // warm-up: buffers and tables
+  const SteadyClock clock;
+  const std::clock_t cpu0 = std::clock();
+  const Timestamp t0 = clock.now();
+  for (int i = 0; i < frames; ++i) renderer.render(scene, spot, rng, frame);
+  const double wall_ms = 1000.0 * toSeconds(clock.now() - t0) / frames;
+  const double cpu_ms =
+      1000.0 * static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC / frames;
+
+  const Timestamp t1 = clock.now();
+  const std::clock_t cpu1 = std::clock();
+  for (int i = 0; i < frames; ++i) {
+    const SceneConditions c = sampleConditions(DatasetKind::kHard, 0.2, rng);
+    renderConditions(c, renderer, rng);
+  }
+  const double hard_wall_ms = 1000.0 * toSeconds(clock.now() - t1) / frames;
+  const double hard_cpu_ms =
+      1000.0 * static_cast<double>(std::clock() - cpu1) / CLOCKS_PER_SEC / frames;
+  std::cout << "render 640x480, " << scene.primitives.size() << " primitives + spot: "
+            << wall_ms << " ms/frame wall, " << cpu_ms << " ms/frame CPU (" << frames
+            << " frames)
+"
+            << "hard-set frame (scene build + render): " << hard_wall_ms << " ms wall, "
+            << hard_cpu_ms << " ms CPU
+";
+  if (args.json) {
+    const nlohmann::json j = {{"primitives", scene.primitives.size()},
+                              {"frames", frames},
+                              {"render_ms_per_frame", wall_ms},
+                              {"render_cpu_ms_per_frame", cpu_ms},
+                              {"hard_frame_ms", hard_wall_ms},
+                              {"hard_frame_cpu_ms", hard_cpu_ms}};
+    std::cout << j.dump() << "\n";
+  }
+  return 0;
+}
+
+int runRender(const RenderArgs& args) {
+  if (args.bench) return runRenderBench(args);
+  if (args.out.empty()) {
+    std::cerr << "laserbt render: --out DIR is required\n";
+    return 2;
+  }
+  drivers::sim::DatasetOptions options;
+  try {
+    options.kind = drivers::sim::parseDatasetKind(args.set);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "laserbt render: " << e.what() << "\n";
+    return 2;
+  }
+  options.frames = args.frames;
+  options.seed = args.seed;
+  options.write_depth = !args.no_depth;
+  options.hard_no_spot_fraction = args.no_spot_fraction;
+  if (args.frames < 0 || args.no_spot_fraction < 0.0 || args.no_spot_fraction > 1.0) {
+    std::cerr << "laserbt render: --frames must be >= 0 (got " << args.frames
+              << ") and --no-spot-fraction in [0, 1] (got " << args.no_spot_fraction << ")\n";
+    return 2;
+  }
+  // Wall time of the whole run, for the operator (apps may read the steady clock).
+  const SteadyClock clock;
+  const Timestamp start = clock.now();
+  const drivers::sim::DatasetResult result = drivers::sim::writeDataset(options, args.out);
+  const double seconds = toSeconds(clock.now() - start);
+  if (!result.ok) {
+    std::cerr << "laserbt render: " << result.error << "\n";
+    return 1;
+  }
+  const double ms_per_frame = result.frames > 0 ? 1000.0 * seconds / result.frames : 0.0;
+  std::cout << "wrote " << result.frames << " frames (" << result.with_spot << " with a spot, "
+            << (result.frames - result.with_spot) << " without) of set '" << args.set
+            << "' seed " << args.seed << " to " << args.out << " in " << seconds << " s ("
+            << ms_per_frame << " ms/frame including PNG writing)\n";
+  if (args.json) {
+    const nlohmann::json j = {{"out", args.out},
+                              {"set", args.set},
+                              {"seed", args.seed},
+                              {"frames", result.frames},
+                              {"with_spot", result.with_spot},
+                              {"without_spot", result.frames - result.with_spot},
+                              {"ms_per_frame", ms_per_frame}};
+    std::cout << j.dump() << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app, CommandResult& result) {
+  auto* cmd = app.add_subcommand(
+      "render", "Write a labelled image folder (PNG + depth/ + labels.csv) from the simulated camera");
+  auto args = std::make_shared<RenderArgs>();
+  cmd->add_option("--out", args->out, "Output folder (created if missing); required unless --bench");
+  cmd->add_option("--frames", args->frames, "Number of images")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed: each frame is a function of (seed, index)")
+      ->capture_default_str();
+  cmd->add_option("--set", args->set, "Conditions: easy, hard or no_spot_mix")
+      ->capture_default_str();
+  cmd->add_option("--no-spot-fraction", args->no_spot_fraction,
+                  "hard set: share of frames without a spot")
+      ->capture_default_str();
+  cmd->add_flag("--no-depth", args->no_depth, "Do not write the depth/ folder");
+  cmd->add_flag("--json", args->json, "End with one JSON object on the last line");
+  cmd->add_flag("--bench", args->bench,
+                "Write nothing: time rendering (--frames frames, default 100) and print it");
+  cmd->callback([args, &result] { result.exit_code = runRender(*args); });
+}
+
+}  // namespace laserbt::apps

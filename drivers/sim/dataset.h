@@ -1,0 +1,94 @@
+#pragma once
+// Labelled image sets for detector evaluation, in the folder format of DESIGN.md:
+// DIR/000001.png ..., DIR/depth/000001.png (16-bit, mm), DIR/labels.csv (image,x,y,visible).
+
+#include <cstdint>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "drivers/sim/camera_renderer.h"
+#include "drivers/sim/scene.h"
+
+namespace laserbt::drivers::sim {
+
+/// Which mix of conditions a set samples.
+enum class DatasetKind {
+  kEasy,       ///< matte white/wood/tiles table, office light, no distractors, spot always on
+  kHard,       ///< every condition below mixed, ~20% frames without a spot (with distractors)
+  kNoSpotMix,  ///< hard conditions, half of the frames without a spot
+};
+
+/// Parses "easy", "hard", "no_spot_mix". Throws std::invalid_argument naming the value.
+DatasetKind parseDatasetKind(const std::string& name);
+const char* toString(DatasetKind kind);
+
+/// What the table surface under the workspace is made of.
+enum class Surface { kWhite, kBlack, kGlossy, kWood, kCloth, kTiles, kChecker };
+const char* toString(Surface surface);
+
+/// Where the spot goes in a frame.
+enum class SpotPlacement {
+  kTable,     ///< on the table in the workspace (x 0.15..0.75, y -0.35..0.35)
+  kObject,    ///< on top of or on the side of an object
+  kEdge,      ///< across an object's edge: part of the beam on the object, part beyond
+  kOccluded,  ///< close behind an object's silhouette, so part of the halo is hidden
+  kKeyboard,  ///< on the paper keyboard
+  kOff,       ///< laser off, or pointing off the table: no spot in the image
+};
+const char* toString(SpotPlacement placement);
+
+/// The conditions of one frame (sampled by sampleConditions, or set by hand in tests).
+struct SceneConditions {
+  Surface surface = Surface::kWood;
+  double ambient = 0.3;    ///< ambient irradiance (grey level; dim 0.05..0.12, bright 0.5..0.7)
+  double key = 0.7;        ///< key light irradiance (dim 0.15..0.3, bright 0.8..1.0)
+  Eigen::Vector3d light_tint{1.0, 1.0, 1.0};  ///< multiplies both lights (warm / cool rooms)
+  double exposure = 1.0;   ///< camera gain (dim rooms 1.5..2.5)
+  int red_objects = 0;     ///< red boxes / cylinders / balls in view
+  int glossy_objects = 0;  ///< lacquered objects whose highlights may face the camera
+  int leds = 0;            ///< small bright LEDs (about a third red)
+  SpotPlacement placement = SpotPlacement::kTable;
+  double spot_power = 1.0;     ///< LaserSpot::power
+  double blur_length = 0.0;    ///< motion-blur streak length [m] on the surface (0: none)
+  /// Camera pose jitter around the reference pole: position [m] and aim point [m].
+  double camera_position_jitter = 0.05;
+  double camera_target_jitter = 0.05;
+};
+
+/// How a set is made. Defaults: 100 easy frames, seed 1, depth written.
+struct DatasetOptions {
+  DatasetKind kind = DatasetKind::kEasy;
+  int frames = 100;         ///< images to write (>= 0)
+  std::uint64_t seed = 1;   ///< every frame is a function of (seed, frame index)
+  bool write_depth = true;  ///< also write DIR/depth/*.png
+  CameraIntrinsics intrinsics;  ///< D435 640x480 by default
+  SensorNoise noise;
+  /// Hard sets: share of frames without a spot (the rest mix all placements).
+  double hard_no_spot_fraction = 0.2;
+};
+
+/// Draws the conditions of a frame of `kind` from `rng`.
+SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction,
+                                 std::mt19937_64& rng);
+
+/// Builds the scene, camera pose and spot for `conditions` (random layout from `rng`) and
+/// renders it with `renderer` (whose pose is moved to the jittered pole pose). When the
+/// placement asks for a spot but none could be placed visibly, the spot is re-drawn a few
+/// times; the label tells what was rendered.
+RenderedFrame renderConditions(const SceneConditions& conditions, CameraRenderer& renderer,
+                               std::mt19937_64& rng);
+
+/// Result of writing a dataset (I/O failures are normal-operation failures, not exceptions).
+struct DatasetResult {
+  bool ok = false;
+  std::string error;      ///< what failed, with the path, when !ok
+  int frames = 0;         ///< images written
+  int with_spot = 0;      ///< frames labelled visible = 1
+};
+
+/// Writes the set into `dir` (created if missing; existing files of the same names are
+/// overwritten). Throws std::invalid_argument on frames < 0 or a fraction outside [0, 1].
+DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem::path& dir);
+
+}  // namespace laserbt::drivers::sim

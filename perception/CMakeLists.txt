@@ -1,0 +1,37 @@
+# perception: spot detection, pixel to point, smoothing, dwell, keyboard layouts, cloud filters,
+# occupancy map, ArUco calibration. OpenCV, PCL and OctoMap stay private to this target.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d aruco)
+find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
+find_package(octomap REQUIRED)
+find_package(tinyxml2 REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+
+add_library(laserbt_perception
+  aruco_calibration.cpp
+  classical_detector.cpp
+  cloud_filters.cpp
+  dwell_tracker.cpp
+  hsv_baseline_detector.cpp
+  keyboard_layout.cpp
+  occupancy_map.cpp
+  pixel_to_point.cpp
+  spot_detector.cpp
+  spot_pipeline.cpp
+  spot_smoother.cpp
+  temporal_gate.cpp
+)
+add_library(laserbt::perception ALIAS laserbt_perception)
+target_link_libraries(laserbt_perception
+  PUBLIC
+    laserbt::core
+    Eigen3::Eigen
+  PRIVATE
+    laserbt::build_options
+    ${OpenCV_LIBS}
+    ${PCL_LIBRARIES}
+    octomap
+    octomath
+    tinyxml2::tinyxml2
+)
+target_include_directories(laserbt_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
+target_compile_definitions(laserbt_perception PRIVATE ${PCL_DEFINITIONS})

@@ -1,0 +1,65 @@
+#pragma once
+// Camera-to-robot calibration from one image of an ArUco marker at a known pose on the table.
+//
+// Config format written by writeCalibration() and read by loadCalibration() (and the daemon):
+//   <?xml version="1.0"?>
+//   <calibration>
+//     <!-- pose of the camera optical frame (x right, y down, z forward) in base_link -->
+//     <camera_pose parent="base_link" child="camera_optical"
+//                  x="0.4" y="-0.9" z="0.9" qw="..." qx="..." qy="..." qz="..."/>
+//     <marker dictionary="0" id="0" side="0.1" reprojection_error_px="0.12"/>   (optional)
+//   </calibration>
+// Positions in metres, orientation as a unit quaternion (normalised on load).
+
+#include <Eigen/Geometry>
+
+#include <stdexcept>
+#include <string>
+
+#include "drivers/types.h"
+
+namespace laserbt::perception {
+
+/// The marker on the table.
+struct MarkerSpec {
+  int dictionary = 0;   ///< cv::aruco predefined dictionary id (0 = DICT_4X4_50)
+  int id = 0;           ///< marker id in that dictionary
+  double side_m = 0.1;  ///< side of the black square [m]
+  /// Pose of the marker frame in base_link (OpenCV's marker frame: origin at the centre, z out of
+  /// the printed face, x to the marker image's right, y to its top).
+  Eigen::Isometry3d X_BaseMarker = Eigen::Isometry3d::Identity();
+};
+
+enum class CalibrationStatus {
+  kOk,
+  kInvalidImage,    ///< empty or malformed image buffer
+  kMarkerNotFound,  ///< no marker with the wanted id in the image
+  kPoseFailed,      ///< the pose could not be solved
+};
+
+struct CalibrationResult {
+  CalibrationStatus status = CalibrationStatus::kMarkerNotFound;
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();   ///< camera in base_link
+  Eigen::Isometry3d X_CameraMarker = Eigen::Isometry3d::Identity();  ///< marker in camera
+  double reprojection_error_px = 0.0;  ///< RMS over the 4 corners [px]
+  int markers_seen = 0;                ///< markers of the dictionary found (any id)
+};
+
+/// Finds the marker (sub-pixel corners) and solves its pose (IPPE for squares), then
+/// X_BaseCamera = X_BaseMarker * X_CameraMarker^-1. Never throws for image content;
+/// throws std::invalid_argument for an unknown dictionary or a non-positive side.
+CalibrationResult calibrateFromMarker(const drivers::ColorImage& image,
+                                      const drivers::CameraIntrinsics& K, const MarkerSpec& marker);
+
+/// A stored calibration.
+struct Calibration {
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+};
+
+/// Writes the config above; false on I/O failure.
+bool writeCalibration(const std::string& path, const Eigen::Isometry3d& X_BaseCamera,
+                      const MarkerSpec* marker = nullptr, double reprojection_error_px = 0.0);
+/// Reads it. Throws std::runtime_error "FILE:LINE: error: message" on a malformed file.
+Calibration loadCalibration(const std::string& path);
+
+}  // namespace laserbt::perception

@@ -1,0 +1,90 @@
+#include "perception/dwell_tracker.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace laserbt::perception {
+
+DwellTracker::DwellTracker(const DwellParams& params) : params_(params) {
+  if (!(params.radius_m > 0.0)) {
+    throw std::invalid_argument("DwellTracker: radius_m must be > 0, got " +
+                                std::to_string(params.radius_m));
+  }
+  if (!(params.dwell_time_s > 0.0)) {
+    throw std::invalid_argument("DwellTracker: dwell_time_s must be > 0, got " +
+                                std::to_string(params.dwell_time_s));
+  }
+  if (!(params.max_dropout_s >= 0.0)) {
+    throw std::invalid_argument("DwellTracker: max_dropout_s must be >= 0, got " +
+                                std::to_string(params.max_dropout_s));
+  }
+}
+
+void DwellTracker::reset() {
+  state_ = DwellState{};
+  sum_.setZero();
+  count_ = 0;
+}
+
+const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now) {
+  now = std::max(now, last_now_);
+  last_now_ = now;
+  if (obs.present) {
+    const bool inside =
+        state_.dwelling && (obs.point - state_.point).norm() <= params_.radius_m;
+    if (!inside) {
+      reset();
+      state_.dwelling = true;
+      start_ = now;
+    }
+    sum_ += obs.point;
+    ++count_;
+    state_.point = sum_ / static_cast<double>(count_);
+    last_seen_ = now;
+  } else if (state_.dwelling && toSeconds(now - last_seen_) > params_.max_dropout_s) {
+    reset();
+    return state_;
+  }
+  if (state_.dwelling) {
+    state_.held_s = toSeconds(now - start_);
+    state_.progress = std::clamp(state_.held_s / params_.dwell_time_s, 0.0, 1.0);
+    state_.stable = state_.held_s >= params_.dwell_time_s;
+  }
+  return state_;
+}
+
+KeyDwellTracker::KeyDwellTracker(const KeyDwellParams& params) : params_(params) {
+  if (!(params.dwell_time_s > 0.0)) {
+    throw std::invalid_argument("KeyDwellTracker: dwell_time_s must be > 0, got " +
+                                std::to_string(params.dwell_time_s));
+  }
+  if (!(params.max_dropout_s >= 0.0)) {
+    throw std::invalid_argument("KeyDwellTracker: max_dropout_s must be >= 0, got " +
+                                std::to_string(params.max_dropout_s));
+  }
+}
+
+void KeyDwellTracker::reset() {
+  key_.clear();
+  progress_ = 0.0;
+}
+
+std::optional<std::string> KeyDwellTracker::update(const std::optional<std::string>& key,
+                                                   Timestamp now) {
+  if (key && *key == key_) {
+    last_seen_ = now;
+  } else if (key_.empty() || toSeconds(now - last_seen_) > params_.max_dropout_s) {
+    // No dwell, or the dwell's key has been missing too long: start over on what is seen now.
+    reset();
+    if (!key) return std::nullopt;
+    key_ = *key;
+    start_ = now;
+    last_seen_ = now;
+  }
+  progress_ = std::clamp(toSeconds(now - start_) / params_.dwell_time_s, 0.0, 1.0);
+  if (toSeconds(now - start_) >= params_.dwell_time_s) return key_;
+  return std::nullopt;
+}
+
+}  // namespace laserbt::perception

@@ -1,0 +1,85 @@
+#pragma once
+// Decides when the spot has rested: within a radius of its running centre for a dwell time,
+// tolerating short dropouts.
+//
+// Rule: the dwell starts at the first present observation. Each present observation must lie
+// within radius_m of the mean of the dwell's points so far; one that does not restarts the dwell
+// at itself. Observations that are not present are tolerated for up to max_dropout_s in a row
+// (the dwell clock keeps running); a longer dropout ends the dwell. The dwell is stable once
+// dwell_time_s has passed since its start and the spot is present (or within the tolerated
+// dropout). The dwell point is the mean of the dwell's points.
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+
+#include "core/clock.h"
+#include "perception/spot_observation.h"
+
+namespace laserbt::perception {
+
+struct DwellParams {
+  double radius_m = 0.04;      ///< paper: 0.04 m [m]
+  double dwell_time_s = 3.0;   ///< paper: 3 s for the environment, 1 s for buttons [s]
+  double max_dropout_s = 0.3;  ///< longest tolerated run of missing observations [s]
+};
+
+struct DwellState {
+  bool dwelling = false;  ///< a dwell is under way
+  bool stable = false;    ///< the dwell has lasted dwell_time_s
+  Eigen::Vector3d point{0.0, 0.0, 0.0};  ///< mean of the dwell's points, base_link [m]
+  double held_s = 0.0;    ///< time since the dwell started [s]
+  double progress = 0.0;  ///< held_s / dwell_time_s, clamped to 0..1
+};
+
+class DwellTracker {
+ public:
+  /// Throws std::invalid_argument for a non-positive radius or dwell time, or a negative
+  /// dropout tolerance.
+  explicit DwellTracker(const DwellParams& params = {});
+
+  /// Feeds the observation current at `now` (pass it through freshObservation first). Returns
+  /// the state after it. Calls with a time earlier than the previous one are treated as `now`
+  /// equal to the previous time.
+  const DwellState& update(const SpotObservation& obs, Timestamp now);
+  const DwellState& state() const { return state_; }
+  void reset();
+
+ private:
+  DwellParams params_;
+  DwellState state_;
+  Eigen::Vector3d sum_{0.0, 0.0, 0.0};
+  long count_ = 0;
+  Timestamp start_{0};
+  Timestamp last_seen_{0};
+  Timestamp last_now_{0};
+};
+
+/// The same rule for discrete targets (keyboard buttons): stable once the same key has been
+/// reported for dwell_time_s, tolerating up to max_dropout_s without a key (or with another key:
+/// a brief excursion over a neighbour does not restart the dwell on the original key).
+struct KeyDwellParams {
+  double dwell_time_s = 1.0;   ///< paper: 1 s for buttons [s]
+  double max_dropout_s = 0.3;  ///< [s]
+};
+
+class KeyDwellTracker {
+ public:
+  /// Throws std::invalid_argument for a non-positive dwell time or negative dropout.
+  explicit KeyDwellTracker(const KeyDwellParams& params = {});
+  /// `key`: the key the spot is on at `now`, or nothing. Returns the key once stable.
+  std::optional<std::string> update(const std::optional<std::string>& key, Timestamp now);
+  const std::string& currentKey() const { return key_; }  ///< empty when no dwell
+  double progress() const { return progress_; }           ///< 0..1
+  void reset();
+
+ private:
+  KeyDwellParams params_;
+  std::string key_;
+  Timestamp start_{0};
+  Timestamp last_seen_{0};
+  double progress_ = 0.0;
+};
+
+}  // namespace laserbt::perception

@@ -1,0 +1,79 @@
+#pragma once
+// Laser-spot detectors: a colour image in, zero or more candidates out, best first.
+// Detectors are chosen by name (DESIGN.md: "classical", later "learned", "yolov5:PATH").
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "drivers/types.h"
+
+namespace laserbt::perception {
+
+/// One possible spot in a colour image.
+struct SpotCandidate {
+  Eigen::Vector2d pixel{0.0, 0.0};  ///< centre [px], x right, y down, pixel centres at integers
+  double confidence = 0.0;          ///< 0..1, comparable between candidates of one detector
+  double radius_px = 0.0;           ///< apparent radius of the spot (core plus halo) [px]
+};
+
+/// Why detect() produced what it produced.
+enum class DetectStatus {
+  kOk,            ///< image was searched; the candidate list may be empty
+  kInvalidImage,  ///< width/height not positive or the buffer size is not 3 * width * height
+};
+
+/// A spot detector. Not thread-safe: one instance per camera thread (it keeps scratch buffers
+/// so that detection does not allocate once warmed up).
+class SpotDetector {
+ public:
+  virtual ~SpotDetector() = default;
+  /// Name as used in config and on the command line.
+  virtual std::string name() const = 0;
+  /// Replaces `candidates` with the candidates found in `image`, sorted by decreasing
+  /// confidence. On kInvalidImage the list is empty.
+  virtual DetectStatus detect(const drivers::ColorImage& image,
+                              std::vector<SpotCandidate>& candidates) = 0;
+};
+
+/// Number of features the classical detector scores (see perception/DETECTOR.md).
+inline constexpr std::size_t kClassicalFeatureCount = 18;
+
+/// Parameters of the classical detector (see perception/DETECTOR.md for the method).
+struct ClassicalDetectorParams {
+  /// Seeds are found at half resolution on the brightness v = (2 R + min(G, B)) / 3.
+  int seed_min_red = 60;         ///< seed pixel: v at least this [0..255]
+  int seed_min_contrast = 16;    ///< seed: white top-hat of v at least this [0..255]
+  int seed_min_chroma = 14;      ///< seed: top-hat of the red excess R - max(G, B) at least this
+  int background_window_px = 5;  ///< top-hat square side at half resolution [px], odd
+  double min_radius_px = 0.8;    ///< smallest accepted blob radius [px]
+  double max_radius_px = 14.0;   ///< largest accepted blob radius [px]
+  double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
+  int max_candidates = 8;        ///< at most this many candidates are returned
+  /// Logistic-regression weights over the feature vector (DETECTOR.md lists the features);
+  /// the defaults were fitted on rendered tuning sets (seeds in DETECTOR.md).
+  std::array<double, kClassicalFeatureCount> weights = {
+      -4.0, 1.0, 1.0, -1.0, 2.0, 1.0, 0.5, 0.0, 0.0, -0.5, 0.0, 0.0, 0.0, 0.0, -2.0, 1.0, 0.0, 0.0};
+};
+
+/// Parameters of the HSV-threshold baseline (one global threshold, largest contour).
+struct HsvBaselineParams {
+  int hue_band = 10;       ///< accepted hue distance from red, OpenCV hue units (0..180)
+  int min_saturation = 70; ///< [0..255]
+  int min_value = 180;     ///< [0..255]
+};
+
+/// The classical robust detector.
+std::unique_ptr<SpotDetector> makeClassicalDetector(const ClassicalDetectorParams& params = {});
+/// The plain HSV-threshold + largest-contour baseline (for benchmarks; not robust).
+std::unique_ptr<SpotDetector> makeHsvBaselineDetector(const HsvBaselineParams& params = {});
+
+/// Detector by name: "classical" or "hsv_baseline" (default parameters).
+/// Throws std::invalid_argument naming the unknown detector and the known ones.
+std::unique_ptr<SpotDetector> makeSpotDetector(const std::string& name);
+
+}  // namespace laserbt::perception

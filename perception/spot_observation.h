@@ -1,0 +1,32 @@
+#pragma once
+// The newest laser-spot observation, as the behaviour-tree nodes read it. Deliberately tiny:
+// Eigen and the clock types only, no OpenCV or PCL.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+#include "core/clock.h"
+
+namespace laserbt::perception {
+
+/// Why an observation has or has no spot.
+enum class SpotStatus {
+  kPresent,  ///< a spot was seen and placed in base_link
+  kNoSpot,   ///< no spot in the image (or not yet confirmed by temporal gating)
+  kNoDepth,  ///< spot seen in colour but too little valid depth around it to place it
+  kStale,    ///< the last frame is older than the allowed age (frozen or dead camera)
+};
+
+/// One observation of the spot, tied to the camera frame it came from.
+struct SpotObservation {
+  bool present = false;            ///< true only when status == kPresent
+  SpotStatus status = SpotStatus::kNoSpot;
+  Eigen::Vector2d pixel{0.0, 0.0};  ///< spot centre in the colour image [px], x right, y down
+  double confidence = 0.0;          ///< detector confidence of the chosen candidate, 0..1
+  Eigen::Vector3d point{0.0, 0.0, 0.0};  ///< smoothed spot position in base_link [m]
+  Timestamp stamp{0};  ///< acquisition time of the frame this came from (camera clock)
+  std::uint64_t sequence = 0;  ///< sequence number of that frame
+};
+
+}  // namespace laserbt::perception

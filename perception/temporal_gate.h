@@ -1,0 +1,61 @@
+#pragma once
+// Chooses one spot among a frame's candidates using the recent track, and rejects single-frame
+// flickers.
+//
+// The rule (documented in perception/DETECTOR.md, "Temporal gating"):
+//  1. Candidates below min_confidence are ignored.
+//  2. While a track is alive, the most confident candidate within gate_radius_px of the track's
+//     last pixel continues it, even when a stronger candidate lies elsewhere.
+//  3. A candidate that does not continue the track starts (or continues) a tentative track.
+//     It is reported only once it was seen in confirm_frames consecutive frames, each within
+//     gate_radius_px of the previous one. A confirmed tentative track replaces the old track.
+//  4. A track that gets no consistent candidate survives max_missed_frames frames (reporting
+//     no spot during them); after that it is dropped and any new spot must be confirmed again.
+// So one bright flicker (an LED blink, a glint) is never reported, and the spot keeps being
+// followed when a distractor appears next to it.
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <vector>
+
+#include "perception/spot_detector.h"
+
+namespace laserbt::perception {
+
+struct TemporalGateParams {
+  double min_confidence = 0.55;  ///< the reference gates detections below 0.55, 0..1
+  double gate_radius_px = 40.0;  ///< largest frame-to-frame move of one track [px]
+  int confirm_frames = 2;        ///< consecutive frames before a new track is reported
+  int max_missed_frames = 3;     ///< frames a track survives without a consistent candidate
+};
+
+class TemporalGate {
+ public:
+  /// Throws std::invalid_argument for confirm_frames < 1, max_missed_frames < 0 or a
+  /// non-positive gate radius.
+  explicit TemporalGate(const TemporalGateParams& params = {});
+
+  /// Feeds the candidates of one new frame (best first, as detectors return them).
+  /// Returns the reported spot, or nothing.
+  std::optional<SpotCandidate> update(const std::vector<SpotCandidate>& candidates);
+
+  void reset();
+  bool tracking() const { return track_.has_value(); }
+
+ private:
+  struct Track {
+    SpotCandidate last;
+    int hits = 0;
+    int missed = 0;
+  };
+  const SpotCandidate* nearest(const std::vector<SpotCandidate>& candidates,
+                               const Eigen::Vector2d& pixel,
+                               const SpotCandidate* exclude) const;
+
+  TemporalGateParams params_;
+  std::optional<Track> track_;      // confirmed track
+  std::optional<Track> tentative_;  // new track waiting for confirmation
+};
+
+}  // namespace laserbt::perception

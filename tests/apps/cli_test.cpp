@@ -1,0 +1,198 @@
+// The `laserbt` command line as a user runs it: exit codes, diagnostics, JSON output, and the
+// checked-in editor schema being what the registry prints.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr, in order
+};
+
+RunResult laserbt(const std::string& args) {
+  const std::string cmd = std::string(LASERBT_BINARY) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string lastLine(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+std::string readFile(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string writeTemp(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "laserbt_cli_test";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+const std::string kSource = LASERBT_SOURCE_DIR;
+
+TEST(CliValidate, ShippedTreesAreValid) {
+  const RunResult r = laserbt("validate " + kSource + "/trees/bench/tick_bench.xml " + kSource +
+                        "/trees/examples/routine_dry_run.xml");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("tick_bench.xml: ok"), std::string::npos) << r.out;
+}
+
+TEST(CliValidate, ReportsEveryErrorWithFileAndLine) {
+  const std::string file = writeTemp("three_errors.xml", R"(<root BTCPP_format="4">
+  <BehaviorTree ID="Main">
+    <Sequence>
+      <Sleep msec="soon"/>
+      <Sequnce/>
+      <Inverter>
+        <AlwaysSuccess/>
+        <AlwaysFailure/>
+      </Inverter>
+    </Sequence>
+  </BehaviorTree>
+</root>
+)");
+  const RunResult r = laserbt("validate " + file);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find(file + ":4: error: port 'msec' of 'Sleep'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(file + ":5: error: unknown node 'Sequnce'; did you mean 'Sequence'?"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find(file + ":6: error: Decorator 'Inverter' takes exactly 1 child, it has 2"), std::string::npos)
+      << r.out;
+}
+
+TEST(CliValidate, MissingFileIsAnErrorNotACrash) {
+  const RunResult r = laserbt("validate /nonexistent/tree.xml");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("/nonexistent/tree.xml: error: cannot open"), std::string::npos) << r.out;
+}
+
+TEST(CliExec, JsonLastLineHasStatusTicksAndBlackboard) {
+  const RunResult r = laserbt("exec " + kSource + "/trees/examples/routine_dry_run.xml --set hold_ms=1500 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["status"], "SUCCESS");
+  // Two grasp attempts of 500 ms, then a 1500 ms hold, at 10 ms per tick.
+  EXPECT_EQ(j["ticks"], 251);
+  EXPECT_EQ(j["blackboard"]["attempts"], 2);
+  EXPECT_EQ(j["blackboard"]["held"], true);
+  EXPECT_NE(r.out.find("HoldForCutting/Sequence/RetryUntilSuccessful/TryGrasp  IDLE -> RUNNING"), std::string::npos)
+      << r.out;
+}
+
+TEST(CliExec, FailureExitsOneAndNamesTheNode) {
+  const std::string file = writeTemp("fails.xml", R"(<root BTCPP_format="4">
+  <BehaviorTree ID="Main">
+    <Sequence>
+      <ScriptCondition code="x > 2"/>
+    </Sequence>
+  </BehaviorTree>
+</root>
+)");
+  RunResult r = laserbt("exec " + file + " --set x=1 --json");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(lastLine(r.out))["status"], "FAILURE");
+  r = laserbt("exec " + file + " --json");  // x missing: the script cannot run
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_NE(j["error"].get<std::string>().find("Main/Sequence/ScriptCondition"), std::string::npos) << r.out;
+  EXPECT_NE(j["error"].get<std::string>().find("variable 'x' does not exist"), std::string::npos) << r.out;
+}
+
+TEST(CliExec, MaxTicksAndInvalidFilesExitTwo) {
+  const std::string file = writeTemp("forever.xml", R"(<root BTCPP_format="4">
+  <BehaviorTree ID="Main"><Sleep msec="100000"/></BehaviorTree>
+</root>
+)");
+  RunResult r = laserbt("exec " + file + " --max-ticks 5 --json");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["status"], "RUNNING");
+  EXPECT_EQ(j["ticks"], 5);
+  const std::string bad = writeTemp("bad.xml", "<root BTCPP_format=\"4\"><BehaviorTree ID=\"M\"><Nope/></BehaviorTree></root>");
+  r = laserbt("exec " + bad);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(bad + ":1: error: unknown node 'Nope'"), std::string::npos) << r.out;
+  r = laserbt("exec " + file + " --set novalue");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--set needs KEY=VALUE"), std::string::npos) << r.out;
+}
+
+TEST(CliExec, SetRefusesAValueOfTheWrongType) {
+  const std::string file = writeTemp("typed.xml", R"(<root BTCPP_format="4">
+  <BehaviorTree ID="Main"><Sleep msec="{wait}"/></BehaviorTree>
+</root>
+)");
+  const RunResult r = laserbt("exec " + file + " --set wait=long");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("'long' is not a valid int"), std::string::npos) << r.out;
+}
+
+TEST(CliNodes, CheckedInEditorSchemaIsCurrent) {
+  const RunResult model = laserbt("nodes --model");
+  ASSERT_EQ(model.exit_code, 0);
+  EXPECT_EQ(model.out, readFile(kSource + "/editor_schema/tree_nodes_model.xml"))
+      << "editor_schema/tree_nodes_model.xml is stale: regenerate it with `laserbt nodes --model`";
+  const RunResult xsd = laserbt("nodes --xsd");
+  ASSERT_EQ(xsd.exit_code, 0);
+  EXPECT_EQ(xsd.out, readFile(kSource + "/editor_schema/laserbt_trees.xsd"))
+      << "editor_schema/laserbt_trees.xsd is stale: regenerate it with `laserbt nodes --xsd`";
+}
+
+TEST(CliNodes, ShippedTreesValidateAgainstTheXsd) {
+  if (std::system("command -v xmllint >/dev/null 2>&1") != 0) GTEST_SKIP() << "xmllint not installed";
+  for (const char* tree : {"/trees/bench/tick_bench.xml", "/trees/examples/routine_dry_run.xml"}) {
+    const std::string cmd = "xmllint --noout --schema " + kSource + "/editor_schema/laserbt_trees.xsd " + kSource +
+                            tree + " >/dev/null 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << tree;
+  }
+  // And the XSD rejects what the validator rejects structurally: a decorator with two children.
+  const std::string bad = writeTemp("two_children.xml", R"(<root BTCPP_format="4">
+  <BehaviorTree ID="M"><Inverter><AlwaysSuccess/><AlwaysSuccess/></Inverter></BehaviorTree>
+</root>
+)");
+  const std::string cmd = "xmllint --noout --schema " + kSource + "/editor_schema/laserbt_trees.xsd " + bad +
+                          " >/dev/null 2>&1";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+}
+
+TEST(CliBench, TickPrintsTheFiguresAsJson) {
+  const RunResult r = laserbt("bench tick --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["nodes"], 100);
+  EXPECT_GT(j["ns_per_node_tick"].get<double>(), 0.0);
+  EXPECT_GT(j["load_ms"].get<double>(), 0.0);
+  const RunResult unknown = laserbt("bench nothing");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.out.find("unknown benchmark 'nothing'"), std::string::npos);
+}
+
+}  // namespace

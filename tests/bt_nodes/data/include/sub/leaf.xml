@@ -1,0 +1,6 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<root BTCPP_format="4">
+  <BehaviorTree ID="Leaf">
+    <Script code="trace := 'leaf'"/>
+  </BehaviorTree>
+</root>

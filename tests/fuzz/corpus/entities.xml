@@ -1,0 +1,1 @@
+<?xml version="1.0"?><!DOCTYPE lolz [<!ENTITY lol "lol"><!ENTITY lol2 "&lol;&lol;&lol;&lol;">]><root BTCPP_format="4"><BehaviorTree ID="A"><Script code="&lol2;"/></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><include path="/etc/passwd"/><BehaviorTree ID="A"><Parallel success_count="5"><AlwaysSuccess/></Parallel></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="A"><Repeat num_cycles="-1"><Script code="x := (1+2)*3 ? 1 : 0"/></Repeat></BehaviorTree></root>

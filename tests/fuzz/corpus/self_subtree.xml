@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="A"><Sequence><SubTree ID="A"/></Sequence></BehaviorTree></root>

@@ -1,0 +1,1 @@
+<root BTCPP_format="4"><BehaviorTree ID="A"><Switch3 variable="{v}" case_1="1" case_2="x" case_3="3"><AlwaysSuccess/><AlwaysFailure/><Sleep msec="10"/><AlwaysSuccess/></Switch3></BehaviorTree></root>

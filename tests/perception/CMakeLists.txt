@@ -1,0 +1,29 @@
+# Tests of laserbt::perception. Rendered-frame tests use the simulated camera (laserbt::sim).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc aruco)
+
+function(laserbt_perception_test test_name)
+  add_executable(perception_${test_name} ${test_name}.cpp)
+  target_link_libraries(perception_${test_name} PRIVATE
+    laserbt::build_options laserbt::perception GTest::gtest_main ${ARGN})
+  target_compile_definitions(perception_${test_name} PRIVATE
+    LASERBT_TREES_DIR="${PROJECT_SOURCE_DIR}/trees")
+  gtest_discover_tests(perception_${test_name} TEST_PREFIX "perception.")
+endfunction()
+
+laserbt_perception_test(cloud_filters_test)
+laserbt_perception_test(dwell_tracker_test)
+laserbt_perception_test(keyboard_layout_test)
+laserbt_perception_test(occupancy_map_test)
+laserbt_perception_test(pixel_to_point_test)
+laserbt_perception_test(spot_detector_test)
+laserbt_perception_test(spot_smoother_test)
+laserbt_perception_test(temporal_gate_test)
+
+# Tests on frames from the simulated camera (and images drawn with OpenCV).
+if(TARGET laserbt::sim)
+  laserbt_perception_test(aruco_calibration_test laserbt::sim ${OpenCV_LIBS})
+  laserbt_perception_test(classical_detector_test laserbt::sim ${OpenCV_LIBS})
+  laserbt_perception_test(spot_pipeline_test laserbt::sim ${OpenCV_LIBS})
+else()
+  message(WARNING "laserbt::sim not found: rendered-frame perception tests are not built")
+endif()

@@ -1,0 +1,152 @@
+#include "perception/aruco_calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/aruco.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "drivers/sim/camera_renderer.h"
+#include "drivers/sim/reference_scene.h"
+#include "drivers/sim/textures.h"
+
+namespace laserbt::perception {
+namespace {
+
+double angleDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.rotation().transpose() * b.rotation()).angle() * 180.0 / M_PI;
+}
+
+Eigen::Isometry3d markerOnTable(double x, double y, double yaw) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(x, y, 0.001);
+  X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return X;
+}
+
+// Draws the marker into a grey image by warping OpenCV's marker picture with the homography of
+// the given pose (an image made without the simulator).
+drivers::ColorImage warpedMarker(const drivers::CameraIntrinsics& K,
+                                 const Eigen::Isometry3d& X_CameraMarker, double side, int id) {
+  cv::Mat marker;
+  cv::aruco::drawMarker(cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50), id, 600,
+                        marker, 1);
+  // Quiet zone: a white border of one bit (100 px) around the 600 px marker.
+  cv::Mat padded(800, 800, CV_8U, cv::Scalar(255));
+  marker.copyTo(padded(cv::Rect(100, 100, 600, 600)));
+  const double s = side * 800.0 / 600.0 / 2.0;  // half side of the padded square [m]
+  std::vector<cv::Point2f> src = {{0, 0}, {800, 0}, {800, 800}, {0, 800}};
+  std::vector<cv::Point2f> dst;
+  for (const auto& [mx, my] : std::vector<std::pair<double, double>>{{-s, s}, {s, s}, {s, -s}, {-s, -s}}) {
+    const Eigen::Vector3d p = X_CameraMarker * Eigen::Vector3d(mx, my, 0.0);
+    dst.emplace_back(static_cast<float>(K.fx * p.x() / p.z() + K.cx),
+                     static_cast<float>(K.fy * p.y() / p.z() + K.cy));
+  }
+  // OpenCV's warp maps pixel corners; our pixel centres are at integers (shift by half a pixel).
+  for (auto& p : src) p -= cv::Point2f(0.5f, 0.5f);
+  const cv::Mat H = cv::getPerspectiveTransform(src, dst);
+  cv::Mat gray(K.height, K.width, CV_8U, cv::Scalar(120));
+  cv::warpPerspective(padded, gray, H, gray.size(), cv::INTER_AREA, cv::BORDER_TRANSPARENT);
+  cv::Mat bgr;
+  cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
+  drivers::ColorImage img{K.width, K.height, {}};
+  img.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
+  return img;
+}
+
+TEST(ArucoCalibration, RecoversTheCameraPoseFromAWarpedMarker) {
+  const drivers::CameraIntrinsics K;
+  MarkerSpec spec;
+  spec.id = 3;
+  spec.side_m = 0.15;
+  spec.X_BaseMarker = markerOnTable(0.35, -0.2, 0.3);
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+  X_BaseCamera.translation() = Eigen::Vector3d(0.4, -0.9, 0.9);
+  // Looking down at the marker at about 45 degrees.
+  const Eigen::Vector3d z = (spec.X_BaseMarker.translation() - X_BaseCamera.translation()).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  X_BaseCamera.linear() << x, z.cross(x), z;
+  const drivers::ColorImage img =
+      warpedMarker(K, X_BaseCamera.inverse() * spec.X_BaseMarker, spec.side_m, spec.id);
+  const CalibrationResult r = calibrateFromMarker(img, K, spec);
+  ASSERT_EQ(r.status, CalibrationStatus::kOk);
+  EXPECT_LT((r.X_BaseCamera.translation() - X_BaseCamera.translation()).norm(), 0.005);
+  EXPECT_LT(angleDeg(r.X_BaseCamera, X_BaseCamera), 0.5);
+  EXPECT_LT(r.reprojection_error_px, 1.0);
+}
+
+// The expectation: on a rendered marker the camera pose comes back within 5 mm and
+// 0.5 degrees.
+TEST(ArucoCalibration, RecoversTheCameraPoseFromARenderedMarker) {
+  using namespace laserbt::drivers::sim;
+  const Eigen::Isometry3d poses[] = {markerOnTable(0.35, -0.15, 0.0),
+                                     markerOnTable(0.5, 0.05, 0.6)};
+  std::mt19937_64 rng(99);
+  for (const Eigen::Isometry3d& X_BaseMarker : poses) {
+    ReferenceSceneOptions options;
+    options.objects = false;
+    Scene scene = makeReferenceScene(options);
+    addArucoMarker(scene, X_BaseMarker, 0.15, 0, 7);
+    CameraRenderer renderer{CameraParams{}};
+    const RenderedFrame f = renderer.render(scene, std::nullopt, rng);
+    MarkerSpec spec;
+    spec.dictionary = 0;
+    spec.id = 7;
+    spec.side_m = 0.15;
+    spec.X_BaseMarker = X_BaseMarker;
+    const CalibrationResult r = calibrateFromMarker(f.frame.color, f.frame.intrinsics, spec);
+    ASSERT_EQ(r.status, CalibrationStatus::kOk);
+    const Eigen::Isometry3d truth = renderer.params().X_BaseCamera;
+    EXPECT_LT((r.X_BaseCamera.translation() - truth.translation()).norm(), 0.005)
+        << r.X_BaseCamera.translation().transpose() << " vs " << truth.translation().transpose();
+    EXPECT_LT(angleDeg(r.X_BaseCamera, truth), 0.5);
+  }
+}
+
+TEST(ArucoCalibration, MissingMarkerAndBadImageAreValues) {
+  const drivers::CameraIntrinsics K;
+  drivers::ColorImage blank{640, 480, std::vector<std::uint8_t>(640 * 480 * 3, 128)};
+  MarkerSpec spec;
+  EXPECT_EQ(calibrateFromMarker(blank, K, spec).status, CalibrationStatus::kMarkerNotFound);
+  blank.bgr.resize(10);
+  EXPECT_EQ(calibrateFromMarker(blank, K, spec).status, CalibrationStatus::kInvalidImage);
+  spec.side_m = 0.0;
+  try {
+    calibrateFromMarker(blank, K, spec);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "calibrateFromMarker: marker side must be > 0 m, got 0.000000");
+  }
+}
+
+TEST(ArucoCalibration, ConfigRoundTripsAndErrorsNameTheLine) {
+  const auto dir = std::filesystem::temp_directory_path() / "laserbt_perception_calib_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "calibration.xml").string();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(0.41, -0.88, 0.93);
+  X.linear() = Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  MarkerSpec spec;
+  ASSERT_TRUE(writeCalibration(path, X, &spec, 0.2));
+  const Calibration c = loadCalibration(path);
+  EXPECT_TRUE(c.X_BaseCamera.isApprox(X, 1e-9));
+
+  const std::string bad = (dir / "bad.xml").string();
+  std::ofstream(bad) << "<calibration>\n  <camera_pose x=\"1\" y=\"2\" z=\"3\"/>\n</calibration>\n";
+  try {
+    loadCalibration(bad);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), bad + ":2: error: <camera_pose> needs a numeric attribute 'qw'");
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace laserbt::perception

@@ -1,0 +1,156 @@
+#include "perception/dwell_tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <random>
+
+#include "core/clock.h"
+
+namespace laserbt::perception {
+namespace {
+
+using std::chrono::milliseconds;
+
+SpotObservation seen(const Eigen::Vector3d& p) {
+  SpotObservation o;
+  o.present = true;
+  o.status = SpotStatus::kPresent;
+  o.point = p;
+  return o;
+}
+SpotObservation lost() { return SpotObservation{}; }
+
+TEST(DwellTracker, StableAfterDwellTimeWithJitterInsideTheRadius) {
+  ManualClock clock;
+  DwellTracker dwell;  // paper defaults: 0.04 m, 3 s
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.012, 0.012);
+  const Eigen::Vector3d target(0.45, 0.1, 0.0);
+  for (int k = 0; k < 90; ++k) {  // 30 Hz for 2.97 s
+    const auto& s = dwell.update(seen(target + Eigen::Vector3d(jitter(rng), jitter(rng), 0)),
+                                 clock.now());
+    EXPECT_FALSE(s.stable) << "frame " << k;
+    clock.advance(milliseconds(33));
+  }
+  clock.set(milliseconds(3000));
+  const auto& s = dwell.update(seen(target), clock.now());
+  EXPECT_TRUE(s.stable);
+  EXPECT_DOUBLE_EQ(s.progress, 1.0);
+  EXPECT_LT((s.point - target).norm(), 0.005);
+}
+
+TEST(DwellTracker, LeavingTheRadiusRestartsTheDwell) {
+  ManualClock clock;
+  DwellTracker dwell(DwellParams{.radius_m = 0.04, .dwell_time_s = 1.0});
+  dwell.update(seen({0.3, 0.0, 0.0}), clock.now());
+  clock.advance(milliseconds(900));
+  dwell.update(seen({0.3, 0.0, 0.0}), clock.now());
+  clock.advance(milliseconds(50));
+  const auto& moved = dwell.update(seen({0.36, 0.0, 0.0}), clock.now());  // 6 cm away
+  EXPECT_FALSE(moved.stable);
+  EXPECT_DOUBLE_EQ(moved.held_s, 0.0);
+  clock.advance(milliseconds(999));
+  EXPECT_FALSE(dwell.update(seen({0.36, 0.0, 0.0}), clock.now()).stable);
+  clock.advance(milliseconds(1));
+  const auto& s = dwell.update(seen({0.36, 0.0, 0.0}), clock.now());
+  EXPECT_TRUE(s.stable);
+  EXPECT_TRUE(s.point.isApprox(Eigen::Vector3d(0.36, 0.0, 0.0)));
+}
+
+TEST(DwellTracker, ToleratesShortDropouts) {
+  ManualClock clock;
+  DwellTracker dwell(DwellParams{.dwell_time_s = 1.0, .max_dropout_s = 0.3});
+  dwell.update(seen({0.3, 0.0, 0.0}), clock.now());
+  clock.advance(milliseconds(400));
+  dwell.update(seen({0.3, 0.0, 0.0}), clock.now());
+  for (int k = 0; k < 9; ++k) {  // 0.27 s without the spot
+    clock.advance(milliseconds(30));
+    EXPECT_TRUE(dwell.update(lost(), clock.now()).dwelling);
+  }
+  clock.set(milliseconds(1000));
+  EXPECT_TRUE(dwell.update(seen({0.3, 0.0, 0.0}), clock.now()).stable);
+}
+
+TEST(DwellTracker, LongDropoutEndsTheDwell) {
+  ManualClock clock;
+  DwellTracker dwell(DwellParams{.dwell_time_s = 1.0, .max_dropout_s = 0.3});
+  dwell.update(seen({0.3, 0.0, 0.0}), clock.now());
+  clock.advance(milliseconds(301));
+  const auto& s = dwell.update(lost(), clock.now());
+  EXPECT_FALSE(s.dwelling);
+  EXPECT_FALSE(s.stable);
+  clock.set(milliseconds(1000));
+  EXPECT_FALSE(dwell.update(seen({0.3, 0.0, 0.0}), clock.now()).stable);  // started again
+}
+
+TEST(DwellTracker, StaleObservationsDoNotKeepADwellAlive) {
+  // A frozen camera delivers the same old observation: through freshObservation it is "no
+  // spot", so the dwell ends after the dropout tolerance instead of completing.
+  ManualClock clock;
+  DwellTracker dwell(DwellParams{.dwell_time_s = 1.0, .max_dropout_s = 0.3});
+  SpotObservation frozen = seen({0.3, 0.0, 0.0});
+  frozen.stamp = clock.now();
+  dwell.update(frozen, clock.now());
+  clock.advance(milliseconds(1500));
+  frozen.present = false;  // what freshObservation(frozen, now, 0.2 s) returns now
+  frozen.status = SpotStatus::kStale;
+  EXPECT_FALSE(dwell.update(frozen, clock.now()).stable);
+}
+
+TEST(DwellTracker, RejectsBadParameters) {
+  try {
+    DwellTracker d(DwellParams{.radius_m = 0.0});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "DwellTracker: radius_m must be > 0, got 0.000000");
+  }
+  EXPECT_THROW(DwellTracker(DwellParams{.dwell_time_s = -1}), std::invalid_argument);
+  EXPECT_THROW(DwellTracker(DwellParams{.max_dropout_s = -0.1}), std::invalid_argument);
+}
+
+TEST(KeyDwellTracker, ButtonPressedAfterOneSecond) {
+  ManualClock clock;
+  KeyDwellTracker dwell;  // 1 s
+  for (int k = 0; k < 30; ++k) {
+    EXPECT_FALSE(dwell.update(std::string("x_plus"), clock.now())) << k;
+    clock.advance(milliseconds(33));
+  }
+  clock.set(milliseconds(1000));
+  EXPECT_EQ(dwell.update(std::string("x_plus"), clock.now()), "x_plus");
+}
+
+TEST(KeyDwellTracker, BriefExcursionKeepsTheKeyLongOneRestarts) {
+  ManualClock clock;
+  KeyDwellTracker dwell(KeyDwellParams{.dwell_time_s = 1.0, .max_dropout_s = 0.3});
+  for (int t = 0; t <= 400; t += 100) {
+    clock.set(milliseconds(t));
+    dwell.update(std::string("open_gripper"), clock.now());
+  }
+  clock.set(milliseconds(500));
+  dwell.update(std::string("close_gripper"), clock.now());  // brief excursion
+  clock.set(milliseconds(600));
+  dwell.update(std::nullopt, clock.now());
+  clock.set(milliseconds(700));
+  dwell.update(std::string("open_gripper"), clock.now());
+  EXPECT_EQ(dwell.currentKey(), "open_gripper");
+  clock.set(milliseconds(1000));
+  EXPECT_EQ(dwell.update(std::string("open_gripper"), clock.now()), "open_gripper");
+  // Now on another key for longer than the tolerance: a new dwell on that key.
+  clock.set(milliseconds(1400));
+  dwell.update(std::string("z_plus"), clock.now());
+  EXPECT_EQ(dwell.currentKey(), "z_plus");
+  EXPECT_DOUBLE_EQ(dwell.progress(), 0.0);
+}
+
+TEST(KeyDwellTracker, NoKeyForLongEndsTheDwell) {
+  ManualClock clock;
+  KeyDwellTracker dwell;
+  dwell.update(std::string("x_plus"), clock.now());
+  clock.set(milliseconds(400));
+  EXPECT_FALSE(dwell.update(std::nullopt, clock.now()));
+  EXPECT_EQ(dwell.currentKey(), "");
+}
+
+}  // namespace
+}  // namespace laserbt::perception

@@ -1,0 +1,53 @@
+#include "perception/spot_detector.h"
+
+#include <gtest/gtest.h>
+
+#include "synthetic_images.h"
+
+namespace laserbt::perception {
+namespace {
+
+using testing::drawLaserSpot;
+using testing::uniformImage;
+
+TEST(SpotDetector, FactoryKnowsTheDetectorsByName) {
+  EXPECT_EQ(makeSpotDetector("classical")->name(), "classical");
+  EXPECT_EQ(makeSpotDetector("hsv_baseline")->name(), "hsv_baseline");
+  try {
+    makeSpotDetector("magic");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "unknown spot detector 'magic'; known: classical, hsv_baseline");
+  }
+}
+
+TEST(SpotDetector, InvalidImagesAreReportedAsValues) {
+  for (const std::string name : {"classical", "hsv_baseline"}) {
+    auto d = makeSpotDetector(name);
+    std::vector<SpotCandidate> c{SpotCandidate{}};
+    drivers::ColorImage bad = uniformImage(64, 48, 0, 0, 0);
+    bad.bgr.pop_back();
+    EXPECT_EQ(d->detect(bad, c), DetectStatus::kInvalidImage) << name;
+    EXPECT_TRUE(c.empty());
+    EXPECT_EQ(d->detect(drivers::ColorImage{}, c), DetectStatus::kInvalidImage) << name;
+  }
+}
+
+TEST(SpotDetector, HsvBaselineFindsAPlainSpotAndIsFooledByARedObject) {
+  auto d = makeHsvBaselineDetector();
+  auto img = uniformImage(640, 480, 90, 110, 120);
+  drawLaserSpot(img, 300.0, 200.0);
+  std::vector<SpotCandidate> c;
+  ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(c[0].pixel.x(), 300.0, 1.5);
+  EXPECT_NEAR(c[0].pixel.y(), 200.0, 1.5);
+  // A large bright red object wins the largest-contour rule: the baseline's known weakness.
+  testing::fillRect(img, 400, 300, 470, 360, 30, 30, 230);
+  ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(c[0].pixel.x(), 435.0, 1.0);
+}
+
+}  // namespace
+}  // namespace laserbt::perception

@@ -1,0 +1,152 @@
+#include "perception/spot_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <random>
+
+#include "core/clock.h"
+#include "drivers/sim/camera_renderer.h"
+#include "drivers/sim/reference_scene.h"
+#include "drivers/sim/scene.h"
+#include "synthetic_images.h"
+
+namespace laserbt::perception {
+namespace {
+
+using std::chrono::milliseconds;
+using namespace laserbt::perception::testing;
+
+// A synthetic frame: grey image with a spot at (u, v) over a flat depth of 1 m.
+drivers::RgbdFrame syntheticFrame(double u, double v, bool spot, Timestamp stamp,
+                                  std::uint64_t seq) {
+  drivers::RgbdFrame f;
+  f.color = uniformImage(640, 480, 110, 110, 110);
+  if (spot) drawLaserSpot(f.color, u, v);
+  f.depth = {640, 480, std::vector<std::uint16_t>(640 * 480, 1000)};
+  f.stamp = stamp;
+  f.sequence = seq;
+  return f;
+}
+
+TEST(SpotPipeline, ReportsAConfirmedSpotInTheBaseFrame) {
+  SpotPipeline pipeline(makeClassicalDetector(), Eigen::Isometry3d::Identity());
+  const auto& first = pipeline.process(syntheticFrame(381.5, 240.0, true, milliseconds(0), 1));
+  EXPECT_FALSE(first.present);  // one frame is not enough (temporal gate)
+  EXPECT_EQ(first.status, SpotStatus::kNoSpot);
+  const auto& o = pipeline.process(syntheticFrame(381.5, 240.0, true, milliseconds(33), 2));
+  ASSERT_TRUE(o.present);
+  EXPECT_EQ(o.status, SpotStatus::kPresent);
+  EXPECT_EQ(o.sequence, 2u);
+  EXPECT_EQ(o.stamp, milliseconds(33));
+  EXPECT_NEAR(o.point.x(), 0.1, 0.002);
+  EXPECT_NEAR(o.point.y(), 0.0, 0.002);
+  EXPECT_NEAR(o.point.z(), 1.0, 0.001);
+}
+
+TEST(SpotPipeline, FrozenCameraBecomesNoSpotAfterMaxAge) {
+  ManualClock clock;
+  SpotPipelineParams params;
+  params.max_age_s = 0.2;
+  SpotPipeline pipeline(makeClassicalDetector(), Eigen::Isometry3d::Identity(), params);
+  pipeline.process(syntheticFrame(300, 200, true, clock.now(), 1));
+  clock.advance(milliseconds(33));
+  pipeline.process(syntheticFrame(300, 200, true, clock.now(), 2));
+  ASSERT_TRUE(pipeline.latest(clock.now()).present);
+  // The camera freezes: the driver keeps handing out the last frame (same sequence, stamp).
+  const drivers::RgbdFrame frozen = syntheticFrame(300, 200, true, clock.now(), 2);
+  for (int k = 1; k <= 6; ++k) {  // 198 ms: still within the age
+    clock.advance(milliseconds(33));
+    pipeline.process(frozen);
+    EXPECT_TRUE(pipeline.latest(clock.now()).present) << k;
+  }
+  clock.advance(milliseconds(3));  // 201 ms after acquisition
+  pipeline.process(frozen);
+  const SpotObservation o = pipeline.latest(clock.now());
+  EXPECT_FALSE(o.present);
+  EXPECT_EQ(o.status, SpotStatus::kStale);
+  EXPECT_EQ(o.stamp, milliseconds(33));  // the acquisition stamp, never refreshed
+}
+
+TEST(SpotPipeline, ResentFrameWithNewSequenceButOldStampStillAges) {
+  ManualClock clock;
+  SpotPipeline pipeline(makeClassicalDetector(), Eigen::Isometry3d::Identity());
+  pipeline.process(syntheticFrame(300, 200, true, milliseconds(0), 1));
+  pipeline.process(syntheticFrame(300, 200, true, milliseconds(33), 2));
+  for (std::uint64_t seq = 3; seq < 20; ++seq) {
+    pipeline.process(syntheticFrame(300, 200, true, milliseconds(33), seq));
+  }
+  EXPECT_EQ(pipeline.latest(milliseconds(300)).status, SpotStatus::kStale);
+}
+
+TEST(SpotPipeline, NoDepthUnderTheSpotIsReportedNotInvented) {
+  SpotPipeline pipeline(makeClassicalDetector(), Eigen::Isometry3d::Identity());
+  auto f1 = syntheticFrame(300, 200, true, milliseconds(0), 1);
+  auto f2 = syntheticFrame(300, 200, true, milliseconds(33), 2);
+  for (int v = 180; v < 220; ++v) {
+    for (int u = 280; u < 320; ++u) f2.depth.mm[v * 640 + u] = 0;
+  }
+  pipeline.process(f1);
+  const auto& o = pipeline.process(f2);
+  EXPECT_FALSE(o.present);
+  EXPECT_EQ(o.status, SpotStatus::kNoDepth);
+  EXPECT_NEAR(o.pixel.x(), 300.0, 1.0);
+}
+
+TEST(SpotPipeline, ReacquisitionStartsAtTheNewPointWithoutGliding) {
+  SpotPipeline pipeline(makeClassicalDetector(), Eigen::Isometry3d::Identity());
+  pipeline.process(syntheticFrame(200, 240, true, milliseconds(0), 1));
+  pipeline.process(syntheticFrame(200, 240, true, milliseconds(33), 2));
+  for (int k = 3; k < 10; ++k) pipeline.process(syntheticFrame(0, 0, false, milliseconds(33 * k), k));
+  pipeline.process(syntheticFrame(500, 240, true, milliseconds(330), 10));
+  const auto& o = pipeline.process(syntheticFrame(500, 240, true, milliseconds(363), 11));
+  ASSERT_TRUE(o.present);
+  EXPECT_NEAR(o.point.x(), (500.0 - 320.0) / 615.0, 0.002);
+}
+
+TEST(SpotPipeline, RejectsBadSetup) {
+  try {
+    SpotPipeline p(nullptr, Eigen::Isometry3d::Identity());
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "SpotPipeline: detector is null");
+  }
+  SpotPipelineParams params;
+  params.max_age_s = 0.0;
+  EXPECT_THROW(SpotPipeline(makeClassicalDetector(), Eigen::Isometry3d::Identity(), params),
+               std::invalid_argument);
+}
+
+// The expectation: a rendered spot at a known 3D point comes back within 5 mm.
+TEST(SpotPipeline, RenderedSpotAtAKnownPointComesBackWithinFiveMillimetres) {
+  using namespace laserbt::drivers::sim;
+  ReferenceSceneOptions options;
+  options.objects = false;
+  const Scene scene = makeReferenceScene(options);
+  CameraRenderer renderer{CameraParams{}};
+  const Eigen::Isometry3d X_BaseCamera = renderer.params().X_BaseCamera;
+  std::mt19937_64 rng(2024);
+  const Eigen::Vector3d targets[] = {{0.45, 0.0, 0.0}, {0.25, -0.25, 0.0}, {0.7, 0.3, 0.0},
+                                     {0.2, 0.3, 0.0}};
+  for (const Eigen::Vector3d& target : targets) {
+    SpotPipeline pipeline(makeClassicalDetector(), X_BaseCamera);
+    LaserSpot spot;
+    spot.point = target;
+    spot.normal = Eigen::Vector3d::UnitZ();
+    SpotObservation o;
+    for (int k = 0; k < 4; ++k) {
+      RenderedFrame f = renderer.render(scene, spot, rng);
+      ASSERT_TRUE(f.spot.visible);
+      f.frame.stamp = milliseconds(33 * k);
+      f.frame.sequence = k + 1;
+      o = pipeline.process(f.frame);
+    }
+    ASSERT_TRUE(o.present) << "target " << target.transpose() << " status "
+                           << static_cast<int>(o.status);
+    EXPECT_LT((o.point - target).norm(), 0.005)
+        << "target " << target.transpose() << " got " << o.point.transpose();
+  }
+}
+
+}  // namespace
+}  // namespace laserbt::perception

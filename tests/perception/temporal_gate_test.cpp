@@ -1,0 +1,97 @@
+#include "perception/temporal_gate.h"
+
+#include <gtest/gtest.h>
+
+namespace laserbt::perception {
+namespace {
+
+SpotCandidate at(double x, double y, double confidence = 0.9) {
+  return SpotCandidate{{x, y}, confidence, 3.0};
+}
+
+TEST(TemporalGate, SingleFrameFlickerIsNeverReported) {
+  TemporalGate gate;
+  EXPECT_FALSE(gate.update({at(100, 100)}));
+  EXPECT_FALSE(gate.update({}));
+  EXPECT_FALSE(gate.update({at(400, 300)}));  // another flicker elsewhere
+  EXPECT_FALSE(gate.update({}));
+  EXPECT_FALSE(gate.tracking());
+}
+
+TEST(TemporalGate, ConfirmsAfterConsecutiveConsistentFrames) {
+  TemporalGate gate;
+  EXPECT_FALSE(gate.update({at(100, 100)}));
+  const auto s = gate.update({at(104, 98)});
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(s->pixel.x(), 104);
+  EXPECT_TRUE(gate.tracking());
+}
+
+TEST(TemporalGate, InconsistentSecondFrameDoesNotConfirm) {
+  TemporalGate gate;
+  EXPECT_FALSE(gate.update({at(100, 100)}));
+  EXPECT_FALSE(gate.update({at(300, 100)}));  // 200 px away: a new tentative track
+  EXPECT_TRUE(gate.update({at(302, 101)}));
+}
+
+TEST(TemporalGate, PrefersTheTrackOverAStrongerDistractor) {
+  TemporalGate gate;
+  gate.update({at(100, 100, 0.7)});
+  gate.update({at(101, 100, 0.7)});
+  // A brighter candidate appears far away and stays: the track is followed.
+  for (int i = 0; i < 5; ++i) {
+    const auto s = gate.update({at(500, 400, 0.99), at(102 + i, 100, 0.7)});
+    ASSERT_TRUE(s);
+    EXPECT_NEAR(s->pixel.y(), 100.0, 1e-12) << "frame " << i;
+  }
+}
+
+TEST(TemporalGate, SwitchesToANewSpotWhenTheTrackIsLost) {
+  TemporalGate gate;
+  gate.update({at(100, 100)});
+  gate.update({at(100, 100)});
+  EXPECT_FALSE(gate.update({at(500, 400)}));  // the spot jumped: needs confirmation
+  const auto s = gate.update({at(505, 402)});
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(s->pixel.x(), 505);
+}
+
+TEST(TemporalGate, TrackSurvivesShortDropoutsOnly) {
+  TemporalGate gate(TemporalGateParams{.max_missed_frames = 2});
+  gate.update({at(100, 100)});
+  gate.update({at(100, 100)});
+  EXPECT_FALSE(gate.update({}));
+  EXPECT_FALSE(gate.update({}));
+  EXPECT_TRUE(gate.update({at(103, 100)}));  // back within the tolerance: reported at once
+  EXPECT_FALSE(gate.update({}));
+  EXPECT_FALSE(gate.update({}));
+  EXPECT_FALSE(gate.update({}));  // third miss: track dropped
+  EXPECT_FALSE(gate.tracking());
+  EXPECT_FALSE(gate.update({at(103, 100)}));  // must be confirmed again
+}
+
+TEST(TemporalGate, IgnoresLowConfidence) {
+  TemporalGate gate;
+  EXPECT_FALSE(gate.update({at(100, 100, 0.5)}));
+  EXPECT_FALSE(gate.update({at(100, 100, 0.5)}));
+  EXPECT_FALSE(gate.update({at(100, 100, 0.5)}));
+}
+
+TEST(TemporalGate, ConfirmFramesOneReportsImmediately) {
+  TemporalGate gate(TemporalGateParams{.confirm_frames = 1});
+  EXPECT_TRUE(gate.update({at(100, 100)}));
+}
+
+TEST(TemporalGate, RejectsBadParameters) {
+  try {
+    TemporalGate gate(TemporalGateParams{.confirm_frames = 0});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "TemporalGate: confirm_frames must be >= 1, got 0");
+  }
+  EXPECT_THROW(TemporalGate(TemporalGateParams{.gate_radius_px = 0.0}), std::invalid_argument);
+  EXPECT_THROW(TemporalGate(TemporalGateParams{.max_missed_frames = -1}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace laserbt::perception
