@@ -20,6 +20,8 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 include(cmake/LaserbtOptions.cmake)
 
 add_subdirectory(core)
+add_subdirectory(drivers)
+add_subdirectory(motion)
 add_subdirectory(perception)
 add_subdirectory(drivers/sim)
 add_subdirectory(bt_nodes)

@@ -24,7 +24,8 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int runTickBench(const BenchOptions& options) {
-  const std::string file = options.tree_file ? options.tree_file : LASERBT_TREES_DIR "/bench/tick_bench.xml";
+  const std::string file =
+      options.tree_file ? options.tree_file : LASERBT_TREES_DIR "/bench/tick_bench.xml";
   const bt::NodeRegistry registry = makeRegistry();
   const bt::XmlLoader loader(registry);
   const SteadyClock wall;
@@ -45,7 +46,7 @@ int runTickBench(const BenchOptions& options) {
   {
     bt::Tree probe = loader.buildFromFile(file, sim);
     probe.tickOnce();
-    probe.addObserver([&](const bt::StatusChange& c) {
+    const auto counting = probe.addObserver([&](const bt::StatusChange& c) {
       if (c.to != bt::NodeStatus::Idle) ++visited;
     });
     probe.tickOnce();
@@ -57,7 +58,8 @@ int runTickBench(const BenchOptions& options) {
     const Timestamp t0 = wall.now();
     for (int i = 0; i < kTicksPerBatch; ++i) {
       if (tree.tickOnce() != bt::NodeStatus::Running) {
-        std::cerr << "laserbt bench tick: the tree ended; the benchmark needs a tree that keeps running\n";
+        std::cerr << "laserbt bench tick: the tree ended; the benchmark needs a tree that keeps "
+                     "running\n";
         return 2;
       }
     }
@@ -68,12 +70,16 @@ int runTickBench(const BenchOptions& options) {
   const double load = median(load_ms);
   std::printf("tree              %s\n", file.c_str());
   std::printf("nodes             %zu (status changes in one tick: %zu)\n", nodes, visited);
-  std::printf("ns per tick       %.0f (median of 10 batches of %d ticks)\n", tick_ns, kTicksPerBatch);
+  std::printf("ns per tick       %.0f (median of 10 batches of %d ticks)\n", tick_ns,
+              kTicksPerBatch);
   std::printf("ns per node tick  %.1f\n", per_node);
   std::printf("load ms           %.3f (parse + validate + build, median of 50)\n", load);
   if (options.json) {
-    const nlohmann::json out{{"tree", file},           {"nodes", nodes},         {"ns_per_tick", tick_ns},
-                             {"ns_per_node_tick", per_node}, {"load_ms", load}};
+    const nlohmann::json out{{"tree", file},
+                             {"nodes", nodes},
+                             {"ns_per_tick", tick_ns},
+                             {"ns_per_node_tick", per_node},
+                             {"load_ms", load}};
     std::cout << out.dump() << std::endl;
   }
   return 0;

@@ -10,5 +10,8 @@ struct BenchOptions {
 };
 
 int runTickBench(const BenchOptions& options);
+int runPlanningBench(const BenchOptions& options);    ///< motion: plan-and-go over the table
+int runTwistBench(const BenchOptions& options);       ///< motion: twist controller step cost
+int runPerceptionBench(const BenchOptions& options);  ///< perception: per-stage frame cost
 
 }  // namespace laserbt::apps

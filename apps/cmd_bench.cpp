@@ -13,7 +13,8 @@
 namespace laserbt::apps {
 
 void addBenchCommand(CLI::App& app, CommandResult& result) {
-  auto* cmd = app.add_subcommand("bench", "Print benchmark figures (tick, perception, planning, twist)");
+  auto* cmd =
+      app.add_subcommand("bench", "Print benchmark figures (tick, perception, planning, twist)");
   auto name = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   auto tree = std::make_shared<std::string>();
@@ -23,6 +24,9 @@ void addBenchCommand(CLI::App& app, CommandResult& result) {
   cmd->callback([name, json, tree, &result] {
     const std::map<std::string, std::function<int(const BenchOptions&)>> benches = {
         {"tick", runTickBench},
+        {"planning", runPlanningBench},
+        {"twist", runTwistBench},
+        {"perception", runPerceptionBench},
     };
     BenchOptions options;
     options.json = *json;

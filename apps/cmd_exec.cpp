@@ -99,7 +99,8 @@ int runExec(const ExecOptions& o) {
     for (const auto& key : blackboard->localKeys()) {
       if (const bt::Entry* e = blackboard->getEntry(key)) bb[key] = toJson(e->getAny());
     }
-    nlohmann::json out{{"status", std::string(bt::toString(status))}, {"ticks", ticks}, {"blackboard", bb}};
+    nlohmann::json out{
+        {"status", std::string(bt::toString(status))}, {"ticks", ticks}, {"blackboard", bb}};
     if (!error.empty()) out["error"] = error;
     std::cout << out.dump() << "\n";
   }
@@ -114,8 +115,10 @@ void addExecCommand(CLI::App& app, CommandResult& result) {
   cmd->add_option("FILE", o->file, "Tree file")->required();
   cmd->add_option("--tree", o->tree, "BehaviorTree ID to run (default: the file's main tree)");
   cmd->add_option("--set", o->sets, "Seed the blackboard: KEY=VALUE (repeatable)");
-  cmd->add_option("--max-ticks", o->max_ticks, "Give up after this many ticks")->check(CLI::PositiveNumber);
-  cmd->add_option("--tick-ms", o->tick_ms, "Simulated time between ticks [ms]")->check(CLI::Range(1, 60000));
+  cmd->add_option("--max-ticks", o->max_ticks, "Give up after this many ticks")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--tick-ms", o->tick_ms, "Simulated time between ticks [ms]")
+      ->check(CLI::Range(1, 60000));
   cmd->add_flag("--json", o->json, "End with a JSON line: status, ticks, blackboard");
   cmd->callback([o, &result] { result.exit_code = runExec(*o); });
 }

@@ -62,8 +62,7 @@ int runRenderBench(const RenderArgs& args) {
   const Timestamp t0 = clock.now();
   for (int i = 0; i < frames; ++i) renderer.render(scene, spot, rng, frame);
   const double wall_ms = 1000.0 * toSeconds(clock.now() - t0) / frames;
-  const double cpu_ms =
-      1000.0 * static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC / frames;
+  const double cpu_ms = 1000.0 * static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC / frames;
 
   const Timestamp t1 = clock.now();
   const std::clock_t cpu1 = std::clock();
@@ -74,20 +73,15 @@ int runRenderBench(const RenderArgs& args) {
   const double hard_wall_ms = 1000.0 * toSeconds(clock.now() - t1) / frames;
   const double hard_cpu_ms =
       1000.0 * static_cast<double>(std::clock() - cpu1) / CLOCKS_PER_SEC / frames;
-  std::cout << "render 640x480, " << scene.primitives.size() << " primitives + spot: "
-            << wall_ms << " ms/frame wall, " << cpu_ms << " ms/frame CPU (" << frames
-            << " frames)
-"
+  std::cout << "render 640x480, " << scene.primitives.size() << " primitives + spot: " << wall_ms
+            << " ms/frame wall, " << cpu_ms << " ms/frame CPU (" << frames << " frames)\n"
             << "hard-set frame (scene build + render): " << hard_wall_ms << " ms wall, "
-            << hard_cpu_ms << " ms CPU
-";
+            << hard_cpu_ms << " ms CPU\n";
   if (args.json) {
-    const nlohmann::json j = {{"primitives", scene.primitives.size()},
-                              {"frames", frames},
-                              {"render_ms_per_frame", wall_ms},
-                              {"render_cpu_ms_per_frame", cpu_ms},
-                              {"hard_frame_ms", hard_wall_ms},
-                              {"hard_frame_cpu_ms", hard_cpu_ms}};
+    const nlohmann::json j = {
+        {"primitives", scene.primitives.size()}, {"frames", frames},
+        {"render_ms_per_frame", wall_ms},        {"render_cpu_ms_per_frame", cpu_ms},
+        {"hard_frame_ms", hard_wall_ms},         {"hard_frame_cpu_ms", hard_cpu_ms}};
     std::cout << j.dump() << "\n";
   }
   return 0;
@@ -126,9 +120,9 @@ int runRender(const RenderArgs& args) {
   }
   const double ms_per_frame = result.frames > 0 ? 1000.0 * seconds / result.frames : 0.0;
   std::cout << "wrote " << result.frames << " frames (" << result.with_spot << " with a spot, "
-            << (result.frames - result.with_spot) << " without) of set '" << args.set
-            << "' seed " << args.seed << " to " << args.out << " in " << seconds << " s ("
-            << ms_per_frame << " ms/frame including PNG writing)\n";
+            << (result.frames - result.with_spot) << " without) of set '" << args.set << "' seed "
+            << args.seed << " to " << args.out << " in " << seconds << " s (" << ms_per_frame
+            << " ms/frame including PNG writing)\n";
   if (args.json) {
     const nlohmann::json j = {{"out", args.out},
                               {"set", args.set},
@@ -146,9 +140,11 @@ int runRender(const RenderArgs& args) {
 
 void addRenderCommand(CLI::App& app, CommandResult& result) {
   auto* cmd = app.add_subcommand(
-      "render", "Write a labelled image folder (PNG + depth/ + labels.csv) from the simulated camera");
+      "render",
+      "Write a labelled image folder (PNG + depth/ + labels.csv) from the simulated camera");
   auto args = std::make_shared<RenderArgs>();
-  cmd->add_option("--out", args->out, "Output folder (created if missing); required unless --bench");
+  cmd->add_option("--out", args->out,
+                  "Output folder (created if missing); required unless --bench");
   cmd->add_option("--frames", args->frames, "Number of images")->capture_default_str();
   cmd->add_option("--seed", args->seed, "Seed: each frame is a function of (seed, index)")
       ->capture_default_str();

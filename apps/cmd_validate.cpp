@@ -1,4 +1,5 @@
-// `laserbt validate FILE...`: compiler-style diagnostics for tree files; exit 1 when any is invalid.
+// `laserbt validate FILE...`: compiler-style diagnostics for tree files; exit 1 when any is
+// invalid.
 
 #include <CLI/CLI.hpp>
 

@@ -20,5 +20,8 @@ void addNodesCommand(CLI::App& app, CommandResult& result);
 void addExecCommand(CLI::App& app, CommandResult& result);
 void addBenchCommand(CLI::App& app, CommandResult& result);
 void addRenderCommand(CLI::App& app, CommandResult& result);
+void addEvalDetectorCommand(CLI::App& app, CommandResult& result);
+void addCalibrateCommand(CLI::App& app, CommandResult& result);
+void addRunCommand(CLI::App& app, CommandResult& result);
 
 }  // namespace laserbt::apps

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   laserbt::apps::addExecCommand(app, result);
   laserbt::apps::addBenchCommand(app, result);
   laserbt::apps::addRenderCommand(app, result);
+  laserbt::apps::addEvalDetectorCommand(app, result);
+  laserbt::apps::addCalibrateCommand(app, result);
+  laserbt::apps::addRunCommand(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -33,8 +33,8 @@ std::optional<std::any> coerce(std::any value, const TypeInfo& type, std::string
     if (type.type == typeid(bool) && (d == 0.0 || d == 1.0)) return std::any(d == 1.0);
   }
   if (error) {
-    *error = "a value of type " + detail::anyTypeName(value) + " cannot be stored in an entry of type " +
-             type.name;
+    *error = "a value of type " + detail::anyTypeName(value) +
+             " cannot be stored in an entry of type " + type.name;
   }
   return std::nullopt;
 }
@@ -50,9 +50,7 @@ bool Entry::setAny(std::any value, std::string* error) {
   return true;
 }
 
-Blackboard::Ptr Blackboard::create(Ptr parent) {
-  return Ptr(new Blackboard(std::move(parent)));
-}
+Blackboard::Ptr Blackboard::create(Ptr parent) { return Ptr(new Blackboard(std::move(parent))); }
 
 void Blackboard::addRemapping(std::string internal_key, std::string parent_key) {
   std::unique_lock lock(mutex_);
@@ -106,8 +104,8 @@ Entry& Blackboard::getOrCreateEntry(std::string_view key, const TypeInfo& type) 
   if (!slot) {
     slot = std::make_unique<Entry>(&type);
   } else if (!type.is_any && !slot->type().is_any && slot->type().type != type.type) {
-    throw std::logic_error("blackboard key '" + std::string(key) + "' has type " + slot->type().name +
-                           ", not " + type.name);
+    throw std::logic_error("blackboard key '" + std::string(key) + "' has type " +
+                           slot->type().name + ", not " + type.name);
   }
   return *slot;
 }

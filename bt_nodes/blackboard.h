@@ -44,6 +44,13 @@ class Entry {
   }
   bool setAny(std::any value, std::string* error = nullptr);
 
+  /// Calls f(const std::any&) with the value under the entry's lock (no copy).
+  template <class F>
+  auto withValue(F&& f) const {
+    std::lock_guard lock(mutex_);
+    return f(value_);
+  }
+
   std::any getAny() const {
     std::lock_guard lock(mutex_);
     return value_;

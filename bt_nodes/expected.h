@@ -15,7 +15,8 @@ struct Error {
 template <class T>
 class Expected {
  public:
-  Expected(T value) : data_(std::in_place_index<0>, std::move(value)) {}  // NOLINT: implicit on purpose
+  Expected(T value)
+      : data_(std::in_place_index<0>, std::move(value)) {}  // NOLINT: implicit on purpose
   Expected(Error error) : data_(std::in_place_index<1>, std::move(error)) {}  // NOLINT
 
   bool has_value() const { return data_.index() == 0; }

@@ -1,5 +1,6 @@
 #include "bt_nodes/loggers.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <ostream>
 #include <stdexcept>
@@ -46,20 +47,22 @@ bool splitCsv(const std::string& line, std::vector<std::string>& fields) {
 }  // namespace
 
 ConsoleLogger::ConsoleLogger(Tree& tree, std::ostream& out) {
-  tree.addObserver([&out](const StatusChange& c) {
+  subscription_ = tree.addObserver([&out](const StatusChange& c) {
     char stamp[32];
     std::snprintf(stamp, sizeof(stamp), "[%8.3f s] ", toSeconds(c.time));
     out << stamp << c.node->path() << "  " << toString(c.from) << " -> " << toString(c.to) << "\n";
   });
 }
 
-FileTransitionLogger::FileTransitionLogger(Tree& tree, const std::filesystem::path& file) : out_(file) {
+FileTransitionLogger::FileTransitionLogger(Tree& tree, const std::filesystem::path& file)
+    : out_(file) {
   if (!out_) throw std::runtime_error("cannot write transition log '" + file.string() + "'");
   out_ << "time_s,path,from,to\n";
-  tree.addObserver([this](const StatusChange& c) {
+  subscription_ = tree.addObserver([this](const StatusChange& c) {
     char stamp[32];
     std::snprintf(stamp, sizeof(stamp), "%.6f", toSeconds(c.time));
-    out_ << stamp << ',' << csvField(c.node->path()) << ',' << toString(c.from) << ',' << toString(c.to) << '\n';
+    out_ << stamp << ',' << csvField(c.node->path()) << ',' << toString(c.from) << ','
+         << toString(c.to) << '\n';
   });
 }
 
@@ -72,13 +75,23 @@ std::vector<Transition> readTransitionLog(const std::filesystem::path& file) {
   std::string line;
   std::vector<std::string> f;
   int number = 0;
+  int record_start = 0;
   auto bad = [&](const std::string& why) {
-    return std::runtime_error(file.string() + ":" + std::to_string(number) + ": " + why);
+    return std::runtime_error(file.string() + ":" + std::to_string(record_start) + ": " + why);
   };
   while (std::getline(in, line)) {
     ++number;
+    record_start = number;
+    // A quoted field may hold line breaks: read on until the quotes balance.
+    while (std::count(line.begin(), line.end(), '"') % 2 != 0) {
+      std::string more;
+      if (!std::getline(in, more)) break;
+      ++number;
+      line += '\n' + more;
+    }
     if (number == 1) {
-      if (line != "time_s,path,from,to") throw bad("not a transition log (header is '" + line + "')");
+      if (line != "time_s,path,from,to")
+        throw bad("not a transition log (header is '" + line + "')");
       continue;
     }
     if (line.empty()) continue;

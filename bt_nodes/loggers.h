@@ -17,6 +17,9 @@ class ConsoleLogger {
  public:
   /// Subscribes to the tree; `out` must outlive the tree's ticking.
   ConsoleLogger(Tree& tree, std::ostream& out);
+
+ private:
+  Subscription subscription_;
 };
 
 /// One line of a transition log.
@@ -36,6 +39,7 @@ class FileTransitionLogger {
 
  private:
   std::ofstream out_;
+  Subscription subscription_;
 };
 
 /// Reads a file written by FileTransitionLogger. Throws std::runtime_error naming the file and

@@ -15,9 +15,12 @@ std::string print(tinyxml2::XMLDocument& doc) {
 
 const char* portElement(PortDirection d) {
   switch (d) {
-    case PortDirection::Input: return "input_port";
-    case PortDirection::Output: return "output_port";
-    case PortDirection::InOut: return "inout_port";
+    case PortDirection::Input:
+      return "input_port";
+    case PortDirection::Output:
+      return "output_port";
+    case PortDirection::InOut:
+      return "inout_port";
   }
   return "input_port";
 }
@@ -27,7 +30,8 @@ const char* xsdType(const PortInfo& p) {
   if (p.direction == PortDirection::Output) return "blackboardReference";
   if (p.is_script || p.type->is_any) return "xs:string";
   if (p.type->type == typeid(bool)) return "boolOrReference";
-  if (p.type->type == typeid(int) || p.type->type == typeid(std::int64_t)) return "integerOrReference";
+  if (p.type->type == typeid(int) || p.type->type == typeid(std::int64_t))
+    return "integerOrReference";
   if (p.type->type == typeid(double)) return "decimalOrReference";
   return "xs:string";
 }
@@ -38,7 +42,8 @@ tinyxml2::XMLElement* add(tinyxml2::XMLNode* parent, const char* name) {
   return e;
 }
 
-tinyxml2::XMLElement* attribute(tinyxml2::XMLElement* type, const char* name, const char* xsd_type, bool required) {
+tinyxml2::XMLElement* attribute(tinyxml2::XMLElement* type, const char* name, const char* xsd_type,
+                                bool required) {
   auto* a = add(type, "xs:attribute");
   a->SetAttribute("name", name);
   a->SetAttribute("type", xsd_type);
@@ -48,7 +53,8 @@ tinyxml2::XMLElement* attribute(tinyxml2::XMLElement* type, const char* name, co
 
 void commonAttributes(tinyxml2::XMLElement* type) {
   attribute(type, "name", "xs:string", false);
-  for (const auto& hook : kHookAttributes) attribute(type, std::string(hook).c_str(), "xs:string", false);
+  for (const auto& hook : kHookAttributes)
+    attribute(type, std::string(hook).c_str(), "xs:string", false);
 }
 
 void children(tinyxml2::XMLElement* type, int min, int max) {
@@ -70,9 +76,9 @@ void simpleTypes(tinyxml2::XMLElement* schema) {
   auto* r = add(ref, "xs:restriction");
   r->SetAttribute("base", "xs:string");
   add(r, "xs:pattern")->SetAttribute("value", "\\{@?[^{}\\s]+\\}");
-  for (const auto& [name, base] : {std::pair{"boolOrReference", "xs:boolean"},
-                                   std::pair{"integerOrReference", "xs:integer"},
-                                   std::pair{"decimalOrReference", "xs:double"}}) {
+  for (const auto& [name, base] :
+       {std::pair{"boolOrReference", "xs:boolean"}, std::pair{"integerOrReference", "xs:integer"},
+        std::pair{"decimalOrReference", "xs:double"}}) {
     auto* t = add(schema, "xs:simpleType");
     t->SetAttribute("name", name);
     auto* u = add(t, "xs:union");
@@ -91,7 +97,10 @@ std::string writeTreeNodesModel(const NodeRegistry& registry) {
   for (const NodeManifest* m : registry.manifests()) {
     auto* n = add(model, std::string(toString(m->kind)).c_str());
     n->SetAttribute("ID", m->id.c_str());
-    if (!m->description.empty()) add(n, "MetaFields")->InsertNewChildElement("Metadata")->SetAttribute("description", m->description.c_str());
+    if (!m->description.empty())
+      add(n, "MetaFields")
+          ->InsertNewChildElement("Metadata")
+          ->SetAttribute("description", m->description.c_str());
     for (const auto& p : m->ports) {
       auto* pe = add(n, portElement(p.direction));
       pe->SetAttribute("name", p.name.c_str());
@@ -143,7 +152,8 @@ std::string writeTreeXsd(const NodeRegistry& registry) {
   for (const NodeManifest* m : registry.manifests()) {
     auto* e = add(choice, "xs:element");
     e->SetAttribute("name", m->id.c_str());
-    if (!m->description.empty()) add(add(e, "xs:annotation"), "xs:documentation")->SetText(m->description.c_str());
+    if (!m->description.empty())
+      add(add(e, "xs:annotation"), "xs:documentation")->SetText(m->description.c_str());
     auto* type = add(e, "xs:complexType");
     children(type, m->min_children, m->max_children);
     commonAttributes(type);
@@ -154,7 +164,9 @@ std::string writeTreeXsd(const NodeRegistry& registry) {
     e->SetAttribute("name", tag);
     auto* type = add(e, "xs:complexType");
     const bool leaf = std::string_view(tag) == "Action" || std::string_view(tag) == "Condition";
-    if (!leaf) children(type, std::string_view(tag) == "Control" ? 1 : 1, std::string_view(tag) == "Control" ? -1 : 1);
+    if (!leaf)
+      children(type, std::string_view(tag) == "Control" ? 1 : 1,
+               std::string_view(tag) == "Control" ? -1 : 1);
     attribute(type, "ID", "xs:string", true);
     add(type, "xs:anyAttribute")->SetAttribute("processContents", "skip");
   }

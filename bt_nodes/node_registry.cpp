@@ -40,9 +40,11 @@ void NodeRegistry::registerBuilder(NodeManifest manifest, NodeBuilder builder) {
   }
   std::set<std::string> names;
   for (const auto& p : manifest.ports) {
-    if (!p.type) throw std::invalid_argument("port '" + p.name + "' of '" + manifest.id + "' has no type");
+    if (!p.type)
+      throw std::invalid_argument("port '" + p.name + "' of '" + manifest.id + "' has no type");
     if (p.name.empty() || p.name.front() == '_' || p.name == "name" || p.name == "ID") {
-      throw std::invalid_argument("'" + manifest.id + "' declares a reserved port name '" + p.name + "'");
+      throw std::invalid_argument("'" + manifest.id + "' declares a reserved port name '" + p.name +
+                                  "'");
     }
     if (!names.insert(p.name).second) {
       throw std::invalid_argument("'" + manifest.id + "' declares port '" + p.name + "' twice");
@@ -53,25 +55,34 @@ void NodeRegistry::registerBuilder(NodeManifest manifest, NodeBuilder builder) {
                                              std::move(builder)});
 }
 
-void NodeRegistry::registerSimpleAction(std::string id, SimpleActionNode::Function fn, PortsList ports,
-                                        std::string description) {
+void NodeRegistry::registerSimpleAction(std::string id, SimpleActionNode::Function fn,
+                                        PortsList ports, std::string description) {
   NodeManifest m{id, NodeKind::Action, std::move(ports), std::move(description), 0, 0};
-  registerBuilder(std::move(m), [fn = std::move(fn)](NodeConfig config) -> std::unique_ptr<TreeNode> {
-    return std::make_unique<SimpleActionNode>(std::move(config), fn);
-  });
+  registerBuilder(std::move(m),
+                  [fn = std::move(fn)](NodeConfig config) -> std::unique_ptr<TreeNode> {
+                    return std::make_unique<SimpleActionNode>(std::move(config), fn);
+                  });
 }
 
 void NodeRegistry::registerSimpleCondition(std::string id, SimpleConditionNode::Function fn,
                                            PortsList ports, std::string description) {
   NodeManifest m{id, NodeKind::Condition, std::move(ports), std::move(description), 0, 0};
-  registerBuilder(std::move(m), [fn = std::move(fn)](NodeConfig config) -> std::unique_ptr<TreeNode> {
-    return std::make_unique<SimpleConditionNode>(std::move(config), fn);
-  });
+  registerBuilder(std::move(m),
+                  [fn = std::move(fn)](NodeConfig config) -> std::unique_ptr<TreeNode> {
+                    return std::make_unique<SimpleConditionNode>(std::move(config), fn);
+                  });
 }
 
 const NodeManifest* NodeRegistry::manifest(std::string_view id) const {
   const auto it = nodes_.find(id);
   return it == nodes_.end() ? nullptr : it->second.manifest.get();
+}
+
+void NodeRegistry::setCheck(std::string_view id,
+                            std::function<std::string(const StaticNode&)> check) {
+  const auto it = nodes_.find(id);
+  if (it == nodes_.end()) throw std::invalid_argument("unknown node ID '" + std::string(id) + "'");
+  it->second.manifest->check = std::move(check);
 }
 
 std::vector<const NodeManifest*> NodeRegistry::manifests() const {

@@ -13,6 +13,13 @@
 
 namespace laserbt::bt {
 
+/// What a load-time node check sees of one XML element.
+struct StaticNode {
+  std::function<const std::string*(std::string_view port)>
+      literal;  ///< a literal port value, or null
+  int children = 0;
+};
+
 struct NodeManifest {
   std::string id;
   NodeKind kind = NodeKind::Action;
@@ -20,6 +27,9 @@ struct NodeManifest {
   std::string description;
   int min_children = 0;
   int max_children = 0;  ///< -1: no upper bound
+  /// Extra rule checked when the tree loads (e.g. counts against the number of children):
+  /// returns an error text, or empty when the element is fine.
+  std::function<std::string(const StaticNode&)> check;
   const PortInfo* findPort(std::string_view name) const;
 };
 
@@ -36,19 +46,22 @@ class NodeRegistry {
   /// An empty registry. Use registerBuiltinNodes() for the standard nodes.
   NodeRegistry() = default;
 
-  /// Registers class T, which has a constructor T(NodeConfig) and `static PortsList providedPorts()`.
+  /// Registers class T, which has a constructor T(NodeConfig) and `static PortsList
+  /// providedPorts()`.
   template <class T>
   void registerNode(std::string id, std::string description = {}, ChildCount count = {});
 
   void registerSimpleAction(std::string id, SimpleActionNode::Function fn, PortsList ports = {},
                             std::string description = {});
-  void registerSimpleCondition(std::string id, SimpleConditionNode::Function fn, PortsList ports = {},
-                               std::string description = {});
+  void registerSimpleCondition(std::string id, SimpleConditionNode::Function fn,
+                               PortsList ports = {}, std::string description = {});
   /// Throws std::invalid_argument when the ID is taken or the manifest is inconsistent.
   void registerBuilder(NodeManifest manifest, NodeBuilder builder);
 
   /// nullptr when unknown.
   const NodeManifest* manifest(std::string_view id) const;
+  /// Adds a load-time rule to a registered node. Throws std::invalid_argument when unknown.
+  void setCheck(std::string_view id, std::function<std::string(const StaticNode&)> check);
   /// All manifests, sorted by ID.
   std::vector<const NodeManifest*> manifests() const;
   std::unique_ptr<TreeNode> create(std::string_view id, NodeConfig config) const;

@@ -4,11 +4,20 @@ namespace laserbt::bt {
 
 std::string_view toString(PortDirection direction) {
   switch (direction) {
-    case PortDirection::Input: return "input";
-    case PortDirection::Output: return "output";
-    case PortDirection::InOut: return "inout";
+    case PortDirection::Input:
+      return "input";
+    case PortDirection::Output:
+      return "output";
+    case PortDirection::InOut:
+      return "inout";
   }
   return "?";
+}
+
+std::string nonNegativeInt(const std::any& value) {
+  const int* v = std::any_cast<int>(&value);
+  if (v && *v < 0) return "must not be negative, not " + std::to_string(*v);
+  return {};
 }
 
 std::optional<std::string_view> blackboardKey(std::string_view text) {

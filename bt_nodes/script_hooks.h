@@ -6,16 +6,21 @@
 #include <string_view>
 
 #include "bt_nodes/script/script.h"
+#include "bt_nodes/script_environment.h"
 
 namespace laserbt::bt {
 
 enum class Hook { FailureIf, SuccessIf, SkipIf, While, OnSuccess, OnFailure, OnHalted, Post };
 inline constexpr std::array<std::string_view, 8> kHookAttributes = {
-    "_failureIf", "_successIf", "_skipIf", "_while", "_onSuccess", "_onFailure", "_onHalted", "_post"};
+    "_failureIf", "_successIf", "_skipIf",   "_while",
+    "_onSuccess", "_onFailure", "_onHalted", "_post"};
 
 struct ScriptHooks {
   std::array<std::optional<script::Script>, 8> scripts;
-  const std::optional<script::Script>& operator[](Hook h) const { return scripts[static_cast<int>(h)]; }
+  mutable EntryCache cache;  ///< shared by the hooks of one node
+  const std::optional<script::Script>& operator[](Hook h) const {
+    return scripts[static_cast<int>(h)];
+  }
   std::optional<script::Script>& operator[](Hook h) { return scripts[static_cast<int>(h)]; }
 };
 

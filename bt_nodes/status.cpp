@@ -4,22 +4,32 @@ namespace laserbt::bt {
 
 std::string_view toString(NodeStatus status) {
   switch (status) {
-    case NodeStatus::Idle: return "IDLE";
-    case NodeStatus::Running: return "RUNNING";
-    case NodeStatus::Success: return "SUCCESS";
-    case NodeStatus::Failure: return "FAILURE";
-    case NodeStatus::Skipped: return "SKIPPED";
+    case NodeStatus::Idle:
+      return "IDLE";
+    case NodeStatus::Running:
+      return "RUNNING";
+    case NodeStatus::Success:
+      return "SUCCESS";
+    case NodeStatus::Failure:
+      return "FAILURE";
+    case NodeStatus::Skipped:
+      return "SKIPPED";
   }
   return "?";
 }
 
 std::string_view toString(NodeKind kind) {
   switch (kind) {
-    case NodeKind::Action: return "Action";
-    case NodeKind::Condition: return "Condition";
-    case NodeKind::Control: return "Control";
-    case NodeKind::Decorator: return "Decorator";
-    case NodeKind::SubTree: return "SubTree";
+    case NodeKind::Action:
+      return "Action";
+    case NodeKind::Condition:
+      return "Condition";
+    case NodeKind::Control:
+      return "Control";
+    case NodeKind::Decorator:
+      return "Decorator";
+    case NodeKind::SubTree:
+      return "SubTree";
   }
   return "?";
 }

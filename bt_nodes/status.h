@@ -17,6 +17,8 @@ std::string_view toString(NodeKind kind);
 /// Parses the names above (case-sensitive, upper case for statuses).
 std::optional<NodeStatus> parseNodeStatus(std::string_view text);
 
-inline bool isCompleted(NodeStatus s) { return s == NodeStatus::Success || s == NodeStatus::Failure; }
+inline bool isCompleted(NodeStatus s) {
+  return s == NodeStatus::Success || s == NodeStatus::Failure;
+}
 
 }  // namespace laserbt::bt

@@ -11,9 +11,26 @@
 
 namespace laserbt::bt {
 
+/// Keeps an observer subscribed; unsubscribes when destroyed (safe after the tree is gone).
+class Subscription {
+ public:
+  Subscription() = default;
+  Subscription(std::weak_ptr<ObserverList> list, std::uint64_t id)
+      : list_(std::move(list)), id_(id) {}
+  Subscription(Subscription&&) noexcept = default;
+  Subscription& operator=(Subscription&& other) noexcept;
+  ~Subscription();
+  void reset();
+
+ private:
+  std::weak_ptr<ObserverList> list_;
+  std::uint64_t id_ = 0;
+};
+
 class Tree {
  public:
-  Tree(std::unique_ptr<TreeNode> root, std::vector<Blackboard::Ptr> blackboards, std::string main_tree_id);
+  Tree(std::unique_ptr<TreeNode> root, std::vector<Blackboard::Ptr> blackboards,
+       std::string main_tree_id);
   Tree(Tree&&) noexcept;
   Tree& operator=(Tree&&) noexcept;
   ~Tree();
@@ -35,15 +52,16 @@ class Tree {
   /// nullptr when no node has that path.
   TreeNode* findNode(std::string_view path) const;
 
-  /// Called on every status change of every node, on the ticking thread.
-  void addObserver(StatusObserver observer);
+  /// Called on every status change of every node, on the ticking thread, until the returned
+  /// Subscription is destroyed. Subscribe and unsubscribe while the tree is not being ticked.
+  [[nodiscard]] Subscription addObserver(StatusObserver observer);
 
  private:
   std::unique_ptr<TreeNode> root_;
   std::vector<Blackboard::Ptr> blackboards_;
   std::string main_tree_id_;
   std::vector<TreeNode*> nodes_;
-  std::unique_ptr<std::vector<StatusObserver>> observers_;  // stable address for the nodes
+  std::shared_ptr<ObserverList> observers_;  // stable address for the nodes
 };
 
 }  // namespace laserbt::bt

@@ -6,7 +6,8 @@
 namespace laserbt::bt {
 
 TreeNode::TreeNode(NodeConfig config) : config_(std::move(config)) {
-  if (!config_.clock) throw std::invalid_argument("node '" + config_.path + "' was built without a clock");
+  if (!config_.clock)
+    throw std::invalid_argument("node '" + config_.path + "' was built without a clock");
   if (!config_.blackboard) {
     throw std::invalid_argument("node '" + config_.path + "' was built without a blackboard");
   }
@@ -18,9 +19,9 @@ void TreeNode::setStatus(NodeStatus status) {
   const NodeStatus previous = status_;
   if (previous == status) return;
   status_ = status;
-  if (observers_ && !observers_->empty()) {
+  if (observers_ && !observers_->items.empty()) {
     const StatusChange change{now(), this, previous, status};
-    for (const auto& observer : *observers_) observer(change);
+    for (const auto& [id, observer] : observers_->items) observer(change);
   }
 }
 
@@ -57,7 +58,9 @@ void TreeNode::haltNode() {
 
 std::optional<NodeStatus> TreeNode::checkPreconditions() {
   const ScriptHooks& hooks = *config_.hooks;
-  auto holds = [&](Hook h) { return script::isTruthy(evaluateOrThrow(*hooks[h], blackboard())); };
+  auto holds = [&](Hook h) {
+    return script::isTruthy(evaluateOrThrow(*hooks[h], blackboard(), &hooks.cache));
+  };
   if (status_ != NodeStatus::Running) {
     if (hooks[Hook::FailureIf] && holds(Hook::FailureIf)) return NodeStatus::Failure;
     if (hooks[Hook::SuccessIf] && holds(Hook::SuccessIf)) return NodeStatus::Success;
@@ -73,7 +76,7 @@ std::optional<NodeStatus> TreeNode::checkPreconditions() {
 void TreeNode::runPostconditions(NodeStatus status) {
   const ScriptHooks& hooks = *config_.hooks;
   auto run = [&](Hook h) {
-    if (hooks[h]) evaluateOrThrow(*hooks[h], blackboard());
+    if (hooks[h]) evaluateOrThrow(*hooks[h], blackboard(), &hooks.cache);
   };
   if (status == NodeStatus::Success) run(Hook::OnSuccess);
   if (status == NodeStatus::Failure) run(Hook::OnFailure);
@@ -81,7 +84,8 @@ void TreeNode::runPostconditions(NodeStatus status) {
 }
 
 void TreeNode::runHaltedHook() {
-  if (const auto& s = (*config_.hooks)[Hook::OnHalted]) evaluateOrThrow(*s, blackboard());
+  if (const auto& s = (*config_.hooks)[Hook::OnHalted])
+    evaluateOrThrow(*s, blackboard(), &config_.hooks->cache);
 }
 
 const PortBinding* TreeNode::port(std::string_view name) const {
@@ -100,7 +104,8 @@ Expected<std::any> TreeNode::readPort(std::string_view name) const {
   if (b->entry) {
     std::any v = b->entry->getAny();
     if (!v.has_value()) {
-      return Error{"port '" + std::string(name) + "' reads " + b->text + ", which has no value yet"};
+      return Error{"port '" + std::string(name) + "' reads " + b->text +
+                   ", which has no value yet"};
     }
     return v;
   }

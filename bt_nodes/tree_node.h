@@ -30,6 +30,12 @@ struct StatusChange {
 };
 using StatusObserver = std::function<void(const StatusChange&)>;
 
+/// The observers of one tree, each with the id its Subscription removes it by.
+struct ObserverList {
+  std::vector<std::pair<std::uint64_t, StatusObserver>> items;
+  std::uint64_t next_id = 1;
+};
+
 /// A port as bound in one node instance.
 struct PortBinding {
   const PortInfo* info = nullptr;  ///< the declared port (owned by the registry)
@@ -38,7 +44,8 @@ struct PortBinding {
   std::any literal;                ///< parsed value when text is a literal
 };
 
-struct ScriptHooks;  // pre- and post-condition scripts (_skipIf, _onSuccess, ...), see tree_node.cpp
+struct ScriptHooks;  // pre- and post-condition scripts (_skipIf, _onSuccess, ...), see
+                     // tree_node.cpp
 
 /// Everything a node is built with.
 struct NodeConfig {
@@ -46,7 +53,7 @@ struct NodeConfig {
   std::string name;             ///< the XML `name` attribute, or the ID
   std::string path;             ///< unique within the tree, e.g. "MainTree/Sequence/Sleep"
   int uid = 0;
-  std::string file;             ///< where the node was declared
+  std::string file;  ///< where the node was declared
   int line = 0;
   Blackboard* blackboard = nullptr;  ///< the scope of the tree the node belongs to
   const Clock* clock = nullptr;
@@ -102,7 +109,7 @@ class TreeNode {
   /// Visits this node and all nodes below it, parents first.
   virtual void forEach(const std::function<void(TreeNode&)>& fn);
 
-  void setObservers(const std::vector<StatusObserver>* observers) { observers_ = observers; }
+  void setObservers(const ObserverList* observers) { observers_ = observers; }
 
  protected:
   virtual NodeStatus tick() = 0;
@@ -122,7 +129,7 @@ class TreeNode {
 
   NodeConfig config_;
   NodeStatus status_ = NodeStatus::Idle;
-  const std::vector<StatusObserver>* observers_ = nullptr;
+  const ObserverList* observers_ = nullptr;
 };
 
 /// Leaf that does something. Kind: Action.
@@ -219,7 +226,8 @@ class SubTreeNode final : public DecoratorNode {
 class SimpleActionNode final : public SyncActionNode {
  public:
   using Function = std::function<NodeStatus(TreeNode&)>;
-  SimpleActionNode(NodeConfig config, Function fn) : SyncActionNode(std::move(config)), fn_(std::move(fn)) {}
+  SimpleActionNode(NodeConfig config, Function fn)
+      : SyncActionNode(std::move(config)), fn_(std::move(fn)) {}
 
  protected:
   NodeStatus onTick() override { return fn_(*this); }
@@ -231,7 +239,8 @@ class SimpleActionNode final : public SyncActionNode {
 class SimpleConditionNode final : public ConditionNode {
  public:
   using Function = std::function<NodeStatus(TreeNode&)>;
-  SimpleConditionNode(NodeConfig config, Function fn) : ConditionNode(std::move(config)), fn_(std::move(fn)) {}
+  SimpleConditionNode(NodeConfig config, Function fn)
+      : ConditionNode(std::move(config)), fn_(std::move(fn)) {}
 
  protected:
   NodeStatus tick() override;
@@ -246,7 +255,7 @@ template <class T>
 Expected<T> TreeNode::getInput(std::string_view port_name) const {
   const PortBinding* b = port(port_name);
   std::string error;
-  if (b && b->entry) {
+  if (b && b->entry && b->info->direction != PortDirection::Output) {  // outputs: readPort refuses
     if (auto v = b->entry->get<T>(&error)) return std::move(*v);
     return Error{"port '" + std::string(port_name) + "' (" + b->text + "): " + error};
   }

@@ -12,10 +12,12 @@ namespace laserbt::bt {
 namespace {
 
 std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\n' || s.front() == '\r')) {
+  while (!s.empty() &&
+         (s.front() == ' ' || s.front() == '\t' || s.front() == '\n' || s.front() == '\r')) {
     s.remove_prefix(1);
   }
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\n' || s.back() == '\r')) {
+  while (!s.empty() &&
+         (s.back() == ' ' || s.back() == '\t' || s.back() == '\n' || s.back() == '\r')) {
     s.remove_suffix(1);
   }
   return s;
@@ -57,9 +59,9 @@ struct TypeRegistry {
   std::shared_mutex mutex;
   std::unordered_map<std::type_index, const TypeInfo*> by_type;
   TypeRegistry() {
-    for (const TypeInfo* t : {&typeInfo<bool>(), &typeInfo<int>(), &typeInfo<std::int64_t>(),
-                              &typeInfo<double>(), &typeInfo<std::string>(), &typeInfo<Vector3>(),
-                              &typeInfo<Pose>()}) {
+    for (const TypeInfo* t :
+         {&typeInfo<bool>(), &typeInfo<int>(), &typeInfo<std::int64_t>(), &typeInfo<double>(),
+          &typeInfo<std::string>(), &typeInfo<Vector3>(), &typeInfo<Pose>()}) {
       by_type.emplace(t->type, t);
     }
   }
@@ -171,7 +173,8 @@ const TypeInfo* findTypeInfo(std::type_index type) {
 
 std::optional<std::string> formatAny(const std::any& value) {
   if (!value.has_value()) return std::nullopt;
-  if (const TypeInfo* info = findTypeInfo(std::type_index(value.type()))) return info->format(value);
+  if (const TypeInfo* info = findTypeInfo(std::type_index(value.type())))
+    return info->format(value);
   return std::nullopt;
 }
 

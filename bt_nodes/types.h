@@ -81,11 +81,11 @@ struct AnyType {};
 
 /// Run-time description of a port type.
 struct TypeInfo {
-  std::string name;          ///< as shown in the node model and in messages
-  std::type_index type;      ///< the C++ type held in std::any
-  std::any (*parse)(std::string_view);        ///< throws std::invalid_argument
-  std::string (*format)(const std::any&);     ///< value must hold `type`
-  bool is_any = false;       ///< accepts every type
+  std::string name;                        ///< as shown in the node model and in messages
+  std::type_index type;                    ///< the C++ type held in std::any
+  std::any (*parse)(std::string_view);     ///< throws std::invalid_argument
+  std::string (*format)(const std::any&);  ///< value must hold `type`
+  bool is_any = false;                     ///< accepts every type
 };
 
 template <class T>
@@ -93,7 +93,9 @@ const TypeInfo& typeInfo() {
   static const TypeInfo info{
       Convert<T>::name, std::type_index(typeid(T)),
       [](std::string_view s) -> std::any { return Convert<T>::fromString(s); },
-      [](const std::any& a) -> std::string { return Convert<T>::toString(std::any_cast<const T&>(a)); },
+      [](const std::any& a) -> std::string {
+        return Convert<T>::toString(std::any_cast<const T&>(a));
+      },
       false};
   return info;
 }

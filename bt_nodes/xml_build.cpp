@@ -23,7 +23,8 @@ class Builder {
   }
 
  private:
-  std::unique_ptr<TreeNode> node(const Element& e, Blackboard& scope, const std::string& parent_path) {
+  std::unique_ptr<TreeNode> node(const Element& e, Blackboard& scope,
+                                 const std::string& parent_path) {
     const NodeId nid = nodeIdOf(e);
     NodeConfig config;
     config.registration_id = nid.id;
@@ -52,7 +53,8 @@ class Builder {
         continue;
       }
       if (const auto key = blackboardKey(b.text)) {
-        const bool text_input = p.direction == PortDirection::Input && p.type->type == typeid(std::string);
+        const bool text_input =
+            p.direction == PortDirection::Input && p.type->type == typeid(std::string);
         b.entry = &scope.getOrCreateEntry(*key, text_input ? typeInfo<AnyType>() : *p.type);
       } else if (p.direction != PortDirection::Output) {
         b.literal = p.type->parse(b.text);
@@ -68,7 +70,8 @@ class Builder {
     return n;
   }
 
-  std::unique_ptr<TreeNode> subtree(const Element& e, const std::string& id, NodeConfig config, Blackboard& scope) {
+  std::unique_ptr<TreeNode> subtree(const Element& e, const std::string& id, NodeConfig config,
+                                    Blackboard& scope) {
     const TreeDefinition& t = *doc_.findTree(id);
     auto child_scope = Blackboard::create(shared(scope));
     blackboards_.push_back(child_scope);
@@ -126,8 +129,8 @@ class Builder {
 
 }  // namespace
 
-Tree build(const Document& doc, const std::string& main_tree, const NodeRegistry& registry, const Clock& clock,
-           Blackboard::Ptr blackboard) {
+Tree build(const Document& doc, const std::string& main_tree, const NodeRegistry& registry,
+           const Clock& clock, Blackboard::Ptr blackboard) {
   return Builder(doc, registry, clock).build(main_tree, std::move(blackboard));
 }
 

@@ -39,7 +39,8 @@ struct Document {
 };
 
 /// Parses the top file (from disk when `text` is null) and its includes.
-Document parse(const std::filesystem::path& path, const std::string* text, const LoadOptions& options);
+Document parse(const std::filesystem::path& path, const std::string* text,
+               const LoadOptions& options);
 
 /// Checks the document against the registry; adds diagnostics; returns the main tree ID.
 std::string validate(Document& doc, const NodeRegistry& registry, const LoadOptions& options);
@@ -53,7 +54,7 @@ struct NodeId {
 NodeId nodeIdOf(const Element& e);
 
 /// Instantiates a validated document.
-Tree build(const Document& doc, const std::string& main_tree, const NodeRegistry& registry, const Clock& clock,
-           Blackboard::Ptr blackboard);
+Tree build(const Document& doc, const std::string& main_tree, const NodeRegistry& registry,
+           const Clock& clock, Blackboard::Ptr blackboard);
 
 }  // namespace laserbt::bt::xml

@@ -13,8 +13,9 @@ std::string Diagnostic::toString() const {
 }
 
 bool ValidationReport::ok() const {
-  return std::none_of(diagnostics.begin(), diagnostics.end(),
-                      [](const Diagnostic& d) { return d.severity == Diagnostic::Severity::Error; });
+  return std::none_of(diagnostics.begin(), diagnostics.end(), [](const Diagnostic& d) {
+    return d.severity == Diagnostic::Severity::Error;
+  });
 }
 
 std::string ValidationReport::toString() const {
@@ -31,7 +32,8 @@ XmlLoader::XmlLoader(const NodeRegistry& registry, LoadOptions options)
 
 namespace {
 
-ValidationReport check(xml::Document& doc, const NodeRegistry& registry, const LoadOptions& options) {
+ValidationReport check(xml::Document& doc, const NodeRegistry& registry,
+                       const LoadOptions& options) {
   ValidationReport report;
   report.main_tree = xml::validate(doc, registry, options);
   for (const auto& t : doc.trees) report.tree_ids.push_back(t.id);
@@ -39,10 +41,11 @@ ValidationReport check(xml::Document& doc, const NodeRegistry& registry, const L
   auto file_rank = [&](const std::string& f) {
     return std::find(doc.files.begin(), doc.files.end(), f) - doc.files.begin();
   };
-  std::stable_sort(doc.diagnostics.begin(), doc.diagnostics.end(), [&](const Diagnostic& a, const Diagnostic& b) {
-    const auto fa = file_rank(a.file), fb = file_rank(b.file);
-    return fa != fb ? fa < fb : a.line < b.line;
-  });
+  std::stable_sort(doc.diagnostics.begin(), doc.diagnostics.end(),
+                   [&](const Diagnostic& a, const Diagnostic& b) {
+                     const auto fa = file_rank(a.file), fb = file_rank(b.file);
+                     return fa != fb ? fa < fb : a.line < b.line;
+                   });
   report.diagnostics = doc.diagnostics;
   return report;
 }
@@ -60,7 +63,8 @@ ValidationReport XmlLoader::validateText(std::string_view xml, const std::string
   return check(doc, registry_, options_);
 }
 
-Tree XmlLoader::buildFromFile(const std::filesystem::path& file, const Clock& clock, Blackboard::Ptr blackboard) const {
+Tree XmlLoader::buildFromFile(const std::filesystem::path& file, const Clock& clock,
+                              Blackboard::Ptr blackboard) const {
   auto doc = xml::parse(file, nullptr, options_);
   auto report = check(doc, registry_, options_);
   if (!report.ok()) throw LoadError(std::move(report));

@@ -60,7 +60,8 @@ class XmlLoader {
   ValidationReport validateFile(const std::filesystem::path& file) const;
   /// The same for XML held in memory; `file_name` is used in messages and includes resolve
   /// relative to the current folder.
-  ValidationReport validateText(std::string_view xml, const std::string& file_name = "<text>") const;
+  ValidationReport validateText(std::string_view xml,
+                                const std::string& file_name = "<text>") const;
 
   /// Validates, then instantiates the main tree on `clock`. `blackboard` becomes the main
   /// tree's scope (a new one when null). Throws LoadError when the XML is invalid.

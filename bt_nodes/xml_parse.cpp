@@ -56,7 +56,8 @@ class Parser {
   }
 
  private:
-  void parseFile(const fs::path& path, const std::string* text, bool top, int from_file, int from_line) {
+  void parseFile(const fs::path& path, const std::string* text, bool top, int from_file,
+                 int from_line) {
     const int file = static_cast<int>(doc_.files.size());
     doc_.files.push_back(text ? path.string() : path.lexically_normal().string());
     std::string content;
@@ -66,8 +67,9 @@ class Parser {
       return;
     }
     if (content.size() > options_.max_file_bytes) {
-      doc_.error(file, 1, "file is " + std::to_string(content.size()) + " bytes, larger than the limit of " +
-                              std::to_string(options_.max_file_bytes));
+      doc_.error(file, 1,
+                 "file is " + std::to_string(content.size()) + " bytes, larger than the limit of " +
+                     std::to_string(options_.max_file_bytes));
       return;
     }
     tinyxml2::XMLDocument xml;
@@ -77,7 +79,8 @@ class Parser {
       // tinyxml2 repeats the line in its text; the diagnostic carries it already.
       if (const auto pos = what.find(": "); pos != std::string::npos) what = what.substr(pos + 2);
       doc_.error(file, std::max(1, xml.ErrorLineNum()),
-                 std::string("malformed XML (") + xml.ErrorName() + ")" + (what.empty() ? "" : ": " + what));
+                 std::string("malformed XML (") + xml.ErrorName() + ")" +
+                     (what.empty() ? "" : ": " + what));
       return;
     }
     const tinyxml2::XMLElement* root = xml.RootElement();
@@ -86,15 +89,18 @@ class Parser {
       return;
     }
     if (std::string_view(root->Name()) != "root") {
-      doc_.error(file, root->GetLineNum(), "the top element must be <root>, not <" + std::string(root->Name()) + ">");
+      doc_.error(file, root->GetLineNum(),
+                 "the top element must be <root>, not <" + std::string(root->Name()) + ">");
       return;
     }
     const char* format = root->Attribute("BTCPP_format");
     if (!format) {
-      doc_.warning(file, root->GetLineNum(), "missing BTCPP_format attribute; reading the file as version 4");
+      doc_.warning(file, root->GetLineNum(),
+                   "missing BTCPP_format attribute; reading the file as version 4");
     } else if (std::string_view(format) != "4") {
       doc_.error(file, root->GetLineNum(),
-                 "BTCPP_format=\"" + std::string(format) + "\" is not supported; this engine reads version 4");
+                 "BTCPP_format=\"" + std::string(format) +
+                     "\" is not supported; this engine reads version 4");
     }
     if (top) {
       if (const char* main = root->Attribute("main_tree_to_execute")) {
@@ -102,7 +108,8 @@ class Parser {
         doc_.main_line = root->GetLineNum();
       }
     }
-    for (const tinyxml2::XMLElement* c = root->FirstChildElement(); c; c = c->NextSiblingElement()) {
+    for (const tinyxml2::XMLElement* c = root->FirstChildElement(); c;
+         c = c->NextSiblingElement()) {
       const std::string_view tag = c->Name();
       if (tag == "BehaviorTree") {
         addTree(*c, file, path);
@@ -112,13 +119,15 @@ class Parser {
         // Editor metadata; the registry is the authority on node types.
       } else {
         doc_.error(file, c->GetLineNum(),
-                   "unexpected element <" + std::string(tag) + "> in <root>; expected <BehaviorTree>, <include> or "
-                   "<TreeNodesModel>");
+                   "unexpected element <" + std::string(tag) +
+                       "> in <root>; expected <BehaviorTree>, <include> or "
+                       "<TreeNodesModel>");
       }
     }
   }
 
-  bool readFile(const fs::path& path, int file, int from_file, int from_line, std::string& content) {
+  bool readFile(const fs::path& path, int file, int from_file, int from_line,
+                std::string& content) {
     std::error_code ec;
     if (fs::is_directory(path, ec)) {
       report(file, from_file, from_line, "'" + path.string() + "' is a folder, not a tree file");
@@ -131,8 +140,9 @@ class Parser {
     }
     const auto size = fs::file_size(path, ec);
     if (!ec && size > options_.max_file_bytes) {
-      doc_.error(file, 1, "file is " + std::to_string(size) + " bytes, larger than the limit of " +
-                              std::to_string(options_.max_file_bytes));
+      doc_.error(file, 1,
+                 "file is " + std::to_string(size) + " bytes, larger than the limit of " +
+                     std::to_string(options_.max_file_bytes));
       return false;
     }
     std::ostringstream ss;
@@ -175,7 +185,8 @@ class Parser {
   void include(const tinyxml2::XMLElement& x, int file, const fs::path& from, bool from_text) {
     const int line = x.GetLineNum();
     if (x.Attribute("ros_pkg")) {
-      doc_.error(file, line, "<include ros_pkg=...> needs ROS; give a path relative to this file instead");
+      doc_.error(file, line,
+                 "<include ros_pkg=...> needs ROS; give a path relative to this file instead");
       return;
     }
     const char* rel = x.Attribute("path");
@@ -185,23 +196,28 @@ class Parser {
     }
     const fs::path base = from_text ? fs::current_path() : canonicalOrAbsolute(from).parent_path();
     const fs::path target = canonicalOrAbsolute(base / rel);
-    const bool allowed = std::any_of(roots_.begin(), roots_.end(), [&](const fs::path& r) { return isWithin(target, r); });
+    const bool allowed = std::any_of(roots_.begin(), roots_.end(),
+                                     [&](const fs::path& r) { return isWithin(target, r); });
     if (!allowed) {
-      doc_.error(file, line, "include '" + std::string(rel) + "' resolves to '" + target.string() +
-                                 "', outside the allowed folders");
+      doc_.error(file, line,
+                 "include '" + std::string(rel) + "' resolves to '" + target.string() +
+                     "', outside the allowed folders");
       return;
     }
     std::error_code ec;
     if (!fs::exists(target, ec)) {
-      doc_.error(file, line, "included file '" + std::string(rel) + "' does not exist (looked for '" +
-                                 target.string() + "')");
+      doc_.error(file, line,
+                 "included file '" + std::string(rel) + "' does not exist (looked for '" +
+                     target.string() + "')");
       return;
     }
     const fs::path self = from_text ? fs::path() : canonicalOrAbsolute(from);
     if (std::find(stack_.begin(), stack_.end(), target) != stack_.end() || target == self) {
       std::string chain;
       for (const auto& p : stack_) chain += p.filename().string() + " -> ";
-      doc_.error(file, line, "include cycle: " + chain + self.filename().string() + " -> " + target.filename().string());
+      doc_.error(file, line,
+                 "include cycle: " + chain + self.filename().string() + " -> " +
+                     target.filename().string());
       return;
     }
     if (std::find(done_.begin(), done_.end(), target) != done_.end()) return;  // diamond: read once

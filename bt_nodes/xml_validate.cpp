@@ -13,7 +13,8 @@
 namespace laserbt::bt::xml {
 namespace {
 
-constexpr std::string_view kExplicitTags[] = {"Action", "Condition", "Control", "Decorator", "SubTree"};
+constexpr std::string_view kExplicitTags[] = {"Action", "Condition", "Control", "Decorator",
+                                              "SubTree"};
 
 std::string join(const std::vector<std::string>& items) {
   std::string out;
@@ -68,8 +69,9 @@ class Validator {
     for (const auto& t : doc_.trees) {
       tree_ = &t;
       if (t.roots.size() != 1) {
-        doc_.error(t.file, t.line, "BehaviorTree '" + t.id + "' must have exactly one root node, it has " +
-                                       std::to_string(t.roots.size()));
+        doc_.error(t.file, t.line,
+                   "BehaviorTree '" + t.id + "' must have exactly one root node, it has " +
+                       std::to_string(t.roots.size()));
       }
       for (const auto& r : t.roots) element(r, 1);
     }
@@ -100,11 +102,24 @@ class Validator {
       doc_.error(e.file, e.line, msg);
     } else {
       if (nid.explicit_kind && *nid.explicit_kind != m->kind) {
-        doc_.error(e.file, e.line, "'" + nid.id + "' is a " + std::string(toString(m->kind)) + ", not a " +
-                                       std::string(toString(*nid.explicit_kind)));
+        auto article = [](NodeKind k) { return k == NodeKind::Action ? "an " : "a "; };
+        doc_.error(e.file, e.line,
+                   "'" + nid.id + "' is " + article(m->kind) + std::string(toString(m->kind)) +
+                       ", not " + article(*nid.explicit_kind) +
+                       std::string(toString(*nid.explicit_kind)));
       }
       childCount(e, *m);
       ports(e, *m, nid.explicit_form);
+      if (m->check) {
+        StaticNode view;
+        view.children = static_cast<int>(e.children.size());
+        view.literal = [&e](std::string_view port) -> const std::string* {
+          const std::string* v = e.attribute(port);
+          return v && !blackboardKey(*v) ? v : nullptr;
+        };
+        if (const std::string why = m->check(view); !why.empty())
+          doc_.error(e.file, e.line, "'" + m->id + "': " + why);
+      }
     }
     for (const auto& c : e.children) element(c, depth + 1);
   }
@@ -118,21 +133,26 @@ class Validator {
     if (m.max_children == 0) {
       expected = "no children";
     } else if (m.min_children == m.max_children) {
-      expected = "exactly " + std::to_string(m.min_children) + (m.min_children == 1 ? " child" : " children");
+      expected = "exactly " + std::to_string(m.min_children) +
+                 (m.min_children == 1 ? " child" : " children");
     } else if (m.max_children < 0) {
-      expected = "at least " + std::to_string(m.min_children) + (m.min_children == 1 ? " child" : " children");
+      expected = "at least " + std::to_string(m.min_children) +
+                 (m.min_children == 1 ? " child" : " children");
     } else {
-      expected = std::to_string(m.min_children) + " to " + std::to_string(m.max_children) + " children";
+      expected =
+          std::to_string(m.min_children) + " to " + std::to_string(m.max_children) + " children";
     }
-    doc_.error(e.file, e.line, std::string(toString(m.kind)) + " '" + m.id + "' takes " + expected + ", it has " +
-                                   std::to_string(n));
+    doc_.error(e.file, e.line,
+               std::string(toString(m.kind)) + " '" + m.id + "' takes " + expected + ", it has " +
+                   std::to_string(n));
   }
 
   void hookScript(const Element& e, const std::string& attribute, const std::string& code) {
     auto parsed = script::Script::parse(code);
     if (auto* err = std::get_if<script::ParseError>(&parsed)) {
-      doc_.error(e.file, e.line, "script in " + attribute + ", column " + std::to_string(err->column) + ": " +
-                                     err->message);
+      doc_.error(e.file, e.line,
+                 "script in " + attribute + ", column " + std::to_string(err->column) + ": " +
+                     err->message);
     }
   }
 
@@ -166,22 +186,25 @@ class Validator {
     for (const auto& p : m.ports) {
       if (given.count(p.name)) continue;
       if (p.required()) {
-        doc_.error(e.file, e.line, "'" + m.id + "' needs port '" + p.name + "' (" + p.type->name + ")" +
-                                       (p.description.empty() ? "" : ": " + p.description));
+        doc_.error(e.file, e.line,
+                   "'" + m.id + "' needs port '" + p.name + "' (" + p.type->name + ")" +
+                       (p.description.empty() ? "" : ": " + p.description));
       } else if (p.default_value) {
         if (const auto key = blackboardKey(*p.default_value)) use(e, m, p, std::string(*key));
       }
     }
   }
 
-  void portValue(const Element& e, const NodeManifest& m, const PortInfo& p, const std::string& value) {
+  void portValue(const Element& e, const NodeManifest& m, const PortInfo& p,
+                 const std::string& value) {
     if (const auto key = blackboardKey(value)) {
       use(e, m, p, std::string(*key));
       return;
     }
     if (p.direction == PortDirection::Output) {
-      doc_.error(e.file, e.line, "output port '" + p.name + "' of '" + m.id + "' must name a blackboard key like {" +
-                                     p.name + "}, not '" + value + "'");
+      doc_.error(e.file, e.line,
+                 "output port '" + p.name + "' of '" + m.id +
+                     "' must name a blackboard key like {" + p.name + "}, not '" + value + "'");
       return;
     }
     if (p.is_script) {
@@ -189,13 +212,19 @@ class Validator {
       return;
     }
     if (value.find('{') != std::string::npos && value.find('}') != std::string::npos) {
-      doc_.error(e.file, e.line, "port '" + p.name + "' of '" + m.id + "': '" + value +
-                                     "' is not a valid blackboard reference (write {key} with no spaces)");
+      doc_.error(e.file, e.line,
+                 "port '" + p.name + "' of '" + m.id + "': '" + value +
+                     "' is not a valid blackboard reference (write {key} with no spaces)");
       return;
     }
     if (p.type->is_any) return;
     try {
-      p.type->parse(value);
+      const std::any parsed = p.type->parse(value);
+      if (p.check) {
+        if (const std::string why = p.check(parsed); !why.empty()) {
+          doc_.error(e.file, e.line, "port '" + p.name + "' of '" + m.id + "': " + why);
+        }
+      }
     } catch (const std::invalid_argument& ex) {
       doc_.error(e.file, e.line, "port '" + p.name + "' of '" + m.id + "': " + ex.what());
     }
@@ -207,7 +236,8 @@ class Validator {
       tree.clear();
       key.erase(0, 1);
     }
-    uses_.push_back({tree, key, p.type, p.direction != PortDirection::Input, e.file, e.line, m.id + "." + p.name});
+    uses_.push_back({tree, key, p.type, p.direction != PortDirection::Input, e.file, e.line,
+                     m.id + "." + p.name});
   }
 
   void subtree(const Element& e, const std::string& id) {
@@ -215,14 +245,16 @@ class Validator {
       doc_.error(e.file, e.line, "<SubTree> needs an ID attribute");
       return;
     }
-    if (!e.children.empty()) doc_.error(e.file, e.line, "<SubTree ID=\"" + id + "\"> must not have children");
+    if (!e.children.empty())
+      doc_.error(e.file, e.line, "<SubTree ID=\"" + id + "\"> must not have children");
     const TreeDefinition* target = doc_.findTree(id);
     if (!target) {
       std::vector<std::string> ids;
       for (const auto& t : doc_.trees) ids.push_back(t.id);
       std::string msg = "SubTree '" + id + "' does not exist";
       const std::string hint = nearest(id, ids);
-      msg += hint.empty() ? (ids.empty() ? "" : "; trees: " + join(ids)) : "; did you mean '" + hint + "'?";
+      msg += hint.empty() ? (ids.empty() ? "" : "; trees: " + join(ids))
+                          : "; did you mean '" + hint + "'?";
       doc_.error(e.file, e.line, msg);
       return;
     }
@@ -259,16 +291,22 @@ class Validator {
     }
   }
 
-  void findCycle(const std::string& id, std::vector<std::string>& stack, std::set<std::string>& reported) {
+  void findCycle(const std::string& id, std::vector<std::string>& stack,
+                 std::set<std::string>& reported) {
     if (stack.size() > doc_.trees.size()) return;
     stack.push_back(id);
     for (const auto& edge : edges_[id]) {
       if (edge.to == stack.front()) {
         std::string chain;
         for (const auto& s : stack) chain += s + " -> ";
-        if (reported.insert(stack.front()).second) {
-          doc_.error(edge.file, edge.line,
-                     "tree '" + stack.front() + "' contains itself through SubTree: " + chain + edge.to);
+        std::vector<std::string> members = stack;
+        std::sort(members.begin(), members.end());
+        std::string cycle_key;
+        for (const auto& m : members) cycle_key += m + "\n";
+        if (reported.insert(cycle_key).second) {
+          doc_.error(
+              edge.file, edge.line,
+              "tree '" + stack.front() + "' contains itself through SubTree: " + chain + edge.to);
         }
       } else if (std::find(stack.begin(), stack.end(), edge.to) == stack.end()) {
         findCycle(edge.to, stack, reported);
@@ -288,7 +326,8 @@ class Validator {
           parent[k] = r;
           return r;
         };
-    auto unite = [&](const std::pair<std::string, std::string>& a, const std::pair<std::string, std::string>& b) {
+    auto unite = [&](const std::pair<std::string, std::string>& a,
+                     const std::pair<std::string, std::string>& b) {
       const auto ra = find(a), rb = find(b);
       if (ra != rb) parent[ra] = rb;
     };
@@ -308,8 +347,9 @@ class Validator {
       std::set<std::string> remapped;
       for (const auto& [inner, outer] : s.remap) {
         remapped.insert(inner);
-        unite({s.child, inner}, outer.front() == '@' ? std::pair<std::string, std::string>{"", outer.substr(1)}
-                                                     : std::pair<std::string, std::string>{s.parent, outer});
+        unite({s.child, inner}, outer.front() == '@'
+                                    ? std::pair<std::string, std::string>{"", outer.substr(1)}
+                                    : std::pair<std::string, std::string>{s.parent, outer});
       }
       if (s.autoremap) {
         for (const auto& k : keys[s.child]) {
@@ -328,9 +368,10 @@ class Validator {
       auto [it, inserted] = first.emplace(root, &u);
       if (inserted || it->second->type->type == u.type->type) continue;
       const KeyUse& f = *it->second;
-      doc_.error(u.file, u.line, "blackboard key '" + u.key + "' is used as " + u.type->name + " by " + u.where +
-                                     " but as " + f.type->name + " by " + f.where + " at " + doc_.files[f.file] +
-                                     ":" + std::to_string(f.line));
+      doc_.error(u.file, u.line,
+                 "blackboard key '" + u.key + "' is used as " + u.type->name + " by " + u.where +
+                     " but as " + f.type->name + " by " + f.where + " at " + doc_.files[f.file] +
+                     ":" + std::to_string(f.line));
     }
   }
 
@@ -348,7 +389,8 @@ class Validator {
       if (doc_.findTree(wanted)) return wanted;
       if (!doc_.files.empty()) {
         doc_.error(0, chosen_by_option ? 0 : doc_.main_line,
-                   "main tree '" + wanted + "' does not exist" + (ids.empty() ? "" : "; trees: " + join(ids)));
+                   "main tree '" + wanted + "' does not exist" +
+                       (ids.empty() ? "" : "; trees: " + join(ids)));
       }
       return {};
     }
@@ -357,14 +399,16 @@ class Validator {
       if (!doc_.files.empty() && !hasErrors()) doc_.error(0, 1, "no <BehaviorTree> found");
       return {};
     }
-    doc_.error(0, 1, "several trees (" + join(ids) +
-                         ") and no main_tree_to_execute: say which one runs (or pass --tree)");
+    doc_.error(0, 1,
+               "several trees (" + join(ids) +
+                   ") and no main_tree_to_execute: say which one runs (or pass --tree)");
     return {};
   }
 
   bool hasErrors() const {
-    return std::any_of(doc_.diagnostics.begin(), doc_.diagnostics.end(),
-                       [](const Diagnostic& d) { return d.severity == Diagnostic::Severity::Error; });
+    return std::any_of(doc_.diagnostics.begin(), doc_.diagnostics.end(), [](const Diagnostic& d) {
+      return d.severity == Diagnostic::Severity::Error;
+    });
   }
 
   struct Edge {

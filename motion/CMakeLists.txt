@@ -16,6 +16,7 @@ add_library(laserbt_motion
   trajectory.cpp
   planner.cpp
   twist_controller.cpp
+  motion_config.cpp
 )
 add_library(laserbt::motion ALIAS laserbt_motion)
 target_compile_definitions(laserbt_motion PRIVATE

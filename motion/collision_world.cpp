@@ -67,7 +67,6 @@ double segmentBoxDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
       best = dist2;
       best_t = t;
     }
-    if (t1 == t0) break;
   }
   if (t_out) *t_out = best_t;
   return std::sqrt(best);
@@ -174,7 +173,8 @@ void CollisionWorld::setOccupancy(const octomap::OcTree& tree) {
     const octomap::point3d c = it.getCoordinate();
     const double h = 0.5 * it.getSize();
     const Eigen::Vector3d centre(c.x(), c.y(), c.z());
-    voxels.emplace_back(centre - Eigen::Vector3d::Constant(h), centre + Eigen::Vector3d::Constant(h));
+    voxels.emplace_back(centre - Eigen::Vector3d::Constant(h),
+                        centre + Eigen::Vector3d::Constant(h));
   }
   setOccupiedVoxels(voxels);
 }
@@ -201,7 +201,8 @@ void CollisionWorld::buildGrid() {
   while ((extent / cell).array().ceil().prod() > 4e6) cell *= 2.0;
   params_.grid_cell_size = cell;
   grid_origin_ = all.min();
-  for (int i = 0; i < 3; ++i) grid_dims_[i] = std::max(1, static_cast<int>(std::ceil(extent[i] / cell)));
+  for (int i = 0; i < 3; ++i)
+    grid_dims_[i] = std::max(1, static_cast<int>(std::ceil(extent[i] / cell)));
   const std::size_t cells = static_cast<std::size_t>(grid_dims_.prod());
   std::vector<std::uint32_t> count(cells + 1, 0);
   auto cellRange = [&](const Eigen::AlignedBox3d& b, Eigen::Vector3i& lo, Eigen::Vector3i& hi) {
@@ -274,7 +275,8 @@ bool CollisionWorld::firstHit(CollisionReport* report) const {
       if (!outside) {
         for (int z = lo.z(); z <= hi.z(); ++z) {
           for (int y = lo.y(); y <= hi.y(); ++y) {
-            const std::size_t row = (static_cast<std::size_t>(z) * grid_dims_[1] + y) * grid_dims_[0];
+            const std::size_t row =
+                (static_cast<std::size_t>(z) * grid_dims_[1] + y) * grid_dims_[0];
             for (std::size_t c = row + lo.x(); c <= row + hi.x(); ++c) {
               for (std::uint32_t k = grid_start_[c]; k < grid_start_[c + 1]; ++k) {
                 const Eigen::AlignedBox3d& v = voxels_[grid_items_[k]];

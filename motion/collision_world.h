@@ -34,14 +34,14 @@ struct CollisionBox {
 };
 
 struct CollisionWorldParams {
-  double robot_padding = 0.005;   ///< [m] added to every robot capsule radius (not self checks)
-  double box_padding = 0.0;       ///< [m] added to every static box half-size
-  double octree_padding = 0.01;   ///< [m] added to every occupied voxel half-size
-  double grid_cell_size = 0.08;   ///< [m] cell edge of the voxel grid
+  double robot_padding = 0.005;  ///< [m] added to every robot capsule radius (not self checks)
+  double box_padding = 0.0;      ///< [m] added to every static box half-size
+  double octree_padding = 0.01;  ///< [m] added to every occupied voxel half-size
+  double grid_cell_size = 0.08;  ///< [m] cell edge of the voxel grid
   /// Gripper joint position assumed for checks [m]; negative: its upper limit (widest open,
   /// the safest assumption while the gripper moves).
   double gripper_position = -1.0;
-  bool self_collision = true;     ///< check link pairs outside the allowed list
+  bool self_collision = true;  ///< check link pairs outside the allowed list
 };
 
 /// Nearest pair found by CollisionWorld::distance().
@@ -61,6 +61,8 @@ struct CollisionReport {
   std::string obstacle;    ///< box name, "occupancy map", or the other link's name
 };
 
+/// Not thread-safe (scratch buffers): give the planner and the twist controller loop their own
+/// copies (the class is copyable; copies share only the RobotModel, which must outlive them).
 class CollisionWorld final : public CollisionChecker {
  public:
   /// Throws std::invalid_argument on negative padding or a non-positive cell size.
@@ -85,7 +87,8 @@ class CollisionWorld final : public CollisionChecker {
   /// Smallest distance [m] between the padded robot and the world (boxes, voxels) and, when
   /// self_collision is on, between non-allowed link pairs; at most `max_distance` (obstacles
   /// farther away are not looked at, and max_distance is returned when nothing is nearer).
-  double distance(const JointVector& q, double max_distance, DistanceResult* nearest = nullptr) const;
+  double distance(const JointVector& q, double max_distance,
+                  DistanceResult* nearest = nullptr) const;
 
   /// True when p_Base [m] is inside a (padded) box or voxel.
   bool pointInObstacle(const Eigen::Vector3d& p_Base) const override;
@@ -131,7 +134,8 @@ class CollisionWorld final : public CollisionChecker {
 /// Distance [m] from segment a..b to an axis-aligned box [lo, hi]; `t` gets the segment
 /// parameter of the nearest point (0 at a, 1 at b). Exact up to 1e-9 m.
 double segmentBoxDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                          const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double* t = nullptr);
+                          const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                          double* t = nullptr);
 /// Distance [m] between segments p0..p1 and q0..q1; s and t get the nearest points' parameters.
 double segmentSegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                               const Eigen::Vector3d& q0, const Eigen::Vector3d& q1,

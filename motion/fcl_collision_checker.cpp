@@ -37,7 +37,8 @@ struct FclCollisionChecker::Impl {
 
 FclCollisionChecker::FclCollisionChecker(const RobotModel& model, FclCheckerParams params)
     : impl_(std::make_unique<Impl>(model, params)) {
-  if (impl_->params.gripper_position < 0.0) impl_->params.gripper_position = model.gripperJoint().upper;
+  if (impl_->params.gripper_position < 0.0)
+    impl_->params.gripper_position = model.gripperJoint().upper;
   const auto& caps = model.collisionCapsules();
   for (const auto& c : caps) {
     Impl::RobotShape shape;
@@ -70,7 +71,8 @@ FclCollisionChecker::~FclCollisionChecker() = default;
 
 void FclCollisionChecker::addBox(const CollisionBox& box) {
   if (!(box.size.array() > 0.0).all()) {
-    throw std::invalid_argument("FclCollisionChecker: box '" + box.name + "' needs a positive size");
+    throw std::invalid_argument("FclCollisionChecker: box '" + box.name +
+                                "' needs a positive size");
   }
   Impl::WorldShape shape;
   shape.ignores.assign(impl_->model.linkNames().size(), 0);

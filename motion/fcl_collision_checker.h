@@ -16,9 +16,9 @@ class OcTree;
 namespace laserbt::motion {
 
 struct FclCheckerParams {
-  double robot_padding = 0.0;     ///< [m] added to every robot capsule radius (world checks)
-  double gripper_position = -1.0; ///< gripper joint position [m]; negative: its upper limit
-  bool self_collision = true;     ///< check link pairs outside the allowed list
+  double robot_padding = 0.0;      ///< [m] added to every robot capsule radius (world checks)
+  double gripper_position = -1.0;  ///< gripper joint position [m]; negative: its upper limit
+  bool self_collision = true;      ///< check link pairs outside the allowed list
 };
 
 class FclCollisionChecker final : public CollisionChecker {

@@ -57,8 +57,7 @@ Eigen::Matrix3d topGraspRotation(double yaw) {
   return R;
 }
 
-IkSolver::IkSolver(const RobotModel& model, IkOptions options)
-    : model_(model), options_(options) {}
+IkSolver::IkSolver(const RobotModel& model, IkOptions options) : model_(model), options_(options) {}
 
 void IkSolver::analyticBranches(const Eigen::Isometry3d& X_BaseTool, const JointVector& seed,
                                 std::vector<JointVector>& out) const {
@@ -85,8 +84,7 @@ void IkSolver::analyticBranches(const Eigen::Isometry3d& X_BaseTool, const Joint
                           : std::atan2(c.y(), c.x()) - std::atan2(d, u);
     for (int elbow = 0; elbow < 2; ++elbow) {
       const double q3 = elbow ? -q3_abs : q3_abs;
-      const double q2 =
-          std::atan2(u, h) - std::atan2(b * std::sin(q3), a + b * std::cos(q3));
+      const double q2 = std::atan2(u, h) - std::atan2(b * std::sin(q3), a + b * std::cos(q3));
       const Eigen::Matrix3d R03 = (Eigen::AngleAxisd(q1, Eigen::Vector3d::UnitZ()) *
                                    Eigen::AngleAxisd(q2 + q3, Eigen::Vector3d::UnitY()))
                                       .toRotationMatrix();

@@ -51,7 +51,8 @@ class IkSolver {
   /// Top grasp: tool origin at p_BaseTool with the tool z axis along -z of the base; the yaw
   /// about that axis is free (chosen near the seed's).
   IkStatus solveTopGrasp(const Eigen::Vector3d& p_BaseTool, const JointVector& seed,
-                         std::vector<JointVector>& solutions, const ConfigurationFilter& filter = {},
+                         std::vector<JointVector>& solutions,
+                         const ConfigurationFilter& filter = {},
                          std::mt19937_64* rng = nullptr) const;
 
   /// Newton polish of q towards the pose (no limits); true when within tolerance.

@@ -109,7 +109,8 @@ class ResolutionMotionValidator final : public ob::MotionValidator {
     for (int i = 1; i <= n; ++i) {
       if (checker_.inCollision(a + (b - a) * (static_cast<double>(i) / n))) {
         last_valid.second = static_cast<double>(i - 1) / n;
-        if (last_valid.first != nullptr) fromJoints(a + (b - a) * last_valid.second, last_valid.first);
+        if (last_valid.first != nullptr)
+          fromJoints(a + (b - a) * last_valid.second, last_valid.first);
         ++invalid_;
         return false;
       }
@@ -181,7 +182,10 @@ struct Planner::Ompl {
 
 Planner::Planner(const RobotModel& model, const CollisionChecker& checker, PlannerParams params,
                  const Clock* clock)
-    : model_(model), checker_(checker), params_(std::move(params)), clock_(clock),
+    : model_(model),
+      checker_(checker),
+      params_(std::move(params)),
+      clock_(clock),
       ompl_(std::make_unique<Ompl>(model)) {
   const auto& factories = plannerFactories();
   const auto it = std::find_if(factories.begin(), factories.end(),
@@ -189,8 +193,8 @@ Planner::Planner(const RobotModel& model, const CollisionChecker& checker, Plann
   if (it == factories.end()) {
     std::string known;
     for (const auto& f : factories) known += (known.empty() ? "" : ", ") + f.first;
-    throw std::invalid_argument("Planner: unknown planner '" + params_.planner + "' (known: " +
-                                known + ")");
+    throw std::invalid_argument("Planner: unknown planner '" + params_.planner +
+                                "' (known: " + known + ")");
   }
   if (!(params_.motion_resolution > 0.0) || !(params_.velocity_scale > 0.0) ||
       params_.velocity_scale > 1.0 || !(params_.acceleration_scale > 0.0) ||
@@ -201,6 +205,7 @@ Planner::Planner(const RobotModel& model, const CollisionChecker& checker, Plann
                params_.motion_resolution, params_.velocity_scale, params_.acceleration_scale,
                params_.max_goal_configurations));
   }
+  // OMPL logs every query at INFO on stderr; its log level is process-wide.
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
   ompl_->factory = it->second;
   auto space = std::make_shared<ob::RealVectorStateSpace>(kArmDof);
@@ -298,11 +303,11 @@ PlanResult Planner::search(const JointVector& start, const std::vector<JointVect
   const ob::PlannerStatus status = planner->solve(ptc);
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
     result.status = PlanStatus::kNoPathFound;
-    result.reason = cancelled ? std::string("cancelled")
-                              : "no collision-free path found by " + params_.planner +
-                                    format(" within %.3f s or %.0f collision checks",
-                                           params_.timeout,
-                                           static_cast<double>(params_.max_collision_checks));
+    result.reason = cancelled
+                        ? std::string("cancelled")
+                        : "no collision-free path found by " + params_.planner +
+                              format(" within %.3f s or %.0f collision checks", params_.timeout,
+                                     static_cast<double>(params_.max_collision_checks));
     result.collision_checks = checker_.checkCount() - checks0;
     return result;
   }
@@ -317,7 +322,8 @@ PlanResult Planner::search(const JointVector& start, const std::vector<JointVect
       simplifier.reduceVertices(path);
     }
   }
-  for (std::size_t i = 0; i < path.getStateCount(); ++i) result.path.push_back(toJoints(path.getState(i)));
+  for (std::size_t i = 0; i < path.getStateCount(); ++i)
+    result.path.push_back(toJoints(path.getState(i)));
   result.collision_checks = checker_.checkCount() - checks0;
   return finish(std::move(result));
 }
@@ -335,7 +341,8 @@ bool Planner::startRefused(const JointVector& start, PlanResult& refused) const 
   if (checker_.inCollision(start)) {
     refused.status = PlanStatus::kStartInCollision;
     const std::string what = checker_.describeCollision(start);
-    refused.reason = "start configuration is in collision" + (what.empty() ? "" : " (" + what + ")");
+    refused.reason =
+        "start configuration is in collision" + (what.empty() ? "" : " (" + what + ")");
     return true;
   }
   return false;

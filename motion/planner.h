@@ -53,7 +53,7 @@ struct PlannerParams {
   /// [m] no robot surface point moves more than this between two checked states of a motion
   /// (bounded with RobotModel::jointReach()); 1 cm cannot step over a 2 cm obstacle.
   double motion_resolution = 0.01;
-  bool try_direct_path = true;  ///< check the straight joint-space line before planning
+  bool try_direct_path = true;      ///< check the straight joint-space line before planning
   int max_goal_configurations = 4;  ///< IK solutions (nearest the start first) offered as goals
   double range = 0.0;               ///< [rad] planner step; 0: OMPL's default
   bool simplify = true;             ///< shortcut and drop redundant waypoints
@@ -67,10 +67,10 @@ struct PlannerParams {
 
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoPathFound;
-  std::string reason;                ///< human-readable; empty on success
-  std::vector<JointVector> path;     ///< waypoints, start first [rad]
-  Trajectory trajectory;             ///< timed path (empty unless success)
-  bool direct = false;               ///< the straight line was valid, no search needed
+  std::string reason;             ///< human-readable; empty on success
+  std::vector<JointVector> path;  ///< waypoints, start first [rad]
+  Trajectory trajectory;          ///< timed path (empty unless success)
+  bool direct = false;            ///< the straight line was valid, no search needed
   std::uint64_t collision_checks = 0;
 };
 

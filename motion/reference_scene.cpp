@@ -21,7 +21,8 @@ std::vector<CollisionBox> referenceSceneBoxes(const ReferenceSceneParams& params
   std::vector<CollisionBox> boxes;
   boxes.push_back(axisAlignedBox("table", {0.0, -0.6, -params.table_thickness}, {0.8, 0.6, 0.0},
                                  {"base_link"}));
-  if (params.include_user) boxes.push_back(axisAlignedBox("user", {0.95, -0.3, 0.0}, {1.4, 0.3, 0.9}));
+  if (params.include_user)
+    boxes.push_back(axisAlignedBox("user", {0.95, -0.3, 0.0}, {1.4, 0.3, 0.9}));
   return boxes;
 }
 

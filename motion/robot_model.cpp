@@ -53,9 +53,8 @@ std::map<std::string, double> readAccelerations(const std::string& xml, const st
     double a = 0.0;
     if (limit->QueryDoubleAttribute("acceleration", &a) == tinyxml2::XML_SUCCESS) {
       if (!(a > 0.0)) {
-        throw std::runtime_error(source + ":" + std::to_string(limit->GetLineNum()) +
-                                 ": joint '" + name + "': acceleration must be > 0, got " +
-                                 std::to_string(a));
+        throw std::runtime_error(source + ":" + std::to_string(limit->GetLineNum()) + ": joint '" +
+                                 name + "': acceleration must be > 0, got " + std::to_string(a));
       }
       out[name] = a;
     }
@@ -177,8 +176,7 @@ RobotModel RobotModelBuilder::build(const urdf::ModelInterface& urdf, const std:
       throw std::runtime_error(source + ": more than " + std::to_string(kArmDof) +
                                " movable joints between the root and '" + options.tool_link + "'");
     }
-    if (!uj->limits || !(uj->limits->upper > uj->limits->lower) ||
-        !(uj->limits->velocity > 0.0)) {
+    if (!uj->limits || !(uj->limits->upper > uj->limits->lower) || !(uj->limits->velocity > 0.0)) {
       throw std::runtime_error(source + ": joint '" + uj->name +
                                "' needs <limit lower < upper, velocity > 0>");
     }
@@ -304,7 +302,9 @@ RobotModel RobotModelBuilder::build(const urdf::ModelInterface& urdf, const std:
   // Allowed collisions: rigid groups, and groups joined by one movable joint.
   std::vector<int> group(link_count);
   std::iota(group.begin(), group.end(), 0);
-  std::function<int(int)> find = [&](int x) { return group[x] == x ? x : group[x] = find(group[x]); };
+  std::function<int(int)> find = [&](int x) {
+    return group[x] == x ? x : group[x] = find(group[x]);
+  };
   for (const auto& j : m.joints_) {
     if (j.type == RobotModel::Joint::Type::kFixed) group[find(j.child_link)] = find(j.parent_link);
   }

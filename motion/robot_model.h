@@ -87,9 +87,9 @@ class RobotModel {
 
   // --- joints ------------------------------------------------------------------------------
   const std::array<JointLimits, kArmDof>& armJoints() const { return arm_joints_; }
-  const JointVector& lowerLimits() const { return lower_; }          ///< [rad]
-  const JointVector& upperLimits() const { return upper_; }          ///< [rad]
-  const JointVector& maxVelocities() const { return max_velocity_; }  ///< [rad/s]
+  const JointVector& lowerLimits() const { return lower_; }                  ///< [rad]
+  const JointVector& upperLimits() const { return upper_; }                  ///< [rad]
+  const JointVector& maxVelocities() const { return max_velocity_; }         ///< [rad/s]
   const JointVector& maxAccelerations() const { return max_acceleration_; }  ///< [rad/s^2]
   /// True when lower - tolerance <= q <= upper + tolerance for all joints [rad].
   bool withinLimits(const JointVector& q, double tolerance = 0.0) const;
@@ -134,7 +134,7 @@ class RobotModel {
     Eigen::Isometry3d X_ParentJoint = Eigen::Isometry3d::Identity();
     Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< in the joint frame, unit
     enum class Type { kFixed, kRevolute, kPrismatic } type = Type::kFixed;
-    int variable = -1;  ///< 0..5 arm joint, kArmDof gripper, -1 fixed
+    int variable = -1;        ///< 0..5 arm joint, kArmDof gripper, -1 fixed
     double multiplier = 1.0;  ///< mimic: value = multiplier * variable + offset
     double offset = 0.0;
   };

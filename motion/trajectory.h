@@ -13,10 +13,10 @@ namespace laserbt::motion {
 
 /// State of the arm at one instant of a trajectory.
 struct TrajectorySample {
-  double time = 0.0;                                  ///< [s] since the start
-  JointVector position = JointVector::Zero();         ///< [rad]
-  JointVector velocity = JointVector::Zero();         ///< [rad/s]
-  JointVector acceleration = JointVector::Zero();     ///< [rad/s^2]
+  double time = 0.0;                               ///< [s] since the start
+  JointVector position = JointVector::Zero();      ///< [rad]
+  JointVector velocity = JointVector::Zero();      ///< [rad/s]
+  JointVector acceleration = JointVector::Zero();  ///< [rad/s^2]
 };
 
 class Trajectory {

@@ -25,8 +25,10 @@ TwistController::TwistController(const RobotModel& model, const CollisionWorld* 
   auto fail = [](const std::string& what) {
     throw std::invalid_argument("TwistController: " + what);
   };
-  if (!(p.watchdog_timeout > 0.0)) fail("watchdog_timeout must be > 0, got " + std::to_string(p.watchdog_timeout));
-  if (!(p.nominal_period > 0.0)) fail("nominal_period must be > 0, got " + std::to_string(p.nominal_period));
+  if (!(p.watchdog_timeout > 0.0))
+    fail("watchdog_timeout must be > 0, got " + std::to_string(p.watchdog_timeout));
+  if (!(p.nominal_period > 0.0))
+    fail("nominal_period must be > 0, got " + std::to_string(p.nominal_period));
   if (!(p.singularity_slowdown_threshold >= 1.0) ||
       !(p.singularity_halt_threshold > p.singularity_slowdown_threshold)) {
     fail("need 1 <= singularity_slowdown_threshold < singularity_halt_threshold, got " +
@@ -34,8 +36,8 @@ TwistController::TwistController(const RobotModel& model, const CollisionWorld* 
          std::to_string(p.singularity_halt_threshold));
   }
   if (!(p.joint_limit_margin > p.joint_limit_stop) || p.joint_limit_stop < 0.0) {
-    fail("need 0 <= joint_limit_stop < joint_limit_margin, got " + std::to_string(p.joint_limit_stop) +
-         " and " + std::to_string(p.joint_limit_margin));
+    fail("need 0 <= joint_limit_stop < joint_limit_margin, got " +
+         std::to_string(p.joint_limit_stop) + " and " + std::to_string(p.joint_limit_margin));
   }
   if (!(p.collision_slowdown_distance > p.collision_stop_distance)) {
     fail("need collision_stop_distance < collision_slowdown_distance, got " +
@@ -81,12 +83,12 @@ TwistStepResult TwistController::step(Timestamp now, const JointVector& q) {
 
   // 1. The commanded twist in the base frame, or zero when stale.
   Vector6 twist = Vector6::Zero();
-  const bool fresh =
-      has_command_ && toSeconds(now - command_.stamp) <= p.watchdog_timeout;
+  const bool fresh = has_command_ && toSeconds(now - command_.stamp) <= p.watchdog_timeout;
   if (fresh) {
     const Eigen::Matrix3d& R = X.linear();
-    const Eigen::Vector3d v = command_.linear_frame == TwistFrame::kTool ? Eigen::Vector3d(R * command_.linear)
-                                                                         : command_.linear;
+    const Eigen::Vector3d v = command_.linear_frame == TwistFrame::kTool
+                                  ? Eigen::Vector3d(R * command_.linear)
+                                  : command_.linear;
     const Eigen::Vector3d w = command_.angular_frame == TwistFrame::kTool
                                   ? Eigen::Vector3d(R * command_.angular)
                                   : command_.angular;
@@ -124,12 +126,14 @@ TwistStepResult TwistController::step(Timestamp now, const JointVector& q) {
     const JointVector amax = model_.maxAccelerations() * p.acceleration_scale;
     for (int i = 0; i < kArmDof; ++i) {
       if (qd[i] == 0.0) continue;
-      const double d = qd[i] > 0.0 ? model_.upperLimits()[i] - q[i] : q[i] - model_.lowerLimits()[i];
+      const double d =
+          qd[i] > 0.0 ? model_.upperLimits()[i] - q[i] : q[i] - model_.lowerLimits()[i];
       double s = 1.0;
       if (d <= p.joint_limit_stop) {
         s = 0.0;
       } else {
-        if (d < p.joint_limit_margin) s = (d - p.joint_limit_stop) / (p.joint_limit_margin - p.joint_limit_stop);
+        if (d < p.joint_limit_margin)
+          s = (d - p.joint_limit_stop) / (p.joint_limit_margin - p.joint_limit_stop);
         s = std::min(s, std::sqrt(2.0 * amax[i] * (d - p.joint_limit_stop)) / std::abs(qd[i]));
       }
       if (s < 1.0) {
@@ -150,9 +154,10 @@ TwistStepResult TwistController::step(Timestamp now, const JointVector& q) {
         const Eigen::Vector3d n = nearest.robot_point - nearest.other_point;
         const bool approaching = out.obstacle_distance <= 0.0 || n.dot(v) < 0.0;
         if (approaching) {
-          const double s = std::clamp((out.obstacle_distance - p.collision_stop_distance) /
-                                          (p.collision_slowdown_distance - p.collision_stop_distance),
-                                      0.0, 1.0);
+          const double s =
+              std::clamp((out.obstacle_distance - p.collision_stop_distance) /
+                             (p.collision_slowdown_distance - p.collision_stop_distance),
+                         0.0, 1.0);
           scale = std::min(scale, s);
           out.limits |= kTwistCollision;
         }

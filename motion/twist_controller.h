@@ -38,15 +38,15 @@ struct TwistCommand {
 };
 
 struct TwistControllerParams {
-  double watchdog_timeout = 0.1;  ///< [s] a command older than this counts as "stop"
-  double nominal_period = 0.002;  ///< [s] used for the first step; dt is clamped to 2x this
-  double max_linear_speed = 0.1;  ///< [m/s] commands are clamped to this
+  double watchdog_timeout = 0.1;   ///< [s] a command older than this counts as "stop"
+  double nominal_period = 0.002;   ///< [s] used for the first step; dt is clamped to 2x this
+  double max_linear_speed = 0.1;   ///< [m/s] commands are clamped to this
   double max_angular_speed = 0.5;  ///< [rad/s] commands are clamped to this
   /// Condition number of the Jacobian (mixed units, as moveit_servo) where slowing down
   /// starts and where the arm halts. The reference arm stays below ~45 over the workspace.
   double singularity_slowdown_threshold = 50.0;
   double singularity_halt_threshold = 100.0;
-  double damping = 0.05;  ///< largest DLS damping, reached at the halt threshold [1]
+  double damping = 0.05;             ///< largest DLS damping, reached at the halt threshold [1]
   double joint_limit_margin = 0.15;  ///< [rad] slow down inside this distance to a limit
   double joint_limit_stop = 0.002;   ///< [rad] stop moving towards a limit inside this distance
   /// Obstacle distance [m] (padded surfaces) where slowing starts and where speed reaches 0.
@@ -59,20 +59,20 @@ struct TwistControllerParams {
 /// Why a step is slower than commanded (bit flags).
 enum TwistLimit : std::uint32_t {
   kTwistNone = 0,
-  kTwistWatchdog = 1u << 0,        ///< no fresh command: decelerating to rest
-  kTwistSingularity = 1u << 1,     ///< slowed near a singularity
-  kTwistSingularityHalt = 1u << 2, ///< halted beyond the upper threshold
-  kTwistJointLimit = 1u << 3,      ///< slowed or stopped near a joint limit
-  kTwistCollision = 1u << 4,       ///< slowed or stopped near an obstacle
-  kTwistVelocityLimit = 1u << 5,   ///< a joint velocity limit scaled the motion
+  kTwistWatchdog = 1u << 0,           ///< no fresh command: decelerating to rest
+  kTwistSingularity = 1u << 1,        ///< slowed near a singularity
+  kTwistSingularityHalt = 1u << 2,    ///< halted beyond the upper threshold
+  kTwistJointLimit = 1u << 3,         ///< slowed or stopped near a joint limit
+  kTwistCollision = 1u << 4,          ///< slowed or stopped near an obstacle
+  kTwistVelocityLimit = 1u << 5,      ///< a joint velocity limit scaled the motion
   kTwistAccelerationLimit = 1u << 6,  ///< the acceleration limit shaped this step
 };
 
 struct TwistStepResult {
   JointVector velocity = JointVector::Zero();  ///< joint velocity command [rad/s]
-  double scale = 0.0;               ///< product of the safety scalings applied, 0..1
-  double condition_number = 0.0;    ///< of the Jacobian at q
-  double obstacle_distance = 0.0;   ///< [m] nearest obstacle (capped at the slowdown distance)
+  double scale = 0.0;                          ///< product of the safety scalings applied, 0..1
+  double condition_number = 0.0;               ///< of the Jacobian at q
+  double obstacle_distance = 0.0;     ///< [m] nearest obstacle (capped at the slowdown distance)
   std::uint32_t limits = kTwistNone;  ///< TwistLimit flags
 };
 

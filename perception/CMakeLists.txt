@@ -9,6 +9,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 add_library(laserbt_perception
   aruco_calibration.cpp
   classical_detector.cpp
+  classical_detector_model.cpp
   cloud_filters.cpp
   dwell_tracker.cpp
   hsv_baseline_detector.cpp

@@ -39,7 +39,8 @@ CalibrationResult calibrateFromMarker(const drivers::ColorImage& image,
     result.status = CalibrationStatus::kInvalidImage;
     return result;
   }
-  const cv::Mat bgr(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.bgr.data()));
+  const cv::Mat bgr(image.height, image.width, CV_8UC3,
+                    const_cast<std::uint8_t*>(image.bgr.data()));
   cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
   params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
   params->cornerRefinementWinSize = 5;

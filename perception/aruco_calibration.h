@@ -39,7 +39,7 @@ enum class CalibrationStatus {
 
 struct CalibrationResult {
   CalibrationStatus status = CalibrationStatus::kMarkerNotFound;
-  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();   ///< camera in base_link
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();    ///< camera in base_link
   Eigen::Isometry3d X_CameraMarker = Eigen::Isometry3d::Identity();  ///< marker in camera
   double reprojection_error_px = 0.0;  ///< RMS over the 4 corners [px]
   int markers_seen = 0;                ///< markers of the dictionary found (any id)

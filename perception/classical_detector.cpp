@@ -26,9 +26,16 @@ class ClassicalDetector final : public SpotDetector {
           std::to_string(p.background_window_px));
     }
     if (!(p.min_radius_px > 0.0) || !(p.max_radius_px > p.min_radius_px)) {
-      throw std::invalid_argument("ClassicalDetector: need 0 < min_radius_px < max_radius_px, got " +
-                                  std::to_string(p.min_radius_px) + " and " +
-                                  std::to_string(p.max_radius_px));
+      throw std::invalid_argument(
+          "ClassicalDetector: need 0 < min_radius_px < max_radius_px, got " +
+          std::to_string(p.min_radius_px) + " and " + std::to_string(p.max_radius_px));
+    }
+    for (const ScoreStump& st : p.model) {
+      if (st.feature < 0 || st.feature >= static_cast<int>(kClassicalFeatureCount)) {
+        throw std::invalid_argument("ClassicalDetector: model stump uses feature " +
+                                    std::to_string(st.feature) + ", features are 0.." +
+                                    std::to_string(kClassicalFeatureCount - 1));
+      }
     }
     if (p.max_candidates < 1) {
       throw std::invalid_argument("ClassicalDetector: max_candidates must be >= 1, got " +
@@ -56,8 +63,9 @@ class ClassicalDetector final : public SpotDetector {
       if (f.confidence < p_.min_confidence) continue;
       features_.push_back(f);
     }
-    std::sort(features_.begin(), features_.end(),
-              [](const SpotFeatures& a, const SpotFeatures& b) { return a.confidence > b.confidence; });
+    std::sort(features_.begin(), features_.end(), [](const SpotFeatures& a, const SpotFeatures& b) {
+      return a.confidence > b.confidence;
+    });
     // Two seeds of one spot (core and a halo lobe) give near-identical candidates: keep the best.
     for (const SpotFeatures& f : features_) {
       bool duplicate = false;
@@ -75,8 +83,8 @@ class ClassicalDetector final : public SpotDetector {
 
  private:
   struct Seed {
-    cv::Point2d center;  // full-resolution pixel
-    double strength;     // top-hat peak [8-bit levels]
+    cv::Point2d center;   // full-resolution pixel
+    double strength;      // top-hat peak [8-bit levels]
     bool chroma = false;  // found on the red-chroma map
   };
 
@@ -282,8 +290,10 @@ class ClassicalDetector final : public SpotDetector {
     const double r_in = f.radius_px + 0.5, r_out = f.radius_px + 3.0;
     double ring_excess = 0, ring_r = 0, ring_white = 0;
     int ring_n = 0;
-    for (int y = std::max(y0, static_cast<int>(my - r_out)); y <= std::min(y1, static_cast<int>(my + r_out) + 1); ++y) {
-      for (int x = std::max(x0, static_cast<int>(mx - r_out)); x <= std::min(x1, static_cast<int>(mx + r_out) + 1); ++x) {
+    for (int y = std::max(y0, static_cast<int>(my - r_out));
+         y <= std::min(y1, static_cast<int>(my + r_out) + 1); ++y) {
+      for (int x = std::max(x0, static_cast<int>(mx - r_out));
+           x <= std::min(x1, static_cast<int>(mx + r_out) + 1); ++x) {
         const double d2 = (x - mx) * (x - mx) + (y - my) * (y - my);
         if (d2 < r_in * r_in || d2 > r_out * r_out) continue;
         if (visited_[(y - y0) * w + (x - x0)] == 1 && light(at(x, y)) >= level) continue;
@@ -308,17 +318,18 @@ class ClassicalDetector final : public SpotDetector {
     return v[v.size() / 2];
   }
 
-  // Logistic score over the features (weights fitted on rendered tuning sets; DETECTOR.md).
+  // Boosted-stump score over the features (fitted on rendered tuning sets; DETECTOR.md).
   double score(const SpotFeatures& f) const {
-    double z = 0.0;
-    const std::array<double, kClassicalFeatureCount> x = featureVector(f);
-    for (std::size_t i = 0; i < x.size(); ++i) z += p_.weights[i] * x[i];
     if (f.radius_px > p_.max_radius_px || f.radius_px < p_.min_radius_px) return 0.0;
+    const std::array<double, kClassicalFeatureCount> x = featureVector(f);
+    double z = p_.model_bias;
+    for (const ScoreStump& st : p_.model) z += x[st.feature] < st.threshold ? st.below : st.above;
     return 1.0 / (1.0 + std::exp(-z));
   }
 
   ClassicalDetectorParams p_;
-  cv::Mat half_, light_, chroma_, tophat_, chroma_tophat_, dilated_, kernel_, mask_, labels_, stats_, centroids_;
+  cv::Mat half_, light_, chroma_, tophat_, chroma_tophat_, dilated_, kernel_, mask_, labels_,
+      stats_, centroids_;
   std::vector<Seed> seeds_;
   std::vector<int> border_r_, border_white_, border_excess_, stack_;
   std::vector<std::uint8_t> visited_;

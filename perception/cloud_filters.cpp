@@ -15,8 +15,8 @@ namespace laserbt::perception {
 namespace {
 
 std::string vec(const Eigen::Vector3d& v) {
-  return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " +
-         std::to_string(v.z()) + ")";
+  return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) +
+         ")";
 }
 
 }  // namespace
@@ -46,8 +46,7 @@ bool depthToPoints(const drivers::DepthImage& depth, const drivers::CameraIntrin
                    const Eigen::Isometry3d& X_BaseCamera, int pixel_stride, double min_depth_m,
                    double max_depth_m, Points& out) {
   out.clear();
-  if (depth.width <= 0 || depth.height <= 0 || depth.width != K.width ||
-      depth.height != K.height ||
+  if (depth.width <= 0 || depth.height <= 0 || depth.width != K.width || depth.height != K.height ||
       depth.mm.size() != static_cast<std::size_t>(depth.width) * depth.height || !(K.fx > 0.0) ||
       !(K.fy > 0.0)) {
     return false;
@@ -99,10 +98,10 @@ CloudFilter::CloudFilter(const CloudFilterParams& params)
     throw std::invalid_argument("CloudFilter: pixel_stride must be >= 1, got " +
                                 std::to_string(params.pixel_stride));
   }
-  impl_->crop.setMin(Eigen::Vector4f(params.crop_min.x(), params.crop_min.y(),
-                                     params.crop_min.z(), 1.0f));
-  impl_->crop.setMax(Eigen::Vector4f(params.crop_max.x(), params.crop_max.y(),
-                                     params.crop_max.z(), 1.0f));
+  impl_->crop.setMin(
+      Eigen::Vector4f(params.crop_min.x(), params.crop_min.y(), params.crop_min.z(), 1.0f));
+  impl_->crop.setMax(
+      Eigen::Vector4f(params.crop_max.x(), params.crop_max.y(), params.crop_max.z(), 1.0f));
   if (params.voxel_size_m > 0.0) {
     const auto leaf = static_cast<float>(params.voxel_size_m);
     impl_->grid.setLeafSize(leaf, leaf, leaf);
@@ -139,10 +138,16 @@ CloudFilterStats CloudFilter::filter(const Points& in, const std::vector<LinkSha
   for (const LinkShape& s : robot) {
     double r = 0.0;
     switch (s.type) {
-      case LinkShape::Type::kSphere: r = s.dims.x(); break;
-      case LinkShape::Type::kBox: r = 0.5 * s.dims.norm(); break;
+      case LinkShape::Type::kSphere:
+        r = s.dims.x();
+        break;
+      case LinkShape::Type::kBox:
+        r = 0.5 * s.dims.norm();
+        break;
       case LinkShape::Type::kCylinder:
-      case LinkShape::Type::kCapsule: r = std::hypot(s.dims.x(), 0.5 * s.dims.y()) + s.dims.x(); break;
+      case LinkShape::Type::kCapsule:
+        r = std::hypot(s.dims.x(), 0.5 * s.dims.y()) + s.dims.x();
+        break;
     }
     r += params_.self_padding_m;
     bounds.push_back({s.X_BaseShape.translation().cast<float>(), static_cast<float>(r * r)});

@@ -31,8 +31,7 @@ const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now
   now = std::max(now, last_now_);
   last_now_ = now;
   if (obs.present) {
-    const bool inside =
-        state_.dwelling && (obs.point - state_.point).norm() <= params_.radius_m;
+    const bool inside = state_.dwelling && (obs.point - state_.point).norm() <= params_.radius_m;
     if (!inside) {
       reset();
       state_.dwelling = true;

@@ -26,11 +26,11 @@ struct DwellParams {
 };
 
 struct DwellState {
-  bool dwelling = false;  ///< a dwell is under way
-  bool stable = false;    ///< the dwell has lasted dwell_time_s
+  bool dwelling = false;                 ///< a dwell is under way
+  bool stable = false;                   ///< the dwell has lasted dwell_time_s
   Eigen::Vector3d point{0.0, 0.0, 0.0};  ///< mean of the dwell's points, base_link [m]
-  double held_s = 0.0;    ///< time since the dwell started [s]
-  double progress = 0.0;  ///< held_s / dwell_time_s, clamped to 0..1
+  double held_s = 0.0;                   ///< time since the dwell started [s]
+  double progress = 0.0;                 ///< held_s / dwell_time_s, clamped to 0..1
 };
 
 class DwellTracker {

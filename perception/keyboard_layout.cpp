@@ -35,7 +35,8 @@ const KeyboardButton* KeyboardLayout::find(const std::string& name) const {
 
 Eigen::Vector3d KeyboardLayout::buttonCenterInBase(const std::string& name) const {
   const KeyboardButton* b = find(name);
-  if (b == nullptr) throw std::out_of_range("keyboard '" + this->name + "': no button '" + name + "'");
+  if (b == nullptr)
+    throw std::out_of_range("keyboard '" + this->name + "': no button '" + name + "'");
   return X_BaseKeyboard * Eigen::Vector3d(b->center.x(), b->center.y(), 0.0);
 }
 
@@ -74,8 +75,9 @@ KeyboardLayout parseKeyboardLayout(const std::string& xml, const std::string& fi
   layout.name = root->Attribute("name") ? root->Attribute("name") : "";
   layout.plane_tolerance_m = attribute(root, "plane_tolerance", 0.03, false, file);
   if (!(layout.plane_tolerance_m > 0.0)) {
-    throw LayoutError(file, root->GetLineNum(), "plane_tolerance must be > 0, got " +
-                                                    std::to_string(layout.plane_tolerance_m));
+    throw LayoutError(
+        file, root->GetLineNum(),
+        "plane_tolerance must be > 0, got " + std::to_string(layout.plane_tolerance_m));
   }
   bool have_pose = false;
   std::set<std::string> names;
@@ -118,7 +120,8 @@ KeyboardLayout parseKeyboardLayout(const std::string& xml, const std::string& fi
     }
   }
   if (!have_pose) throw LayoutError(file, root->GetLineNum(), "<keyboard> needs a <pose>");
-  if (layout.buttons.empty()) throw LayoutError(file, root->GetLineNum(), "<keyboard> has no <button>");
+  if (layout.buttons.empty())
+    throw LayoutError(file, root->GetLineNum(), "<keyboard> has no <button>");
   return layout;
 }
 

@@ -55,7 +55,8 @@ OccupancyUpdateStats OccupancyMap::update(const Points& points,
   // Spread the budget evenly over the view: take every k-th point of this phase.
   const std::size_t phase_points = (points.size() + phases - 1 - phase) / phases;
   const std::size_t budget = static_cast<std::size_t>(params_.max_rays_per_update);
-  const std::size_t step = budget == 0 ? 0 : std::max<std::size_t>(1, (phase_points + budget - 1) / budget);
+  const std::size_t step =
+      budget == 0 ? 0 : std::max<std::size_t>(1, (phase_points + budget - 1) / budget);
   std::size_t phase_index = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3f& p = points[i];
@@ -65,7 +66,8 @@ OccupancyUpdateStats OccupancyMap::update(const Points& points,
     if (!m.tree.coordToKeyChecked(end, key)) continue;
     m.occupied.insert(key);
     if (i % phases != phase) continue;
-    const bool cast = step != 0 && phase_index % step == 0 && stats.rays < params_.max_rays_per_update;
+    const bool cast =
+        step != 0 && phase_index % step == 0 && stats.rays < params_.max_rays_per_update;
     ++phase_index;
     if (!cast) continue;
     if (m.tree.computeRayKeys(origin, end, m.ray)) {

@@ -28,23 +28,23 @@ class OcTree;
 namespace laserbt::perception {
 
 struct OccupancyMapParams {
-  double resolution_m = 0.02;   ///< leaf size [m]
-  double max_range_m = 3.0;     ///< endpoints further from the sensor are ignored [m]
-  double prob_hit = 0.7;        ///< occupancy probability update of an endpoint
-  double prob_miss = 0.35;      ///< of a cell a ray passes through
-  double clamp_min = 0.12;      ///< probability clamping (keeps the map able to change)
+  double resolution_m = 0.02;  ///< leaf size [m]
+  double max_range_m = 3.0;    ///< endpoints further from the sensor are ignored [m]
+  double prob_hit = 0.7;       ///< occupancy probability update of an endpoint
+  double prob_miss = 0.35;     ///< of a cell a ray passes through
+  double clamp_min = 0.12;     ///< probability clamping (keeps the map able to change)
   double clamp_max = 0.97;
-  int clearing_phases = 3;       ///< free-space clearing is spread over this many frames
+  int clearing_phases = 3;         ///< free-space clearing is spread over this many frames
   int max_rays_per_update = 2000;  ///< ray budget per update
-  int inner_update_period = 10;  ///< frames between inner-node refreshes
+  int inner_update_period = 10;    ///< frames between inner-node refreshes
 };
 
 enum class CellState { kUnknown, kFree, kOccupied };
 
 struct OccupancyUpdateStats {
-  int endpoints = 0;     ///< occupied cells updated
-  int rays = 0;          ///< rays cast this frame
-  int free_cells = 0;    ///< free cells updated
+  int endpoints = 0;   ///< occupied cells updated
+  int rays = 0;        ///< rays cast this frame
+  int free_cells = 0;  ///< free cells updated
 };
 
 class OccupancyMap {

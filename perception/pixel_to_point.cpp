@@ -13,10 +13,9 @@ constexpr int kMaxHalfWindow = 15;
 PointResult pixelToPoint(const drivers::DepthImage& depth, const drivers::CameraIntrinsics& K,
                          const Eigen::Vector2d& pixel, const DepthWindowParams& params) {
   PointResult result;
-  if (depth.width <= 0 || depth.height <= 0 || depth.width != K.width ||
-      depth.height != K.height ||
-      depth.mm.size() != static_cast<std::size_t>(depth.width) * depth.height ||
-      !(K.fx > 0.0) || !(K.fy > 0.0)) {
+  if (depth.width <= 0 || depth.height <= 0 || depth.width != K.width || depth.height != K.height ||
+      depth.mm.size() != static_cast<std::size_t>(depth.width) * depth.height || !(K.fx > 0.0) ||
+      !(K.fy > 0.0)) {
     result.status = PointStatus::kBadFrame;
     return result;
   }

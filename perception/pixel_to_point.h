@@ -10,10 +10,10 @@ namespace laserbt::perception {
 
 /// How the depth under a pixel is estimated.
 struct DepthWindowParams {
-  int half_window_px = 3;     ///< window of (2h+1)^2 depth pixels around the spot [px]
-  int min_valid = 6;          ///< fewer valid depth pixels than this: "no depth"
-  double min_depth_m = 0.1;   ///< depth below this is invalid [m]
-  double max_depth_m = 6.0;   ///< depth above this is invalid [m]
+  int half_window_px = 3;    ///< window of (2h+1)^2 depth pixels around the spot [px]
+  int min_valid = 6;         ///< fewer valid depth pixels than this: "no depth"
+  double min_depth_m = 0.1;  ///< depth below this is invalid [m]
+  double max_depth_m = 6.0;  ///< depth above this is invalid [m]
   /// Valid depths further than this from the window median are outliers (edges) [m]; when
   /// fewer than min_valid remain, the result is "no depth".
   double max_deviation_m = 0.03;
@@ -29,7 +29,7 @@ enum class PointStatus {
 struct PointResult {
   PointStatus status = PointStatus::kNoDepth;
   Eigen::Vector3d point_camera{0.0, 0.0, 0.0};  ///< in the camera optical frame [m] (z forward)
-  int valid_pixels = 0;  ///< depth pixels that agreed with the estimate
+  int valid_pixels = 0;                         ///< depth pixels that agreed with the estimate
 };
 
 /// Deprojects `pixel` [px] with the median of the valid depth around it. Never throws.

@@ -43,6 +43,19 @@ class SpotDetector {
 /// Number of features the classical detector scores (see perception/DETECTOR.md).
 inline constexpr std::size_t kClassicalFeatureCount = 18;
 
+/// One stump of the classical detector's confidence model: adds `below` when feature
+/// `feature` is below `threshold`, `above` otherwise (log-odds units).
+struct ScoreStump {
+  int feature = 0;
+  double threshold = 0.0;
+  double below = 0.0;
+  double above = 0.0;
+};
+
+/// The shipped confidence model (perception/classical_detector_model.cpp).
+std::vector<ScoreStump> defaultClassicalModel();
+double defaultClassicalModelBias();
+
 /// Parameters of the classical detector (see perception/DETECTOR.md for the method).
 struct ClassicalDetectorParams {
   /// Seeds are found at half resolution on the brightness v = (2 R + min(G, B)) / 3.
@@ -54,17 +67,18 @@ struct ClassicalDetectorParams {
   double max_radius_px = 14.0;   ///< largest accepted blob radius [px]
   double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
   int max_candidates = 8;        ///< at most this many candidates are returned
-  /// Logistic-regression weights over the feature vector (DETECTOR.md lists the features);
-  /// the defaults were fitted on rendered tuning sets (seeds in DETECTOR.md).
-  std::array<double, kClassicalFeatureCount> weights = {
-      -4.0, 1.0, 1.0, -1.0, 2.0, 1.0, 0.5, 0.0, 0.0, -0.5, 0.0, 0.0, 0.0, 0.0, -2.0, 1.0, 0.0, 0.0};
+  /// Confidence model: boosted decision stumps over the feature vector (DETECTOR.md lists
+  /// the features), confidence = 1 / (1 + exp(-(bias + sum of stump outputs))). The default
+  /// was fitted on rendered tuning sets whose seeds DETECTOR.md records.
+  double model_bias = defaultClassicalModelBias();
+  std::vector<ScoreStump> model = defaultClassicalModel();
 };
 
 /// Parameters of the HSV-threshold baseline (one global threshold, largest contour).
 struct HsvBaselineParams {
-  int hue_band = 10;       ///< accepted hue distance from red, OpenCV hue units (0..180)
-  int min_saturation = 70; ///< [0..255]
-  int min_value = 180;     ///< [0..255]
+  int hue_band = 10;        ///< accepted hue distance from red, OpenCV hue units (0..180)
+  int min_saturation = 70;  ///< [0..255]
+  int min_value = 180;      ///< [0..255]
 };
 
 /// The classical robust detector.

@@ -20,12 +20,12 @@ enum class SpotStatus {
 
 /// One observation of the spot, tied to the camera frame it came from.
 struct SpotObservation {
-  bool present = false;            ///< true only when status == kPresent
+  bool present = false;  ///< true only when status == kPresent
   SpotStatus status = SpotStatus::kNoSpot;
-  Eigen::Vector2d pixel{0.0, 0.0};  ///< spot centre in the colour image [px], x right, y down
-  double confidence = 0.0;          ///< detector confidence of the chosen candidate, 0..1
+  Eigen::Vector2d pixel{0.0, 0.0};       ///< spot centre in the colour image [px], x right, y down
+  double confidence = 0.0;               ///< detector confidence of the chosen candidate, 0..1
   Eigen::Vector3d point{0.0, 0.0, 0.0};  ///< smoothed spot position in base_link [m]
-  Timestamp stamp{0};  ///< acquisition time of the frame this came from (camera clock)
+  Timestamp stamp{0};          ///< acquisition time of the frame this came from (camera clock)
   std::uint64_t sequence = 0;  ///< sequence number of that frame
 };
 

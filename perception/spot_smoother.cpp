@@ -21,8 +21,8 @@ SpotSmoother::SpotSmoother(const SmootherParams& params) : params_(params) {
 
 Eigen::Vector3d SpotSmoother::update(const Eigen::Vector3d& measurement, Timestamp stamp) {
   if (initialised_ && stamp <= last_) return x_;
-  const bool jumped =
-      initialised_ && params_.reinit_jump_m > 0.0 && (measurement - x_).norm() > params_.reinit_jump_m;
+  const bool jumped = initialised_ && params_.reinit_jump_m > 0.0 &&
+                      (measurement - x_).norm() > params_.reinit_jump_m;
   if (!initialised_ || toSeconds(stamp - last_) > params_.reinit_gap_s || jumped) {
     x_ = measurement;
     v_.setZero();

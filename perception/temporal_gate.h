@@ -50,8 +50,7 @@ class TemporalGate {
     int missed = 0;
   };
   const SpotCandidate* nearest(const std::vector<SpotCandidate>& candidates,
-                               const Eigen::Vector2d& pixel,
-                               const SpotCandidate* exclude) const;
+                               const Eigen::Vector2d& pixel, const SpotCandidate* exclude) const;
 
   TemporalGateParams params_;
   std::optional<Track> track_;      // confirmed track

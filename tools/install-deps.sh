@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libtinyxml2-dev libgtest-dev libgmock-dev nlohmann-json3-dev libcli11-dev
-  libeigen3-dev libopencv-dev libpcl-dev libompl-dev libfcl-dev liboctomap-dev
+  libeigen3-dev libopencv-dev libopencv-contrib-dev libpcl-dev libompl-dev libfcl-dev liboctomap-dev
   liburdfdom-dev libcpp-httplib-dev
   libxml2-utils
 )

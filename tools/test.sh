@@ -1,15 +1,36 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, builds, runs every GoogleTest suite through
-# ctest. With --sanitize, the same in build-asan/ with AddressSanitizer and UBSan.
+# ctest in build/, then runs the engine's suites (behaviour trees, scripts, the loader fuzz
+# corpus) again built with AddressSanitizer + UBSan in build-asan/.
+#   --sanitize   run every suite under the sanitizers instead (slower to build)
+#   --no-asan    skip the sanitizer pass of the engine
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ "${1:-}" = "--sanitize" ]; then
-  shift
-  export LASERBT_BUILD_DIR=build-asan
-  bash tools/build.sh -DLASERBT_SANITIZE=ON "$@"
-  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-else
-  export LASERBT_BUILD_DIR=build
-  bash tools/build.sh "$@"
+jobs=$(nproc)
+mode=normal
+for arg in "$@"; do
+  case "$arg" in
+    --sanitize) mode=sanitize ;;
+    --no-asan) mode=no-asan ;;
+    *) echo "tools/test.sh: unknown option '$arg'" >&2; exit 2 ;;
+  esac
+done
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+if [ "$mode" = sanitize ]; then
+  LASERBT_BUILD_DIR=build-asan bash tools/build.sh -DLASERBT_SANITIZE=ON
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 600
+  exit 0
 fi
-ctest --test-dir "$LASERBT_BUILD_DIR" --output-on-failure -j"$(nproc)" --timeout 300
+
+LASERBT_BUILD_DIR=build bash tools/build.sh
+ctest --test-dir build --output-on-failure -j"$jobs" --timeout 300
+
+if [ "$mode" = normal ]; then
+  echo "== engine suites under AddressSanitizer + UBSan =="
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLASERBT_SANITIZE=ON >/dev/null
+  engine_targets=$(sed -n 's/^laserbt_bt_test(\([a-z_]*\)).*/\1/p' tests/bt_nodes/CMakeLists.txt)
+  cmake --build build-asan -j"$jobs" --target bt_script_test xml_loader_fuzz_replay $engine_targets
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 300 -L engine
+fi

@@ -18,7 +18,8 @@ class OrderedNode final : public ControlNode {
 
  protected:
   NodeStatus tick() override {
-    constexpr NodeStatus done_all = stop_on == NodeStatus::Failure ? NodeStatus::Success : NodeStatus::Failure;
+    constexpr NodeStatus done_all =
+        stop_on == NodeStatus::Failure ? NodeStatus::Success : NodeStatus::Failure;
     if (status() == NodeStatus::Idle) all_skipped_ = true;
     while (current_ < children_.size()) {
       const NodeStatus s = children_[current_]->executeTick();
@@ -61,7 +62,8 @@ class ReactiveNode final : public ControlNode {
 
  protected:
   NodeStatus tick() override {
-    constexpr NodeStatus done_all = stop_on == NodeStatus::Failure ? NodeStatus::Success : NodeStatus::Failure;
+    constexpr NodeStatus done_all =
+        stop_on == NodeStatus::Failure ? NodeStatus::Success : NodeStatus::Failure;
     bool all_skipped = true;
     for (std::size_t i = 0; i < children_.size(); ++i) {
       const NodeStatus s = children_[i]->executeTick();
@@ -84,12 +86,13 @@ class ParallelNode final : public ControlNode {
  public:
   explicit ParallelNode(NodeConfig config) : ControlNode(std::move(config)) {}
   static PortsList providedPorts() {
-    return {InputPort<int>("success_count", -1,
-                           "children that must succeed; negative counts from the number of children "
-                           "(-1: all)"),
-            InputPort<int>("failure_count", 1,
-                           "children that must fail for the node to fail; negative counts from the "
-                           "number of children")};
+    return {
+        InputPort<int>("success_count", -1,
+                       "children that must succeed; negative counts from the number of children "
+                       "(-1: all)"),
+        InputPort<int>("failure_count", 1,
+                       "children that must fail for the node to fail; negative counts from the "
+                       "number of children")};
   }
 
  protected:
@@ -216,8 +219,8 @@ class SwitchNode final : public ControlNode {
   static PortsList providedPorts() {
     PortsList ports{InputPort<std::string>("variable", "value to compare with each case")};
     for (int i = 1; i <= N; ++i) {
-      ports.push_back(InputPort<std::string>("case_" + std::to_string(i), "value that selects child " +
-                                                                             std::to_string(i)));
+      ports.push_back(InputPort<std::string>("case_" + std::to_string(i),
+                                             "value that selects child " + std::to_string(i)));
     }
     return ports;
   }
@@ -278,16 +281,39 @@ void registerControlNodes(NodeRegistry& r) {
   r.registerNode<ReactiveNode<NodeStatus::Success>>(
       "ReactiveFallback", "Fallback that re-checks every child from the first on each tick");
   r.registerNode<ParallelNode>("Parallel", "Ticks all children; succeeds or fails by counts");
+  r.setCheck("Parallel", [](const StaticNode& node) -> std::string {
+    for (const char* port : {"success_count", "failure_count"}) {
+      const std::string* text = node.literal(port);
+      if (!text) continue;
+      int v = 0;
+      try {
+        v = Convert<int>::fromString(*text);
+      } catch (const std::invalid_argument&) {
+        continue;  // reported as a port error
+      }
+      const int threshold = v < 0 ? node.children + v + 1 : v;
+      if (threshold < 0 || threshold > node.children) {
+        return std::string(port) + " = " + std::to_string(v) + " does not fit " +
+               std::to_string(node.children) + (node.children == 1 ? " child" : " children");
+      }
+    }
+    return {};
+  });
   r.registerNode<IfThenElseNode>("IfThenElse", "if child 1 succeeds run child 2, else child 3",
                                  ChildCount{2, 3});
   r.registerNode<WhileDoElseNode>("WhileDoElse",
                                   "Reactive IfThenElse: the condition is re-checked on every tick",
                                   ChildCount{2, 3});
-  r.registerNode<SwitchNode<2>>("Switch2", "Runs the child whose case matches `variable`", ChildCount{3, 3});
-  r.registerNode<SwitchNode<3>>("Switch3", "Runs the child whose case matches `variable`", ChildCount{4, 4});
-  r.registerNode<SwitchNode<4>>("Switch4", "Runs the child whose case matches `variable`", ChildCount{5, 5});
-  r.registerNode<SwitchNode<5>>("Switch5", "Runs the child whose case matches `variable`", ChildCount{6, 6});
-  r.registerNode<SwitchNode<6>>("Switch6", "Runs the child whose case matches `variable`", ChildCount{7, 7});
+  r.registerNode<SwitchNode<2>>("Switch2", "Runs the child whose case matches `variable`",
+                                ChildCount{3, 3});
+  r.registerNode<SwitchNode<3>>("Switch3", "Runs the child whose case matches `variable`",
+                                ChildCount{4, 4});
+  r.registerNode<SwitchNode<4>>("Switch4", "Runs the child whose case matches `variable`",
+                                ChildCount{5, 5});
+  r.registerNode<SwitchNode<5>>("Switch5", "Runs the child whose case matches `variable`",
+                                ChildCount{6, 6});
+  r.registerNode<SwitchNode<6>>("Switch6", "Runs the child whose case matches `variable`",
+                                ChildCount{7, 7});
 }
 
 }  // namespace laserbt::bt::builtin

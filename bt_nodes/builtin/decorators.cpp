@@ -39,6 +39,22 @@ class ForceNode final : public DecoratorNode {
   }
 };
 
+std::string atLeastMinusOne(const std::any& value) {
+  const int* v = std::any_cast<int>(&value);
+  if (v && *v < -1) return "must be -1 (for ever) or more, not " + std::to_string(*v);
+  return {};
+}
+
+std::string completionStatus(const std::any& value) {
+  const std::string* s = std::any_cast<std::string>(&value);
+  if (!s) return {};
+  const auto status = parseNodeStatus(*s);
+  if (status == NodeStatus::Success || status == NodeStatus::Failure ||
+      status == NodeStatus::Skipped)
+    return {};
+  return "must be SUCCESS, FAILURE or SKIPPED, not '" + *s + "'";
+}
+
 // Repeat (repeat on SUCCESS) and RetryUntilSuccessful (repeat on FAILURE). A finite count loops
 // within one tick while the child completes at once, as BehaviorTree.CPP does; an endless loop
 // (-1) returns RUNNING after every cycle so a tick always ends.
@@ -48,9 +64,11 @@ class LoopNode final : public DecoratorNode {
   using DecoratorNode::DecoratorNode;
   static PortsList providedPorts() {
     if constexpr (again_on == NodeStatus::Success) {
-      return {InputPort<int>("num_cycles", "times to run the child; -1 for ever")};
+      return {checked(InputPort<int>("num_cycles", "times to run the child; -1 for ever"),
+                      atLeastMinusOne)};
     } else {
-      return {InputPort<int>("num_attempts", "attempts before giving up; -1 for ever")};
+      return {checked(InputPort<int>("num_attempts", "attempts before giving up; -1 for ever"),
+                      atLeastMinusOne)};
     }
   }
 
@@ -58,7 +76,9 @@ class LoopNode final : public DecoratorNode {
   NodeStatus tick() override {
     const auto n = getInput<int>(kPort);
     if (!n) throw NodeError(path(), n.error());
-    if (*n < -1) throw NodeError(path(), std::string(kPort) + " must be -1 or more, not " + std::to_string(*n));
+    if (*n < -1)
+      throw NodeError(path(),
+                      std::string(kPort) + " must be -1 or more, not " + std::to_string(*n));
     while (*n == -1 || count_ < *n) {
       const NodeStatus s = child_->executeTick();
       if (s == NodeStatus::Running) return s;
@@ -83,7 +103,8 @@ class LoopNode final : public DecoratorNode {
   }
 
  private:
-  static constexpr const char* kPort = again_on == NodeStatus::Success ? "num_cycles" : "num_attempts";
+  static constexpr const char* kPort =
+      again_on == NodeStatus::Success ? "num_cycles" : "num_attempts";
   int count_ = 0;
 };
 
@@ -107,7 +128,9 @@ class KeepRunningUntilFailureNode final : public DecoratorNode {
 Duration millis(const TreeNode& node, const char* port) {
   const auto ms = node.getInput<int>(port);
   if (!ms) throw NodeError(node.path(), ms.error());
-  if (*ms < 0) throw NodeError(node.path(), std::string(port) + " must not be negative, not " + std::to_string(*ms));
+  if (*ms < 0)
+    throw NodeError(node.path(),
+                    std::string(port) + " must not be negative, not " + std::to_string(*ms));
   return std::chrono::milliseconds(*ms);
 }
 
@@ -115,7 +138,8 @@ class TimeoutNode final : public DecoratorNode {
  public:
   using DecoratorNode::DecoratorNode;
   static PortsList providedPorts() {
-    return {InputPort<int>("msec", "the child fails when it runs longer than this [ms]")};
+    return {checked(InputPort<int>("msec", "the child fails when it runs longer than this [ms]"),
+                    nonNegativeInt)};
   }
 
  protected:
@@ -138,7 +162,8 @@ class DelayNode final : public DecoratorNode {
  public:
   using DecoratorNode::DecoratorNode;
   static PortsList providedPorts() {
-    return {InputPort<int>("delay_msec", "wait this long before ticking the child [ms]")};
+    return {checked(InputPort<int>("delay_msec", "wait this long before ticking the child [ms]"),
+                    nonNegativeInt)};
   }
 
  protected:
@@ -172,8 +197,9 @@ class RunOnceNode final : public DecoratorNode {
  public:
   using DecoratorNode::DecoratorNode;
   static PortsList providedPorts() {
-    return {InputPort<bool>("then_skip", true,
-                            "after the first run: true returns SKIPPED, false repeats the first result")};
+    return {InputPort<bool>(
+        "then_skip", true,
+        "after the first run: true returns SKIPPED, false repeats the first result")};
   }
 
  protected:
@@ -206,18 +232,21 @@ class PreconditionNode final : public DecoratorNode {
     const auto otherwise = getInput<std::string>("else");
     const auto status = parseNodeStatus(otherwise.value_or("FAILURE"));
     if (!status || *status == NodeStatus::Idle || *status == NodeStatus::Running) {
-      throw NodeError(path(), "'else' must be SUCCESS, FAILURE or SKIPPED");
+      throw NodeError(path(), "'else' " + completionStatus(otherwise.value_or("")));
     }
     else_ = *status;
   }
   static PortsList providedPorts() {
     return {ScriptPort("if", "condition script; the child runs only while it holds"),
-            InputPort<std::string>("else", "FAILURE", "status returned when the condition is false")};
+            checked(InputPort<std::string>("else", "FAILURE",
+                                           "status returned when the condition is false"),
+                    completionStatus)};
   }
 
  protected:
   NodeStatus tick() override {
-    if (status() != NodeStatus::Running && !script::isTruthy(evaluateOrThrow(*script_, blackboard()))) {
+    if (status() != NodeStatus::Running &&
+        !script::isTruthy(evaluateOrThrow(*script_, blackboard(), &cache_))) {
       return else_;
     }
     const NodeStatus s = child_->executeTick();
@@ -227,6 +256,7 @@ class PreconditionNode final : public DecoratorNode {
 
  private:
   std::optional<script::Script> script_;
+  EntryCache cache_;
   NodeStatus else_ = NodeStatus::Failure;
 };
 
@@ -234,15 +264,21 @@ class PreconditionNode final : public DecoratorNode {
 
 void registerDecoratorNodes(NodeRegistry& r) {
   r.registerNode<InverterNode>("Inverter", "SUCCESS becomes FAILURE and FAILURE becomes SUCCESS");
-  r.registerNode<ForceNode<NodeStatus::Success>>("ForceSuccess", "Completes with SUCCESS whatever the child returns");
-  r.registerNode<ForceNode<NodeStatus::Failure>>("ForceFailure", "Completes with FAILURE whatever the child returns");
-  r.registerNode<LoopNode<NodeStatus::Success>>("Repeat", "Runs the child num_cycles times while it succeeds");
-  r.registerNode<LoopNode<NodeStatus::Failure>>("RetryUntilSuccessful", "Retries a failing child up to num_attempts times");
-  r.registerNode<KeepRunningUntilFailureNode>("KeepRunningUntilFailure", "Runs the child again until it fails");
+  r.registerNode<ForceNode<NodeStatus::Success>>(
+      "ForceSuccess", "Completes with SUCCESS whatever the child returns");
+  r.registerNode<ForceNode<NodeStatus::Failure>>(
+      "ForceFailure", "Completes with FAILURE whatever the child returns");
+  r.registerNode<LoopNode<NodeStatus::Success>>(
+      "Repeat", "Runs the child num_cycles times while it succeeds");
+  r.registerNode<LoopNode<NodeStatus::Failure>>("RetryUntilSuccessful",
+                                                "Retries a failing child up to num_attempts times");
+  r.registerNode<KeepRunningUntilFailureNode>("KeepRunningUntilFailure",
+                                              "Runs the child again until it fails");
   r.registerNode<TimeoutNode>("Timeout", "Halts the child and fails when it runs longer than msec");
   r.registerNode<DelayNode>("Delay", "Waits delay_msec, then ticks the child");
   r.registerNode<RunOnceNode>("RunOnce", "Runs the child only once");
-  r.registerNode<PreconditionNode>("Precondition", "Runs the child only when the `if` script holds");
+  r.registerNode<PreconditionNode>("Precondition",
+                                   "Runs the child only when the `if` script holds");
 }
 
 }  // namespace laserbt::bt::builtin

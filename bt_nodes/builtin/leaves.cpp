@@ -21,7 +21,9 @@ class ConstantNode final : public SyncActionNode {
 class SleepNode final : public StatefulActionNode {
  public:
   using StatefulActionNode::StatefulActionNode;
-  static PortsList providedPorts() { return {InputPort<int>("msec", "how long to wait [ms]")}; }
+  static PortsList providedPorts() {
+    return {checked(InputPort<int>("msec", "how long to wait [ms]"), nonNegativeInt)};
+  }
 
  protected:
   NodeStatus onStart() override {
@@ -31,7 +33,9 @@ class SleepNode final : public StatefulActionNode {
     deadline_ = now() + std::chrono::milliseconds(*ms);
     return *ms == 0 ? NodeStatus::Success : NodeStatus::Running;
   }
-  NodeStatus onRunning() override { return now() >= deadline_ ? NodeStatus::Success : NodeStatus::Running; }
+  NodeStatus onRunning() override {
+    return now() >= deadline_ ? NodeStatus::Success : NodeStatus::Running;
+  }
   void onHalted() override {}
 
  private:
@@ -47,8 +51,10 @@ class SetBlackboardNode final : public SyncActionNode {
     if (key_.empty()) throw NodeError(path(), "output_key must name a blackboard key");
   }
   static PortsList providedPorts() {
-    return {InputPort<AnyType>("value", "value to write: a literal, or {key} to copy another entry"),
-            InputPort<std::string>("output_key", "the blackboard key to write (with or without braces)")};
+    return {
+        InputPort<AnyType>("value", "value to write: a literal, or {key} to copy another entry"),
+        InputPort<std::string>("output_key",
+                               "the blackboard key to write (with or without braces)")};
   }
 
  protected:
@@ -58,7 +64,8 @@ class SetBlackboardNode final : public SyncActionNode {
     if (!v.has_value()) throw NodeError(path(), "value " + value->text + " has no value yet");
     Entry& target = blackboard().getOrCreateEntry(key_, typeInfo<AnyType>());
     std::string error;
-    if (!target.setAny(std::move(v), &error)) throw NodeError(path(), "output_key '" + key_ + "': " + error);
+    if (!target.setAny(std::move(v), &error))
+      throw NodeError(path(), "output_key '" + key_ + "': " + error);
     return NodeStatus::Success;
   }
 
@@ -71,7 +78,8 @@ script::Script parseScriptPort(const TreeNode& node, const char* port) {
   if (!code) throw NodeError(node.path(), code.error());
   auto parsed = script::Script::parse(*code);
   if (auto* e = std::get_if<script::ParseError>(&parsed)) {
-    throw NodeError(node.path(), "script '" + *code + "', column " + std::to_string(e->column) + ": " + e->message);
+    throw NodeError(node.path(), "script '" + *code + "', column " + std::to_string(e->column) +
+                                     ": " + e->message);
   }
   return std::get<script::Script>(std::move(parsed));
 }
@@ -80,16 +88,19 @@ class ScriptNode final : public SyncActionNode {
  public:
   explicit ScriptNode(NodeConfig config)
       : SyncActionNode(std::move(config)), script_(parseScriptPort(*this, "code")) {}
-  static PortsList providedPorts() { return {ScriptPort("code", "statements to run, e.g. count += 1")}; }
+  static PortsList providedPorts() {
+    return {ScriptPort("code", "statements to run, e.g. count += 1")};
+  }
 
  protected:
   NodeStatus onTick() override {
-    evaluateOrThrow(script_, blackboard());
+    evaluateOrThrow(script_, blackboard(), &cache_);
     return NodeStatus::Success;
   }
 
  private:
   script::Script script_;
+  EntryCache cache_;
 };
 
 class ScriptConditionNode final : public ConditionNode {
@@ -102,11 +113,13 @@ class ScriptConditionNode final : public ConditionNode {
 
  protected:
   NodeStatus tick() override {
-    return script::isTruthy(evaluateOrThrow(script_, blackboard())) ? NodeStatus::Success : NodeStatus::Failure;
+    return script::isTruthy(evaluateOrThrow(script_, blackboard(), &cache_)) ? NodeStatus::Success
+                                                                             : NodeStatus::Failure;
   }
 
  private:
   script::Script script_;
+  EntryCache cache_;
 };
 
 }  // namespace

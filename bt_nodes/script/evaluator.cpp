@@ -31,21 +31,35 @@ Number fromDouble(double d) { return Number{false, 0, d}; }
 enum class Order { Less, Equal, Greater, Unordered };
 
 Order compareIntDouble(int64_t i, double d) {
-  if (std::isnan(d)) return Order::Unordered;
+  if (std::isnan(d)) {
+    return Order::Unordered;
+  }
   constexpr double kTwo63 = 9223372036854775808.0;
-  if (d >= kTwo63) return Order::Less;
-  if (d < -kTwo63) return Order::Greater;
+  if (d >= kTwo63) {
+    return Order::Less;
+  }
+  if (d < -kTwo63) {
+    return Order::Greater;
+  }
   const double whole = std::trunc(d);
   const auto w = static_cast<int64_t>(whole);
-  if (i != w) return i < w ? Order::Less : Order::Greater;
+  if (i != w) {
+    return i < w ? Order::Less : Order::Greater;
+  }
   const double fraction = d - whole;
-  if (fraction == 0.0) return Order::Equal;
+  if (fraction == 0.0) {
+    return Order::Equal;
+  }
   return fraction > 0.0 ? Order::Less : Order::Greater;
 }
 
 Order flip(Order o) {
-  if (o == Order::Less) return Order::Greater;
-  if (o == Order::Greater) return Order::Less;
+  if (o == Order::Less) {
+    return Order::Greater;
+  }
+  if (o == Order::Greater) {
+    return Order::Less;
+  }
   return o;
 }
 
@@ -53,18 +67,30 @@ Order compare(const Number& a, const Number& b) {
   if (a.is_int && b.is_int) {
     return a.i < b.i ? Order::Less : (a.i > b.i ? Order::Greater : Order::Equal);
   }
-  if (a.is_int) return compareIntDouble(a.i, b.d);
-  if (b.is_int) return flip(compareIntDouble(b.i, a.d));
-  if (a.d < b.d) return Order::Less;
-  if (a.d > b.d) return Order::Greater;
-  if (a.d == b.d) return Order::Equal;
+  if (a.is_int) {
+    return compareIntDouble(a.i, b.d);
+  }
+  if (b.is_int) {
+    return flip(compareIntDouble(b.i, a.d));
+  }
+  if (a.d < b.d) {
+    return Order::Less;
+  }
+  if (a.d > b.d) {
+    return Order::Greater;
+  }
+  if (a.d == b.d) {
+    return Order::Equal;
+  }
   return Order::Unordered;
 }
 
 // A number held directly, or a string whose whole text is a number.
 bool numberOfString(const std::string& text, Number& out) {
   Value parsed;
-  if (parseNumber(text, /*allow_sign=*/true, parsed) != NumberStatus::Ok) return false;
+  if (parseNumber(text, /*allow_sign=*/true, parsed) != NumberStatus::Ok) {
+    return false;
+  }
   out = parsed.type() == Value::Type::Int ? fromInt(parsed.asInt()) : fromDouble(parsed.asDouble());
   return true;
 }
@@ -88,16 +114,26 @@ bool looseEqualsSlow(const Value& a, const Value& b) {
   using T = Value::Type;
   const T ta = a.type();
   const T tb = b.type();
-  if (ta == T::Empty || tb == T::Empty) return ta == tb;
-  if (ta == T::String && tb == T::String) return a.asString() == b.asString();
-  if (ta == T::Bool && tb == T::Bool) return a.asBool() == b.asBool();
+  if (ta == T::Empty || tb == T::Empty) {
+    return ta == tb;
+  }
+  if (ta == T::String && tb == T::String) {
+    return a.asString() == b.asString();
+  }
+  if (ta == T::Bool && tb == T::Bool) {
+    return a.asBool() == b.asBool();
+  }
   if (ta == T::Bool || tb == T::Bool) {
     const bool flag = ta == T::Bool ? a.asBool() : b.asBool();
     const Value& other = ta == T::Bool ? b : a;
     if (other.type() == T::String) {
       const std::string& s = other.asString();
-      if (s == "true") return flag;
-      if (s == "false") return !flag;
+      if (s == "true") {
+        return flag;
+      }
+      if (s == "false") {
+        return !flag;
+      }
     }
     Number n;
     return numberOf(other, n) && compare(n, fromInt(flag ? 1 : 0)) == Order::Equal;
@@ -129,7 +165,9 @@ inline bool truthy(const Value& v) {
 
 // How an error names the operator: compound assignments say '+=' rather than '+'.
 const char* operatorName(BinaryOp op, bool compound) {
-  if (!compound) return spelling(op);
+  if (!compound) {
+    return spelling(op);
+  }
   switch (op) {
     case BinaryOp::Add:
       return spelling(AssignOp::Add);
@@ -164,8 +202,12 @@ class Evaluator {
   // nullptr on error, with the message in error(). Leaves are handled here, without a call.
   const Value* eval(uint32_t index, Value& scratch) {
     const Node& n = program_.nodes[index];
-    if (n.kind == NodeKind::Constant) return &program_.constants[n.a];
-    if (n.kind == NodeKind::Variable) return read(n.a, scratch);
+    if (n.kind == NodeKind::Constant) {
+      return &program_.constants[n.a];
+    }
+    if (n.kind == NodeKind::Variable) {
+      return read(n.a, scratch);
+    }
     return evalInner(n, scratch);
   }
 
@@ -174,7 +216,9 @@ class Evaluator {
  private:
   const Value* read(uint32_t name, Value& scratch) {
     std::optional<Value> v = env_.read(program_.names[name]);
-    if (!v) return missing(name);
+    if (!v) {
+      return missing(name);
+    }
     scratch = std::move(*v);
     return &scratch;
   }
@@ -187,7 +231,9 @@ class Evaluator {
         return read(n.a, scratch);
       case NodeKind::Not: {
         const Value* v = eval(n.a, scratch);
-        if (!v) return nullptr;
+        if (!v) {
+          return nullptr;
+        }
         const bool result = !truthy(*v);
         scratch = Value(result);
         return &scratch;
@@ -201,7 +247,9 @@ class Evaluator {
         return logical(n, scratch);
       case NodeKind::Ternary: {
         const Value* c = eval(n.a, scratch);
-        if (!c) return nullptr;
+        if (!c) {
+          return nullptr;
+        }
         return eval(truthy(*c) ? n.b : n.c, scratch);
       }
       case NodeKind::Assign:
@@ -221,9 +269,13 @@ class Evaluator {
 
   [[gnu::noinline]] const Value* negate(uint32_t operand_node, Value& scratch) {
     const Value* v = eval(operand_node, scratch);
-    if (!v) return nullptr;
+    if (!v) {
+      return nullptr;
+    }
     Number x;
-    if (!numberOf(*v, x)) return fail(operandError("-", /*unary=*/true, *v));
+    if (!numberOf(*v, x)) {
+      return fail(operandError("-", /*unary=*/true, *v));
+    }
     if (x.is_int && x.i != std::numeric_limits<int64_t>::min()) {
       scratch = Value(-x.i);
     } else {
@@ -236,12 +288,18 @@ class Evaluator {
     const ChainItem* item = &program_.items[n.a];
     const ChainItem* const end = item + n.b;
     const Value* lhs = eval(item->node, scratch);
-    if (!lhs) return nullptr;
+    if (!lhs) {
+      return nullptr;
+    }
     Value rhs_scratch;
     for (++item; item != end; ++item) {
       const Value* rhs = eval(item->node, rhs_scratch);
-      if (!rhs) return nullptr;
-      if (!binary(item->op, /*compound=*/false, *lhs, *rhs, scratch)) return nullptr;
+      if (!rhs) {
+        return nullptr;
+      }
+      if (!binary(item->op, /*compound=*/false, *lhs, *rhs, scratch)) {
+        return nullptr;
+      }
       lhs = &scratch;
     }
     return lhs;
@@ -253,7 +311,9 @@ class Evaluator {
     const ChainItem* item = &program_.items[n.a];
     for (const ChainItem* const end = item + n.b; item != end; ++item) {
       const Value* v = eval(item->node, scratch);
-      if (!v) return nullptr;
+      if (!v) {
+        return nullptr;
+      }
       if (truthy(*v) == deciding) {
         scratch = Value(deciding);
         return &scratch;
@@ -265,13 +325,17 @@ class Evaluator {
 
   [[gnu::noinline]] const Value* assign(const Node& n, Value& scratch) {
     const Value* v = eval(n.b, scratch);
-    if (!v) return nullptr;
+    if (!v) {
+      return nullptr;
+    }
     const std::string& name = program_.names[n.a];
     BinaryOp op = BinaryOp::Add;
     switch (n.assign) {
       case AssignOp::Create:
       case AssignOp::Set:
-        if (v != &scratch) scratch = *v;
+        if (v != &scratch) {
+          scratch = *v;
+        }
         if (auto message = env_.write(name, scratch, n.assign == AssignOp::Create)) {
           return fail(std::move(*message));
         }
@@ -290,10 +354,15 @@ class Evaluator {
         break;
     }
     std::optional<Value> current = env_.read(name);
-    if (!current) return missing(n.a);
-    if (!binary(op, /*compound=*/true, *current, *v, scratch)) return nullptr;
-    if (auto message = env_.write(name, scratch, /*create=*/false))
+    if (!current) {
+      return missing(n.a);
+    }
+    if (!binary(op, /*compound=*/true, *current, *v, scratch)) {
+      return nullptr;
+    }
+    if (auto message = env_.write(name, scratch, /*create=*/false)) {
       return fail(std::move(*message));
+    }
     return &scratch;
   }
 
@@ -313,8 +382,12 @@ class Evaluator {
         break;
     }
     Number x, y;
-    if (!numberOf(a, x)) return bad(op, compound, a);
-    if (!numberOf(b, y)) return bad(op, compound, b);
+    if (!numberOf(a, x)) {
+      return bad(op, compound, a);
+    }
+    if (!numberOf(b, y)) {
+      return bad(op, compound, b);
+    }
     switch (op) {
       case BinaryOp::Lt:
         out = Value(compare(x, y) == Order::Less);
@@ -419,10 +492,16 @@ std::variant<Value, EvalError> Script::evaluate(Environment& env) const {
   const Value* last = nullptr;
   for (const uint32_t root : program_->statements) {
     last = evaluator.eval(root, scratch);
-    if (!last) return EvalError{std::move(evaluator.error())};
+    if (!last) {
+      return EvalError{std::move(evaluator.error())};
+    }
   }
-  if (!last) return Value();
-  if (last == &scratch) return scratch;  // moved: a local in a return statement
+  if (!last) {
+    return Value();
+  }
+  if (last == &scratch) {
+    return scratch;  // moved: a local in a return statement
+  }
   return *last;
 }
 

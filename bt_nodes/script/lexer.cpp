@@ -19,7 +19,9 @@ bool isIdentChar(char c) {
 
 std::string quoteForMessage(std::string_view text) {
   constexpr size_t kMaxShown = 40;
-  if (text.size() <= kMaxShown) return "'" + std::string(text) + "'";
+  if (text.size() <= kMaxShown) {
+    return "'" + std::string(text) + "'";
+  }
   return "'" + std::string(text.substr(0, kMaxShown)) + "...'";
 }
 
@@ -59,23 +61,33 @@ Token Lexer::number(size_t begin) {
   if (i + 1 < n && source_[i] == '0' && (source_[i + 1] == 'x' || source_[i + 1] == 'X')) {
     i += 2;
   } else {
-    while (i < n && isDigit(source_[i])) ++i;
+    while (i < n && isDigit(source_[i])) {
+      ++i;
+    }
     // A '.' belongs to the number only when a digit follows: "1..2" is 1 .. 2.
     if (i + 1 < n && source_[i] == '.' && isDigit(source_[i + 1])) {
       ++i;
-      while (i < n && isDigit(source_[i])) ++i;
+      while (i < n && isDigit(source_[i])) {
+        ++i;
+      }
     }
     if (i < n && (source_[i] == 'e' || source_[i] == 'E')) {
       size_t j = i + 1;
-      if (j < n && (source_[j] == '+' || source_[j] == '-')) ++j;
+      if (j < n && (source_[j] == '+' || source_[j] == '-')) {
+        ++j;
+      }
       if (j < n && isDigit(source_[j])) {
         i = j;
-        while (i < n && isDigit(source_[i])) ++i;
+        while (i < n && isDigit(source_[i])) {
+          ++i;
+        }
       }
     }
   }
   // Letters or digits glued to a number make it malformed ("12abc", "1e", "0xZ").
-  while (i < n && isIdentChar(source_[i])) ++i;
+  while (i < n && isIdentChar(source_[i])) {
+    ++i;
+  }
   const std::string_view text = source_.substr(begin, i - begin);
   Token t = make(TokenKind::Number, begin, i - begin);
   switch (parseNumber(text, /*allow_sign=*/false, t.value)) {
@@ -98,7 +110,9 @@ Token Lexer::string(size_t begin) {
   while (i < source_.size() && source_[i] != quote) {
     char c = source_[i];
     if (c == '\\') {
-      if (i + 1 >= source_.size()) break;  // unterminated
+      if (i + 1 >= source_.size()) {
+        break;  // unterminated
+      }
       const char e = source_[i + 1];
       switch (e) {
         case '\'':
@@ -149,18 +163,32 @@ Token Lexer::string(size_t begin) {
 Token Lexer::next() {
   skipSpace();
   const size_t b = pos_;
-  if (b >= source_.size()) return make(TokenKind::End, b, 0);
+  if (b >= source_.size()) {
+    return make(TokenKind::End, b, 0);
+  }
   const char c = source_[b];
   const char d = b + 1 < source_.size() ? source_[b + 1] : '\0';
-  if (isDigit(c) || (c == '.' && isDigit(d))) return number(b);
-  if (c == '\'' || c == '"') return string(b);
+  if (isDigit(c) || (c == '.' && isDigit(d))) {
+    return number(b);
+  }
+  if (c == '\'' || c == '"') {
+    return string(b);
+  }
   if (isIdentStart(c)) {
     size_t i = b + 1;
-    while (i < source_.size() && isIdentChar(source_[i])) ++i;
+    while (i < source_.size() && isIdentChar(source_[i])) {
+      ++i;
+    }
     const std::string_view word = source_.substr(b, i - b);
-    if (word == "@") return error(b, "expected a name after '@'");
-    if (word == "true") return make(TokenKind::True, b, i - b);
-    if (word == "false") return make(TokenKind::False, b, i - b);
+    if (word == "@") {
+      return error(b, "expected a name after '@'");
+    }
+    if (word == "true") {
+      return make(TokenKind::True, b, i - b);
+    }
+    if (word == "false") {
+      return make(TokenKind::False, b, i - b);
+    }
     return make(TokenKind::Identifier, b, i - b);
   }
   switch (c) {
@@ -193,13 +221,19 @@ Token Lexer::next() {
     case '%':
       return make(TokenKind::Percent, b, 1);
     case '&':
-      if (d == '&') return make(TokenKind::AndAnd, b, 2);
+      if (d == '&') {
+        return make(TokenKind::AndAnd, b, 2);
+      }
       return error(b, "unknown character '&'; did you mean '&&'?");
     case '|':
-      if (d == '|') return make(TokenKind::OrOr, b, 2);
+      if (d == '|') {
+        return make(TokenKind::OrOr, b, 2);
+      }
       return error(b, "unknown character '|'; did you mean '||'?");
     case '.':
-      if (d == '.') return make(TokenKind::Concat, b, 2);
+      if (d == '.') {
+        return make(TokenKind::Concat, b, 2);
+      }
       break;
     default:
       break;

@@ -97,11 +97,19 @@ class Parser {
 
   void parseScript() {
     for (;;) {
-      while (token_.kind == TokenKind::Semicolon) advance();
-      if (token_.kind == TokenKind::End) return;
+      while (token_.kind == TokenKind::Semicolon) {
+        advance();
+      }
+      if (token_.kind == TokenKind::End) {
+        return;
+      }
       program_.statements.push_back(parseAssignment());
-      if (token_.kind == TokenKind::Semicolon) continue;
-      if (token_.kind == TokenKind::End) return;
+      if (token_.kind == TokenKind::Semicolon) {
+        continue;
+      }
+      if (token_.kind == TokenKind::End) {
+        return;
+      }
       unexpected();
     }
   }
@@ -118,7 +126,9 @@ class Parser {
   class NestingGuard {
    public:
     NestingGuard(Parser& parser, Position at) : parser_(parser) {
-      if (++parser_.depth_ > kMaxNestingDepth) parser_.fail("expression nested too deeply", at);
+      if (++parser_.depth_ > kMaxNestingDepth) {
+        parser_.fail("expression nested too deeply", at);
+      }
     }
     ~NestingGuard() { --parser_.depth_; }
     NestingGuard(const NestingGuard&) = delete;
@@ -154,8 +164,12 @@ class Parser {
   [[gnu::noinline]] void advance() { token_ = lexer_.next(); }
 
   void expect(TokenKind kind, const char* message) {
-    if (token_.kind == TokenKind::Error) unexpected();
-    if (token_.kind != kind) fail(message, token_);
+    if (token_.kind == TokenKind::Error) {
+      unexpected();
+    }
+    if (token_.kind != kind) {
+      fail(message, token_);
+    }
     advance();
   }
 
@@ -185,7 +199,9 @@ class Parser {
   uint32_t parseAssignment() {
     const uint32_t target = parseTernary();
     AssignOp op;
-    if (!assignOp(token_.kind, op)) return target;
+    if (!assignOp(token_.kind, op)) {
+      return target;
+    }
     const Position op_at = at(token_);
     const Node& lhs = program_.nodes[target];
     if (lhs.kind != NodeKind::Variable) {
@@ -196,7 +212,9 @@ class Parser {
     use.assigned = true;
     use.created = use.created || op == AssignOp::Create;
     // The target was parsed as a read; only compound assignments really read it.
-    if (op == AssignOp::Create || op == AssignOp::Set) --reads_[name];
+    if (op == AssignOp::Create || op == AssignOp::Set) {
+      --reads_[name];
+    }
     use.read = reads_[name] > 0;
     program_.nodes.pop_back();  // the Variable node just parsed for the target
     advance();
@@ -208,7 +226,9 @@ class Parser {
   // ternary := binary ['?' assignment ':' assignment]
   uint32_t parseTernary() {
     const uint32_t condition = parseBinary(kOrLevel);
-    if (token_.kind != TokenKind::Question) return condition;
+    if (token_.kind != TokenKind::Question) {
+      return condition;
+    }
     const Position question = at(token_);
     advance();
     NestingGuard guard(*this, question);
@@ -223,7 +243,9 @@ class Parser {
     uint32_t lhs = parseUnary();
     for (;;) {
       const BinaryInfo first = binaryInfo(token_.kind);
-      if (first.level == 0 || first.level < min_level) return lhs;
+      if (first.level == 0 || first.level < min_level) {
+        return lhs;
+      }
       // Operands gather on pending_ (nested runs push above and remove their own), then move
       // to program_.items as one contiguous range.
       const size_t base = pending_.size();
@@ -247,13 +269,17 @@ class Parser {
 
   // unary := ('!' | '-') unary | primary
   uint32_t parseUnary() {
-    if (token_.kind != TokenKind::Not && token_.kind != TokenKind::Minus) return parsePrimary();
+    if (token_.kind != TokenKind::Not && token_.kind != TokenKind::Minus) {
+      return parsePrimary();
+    }
     const bool is_not = token_.kind == TokenKind::Not;
     const Position op = at(token_);
     advance();
     NestingGuard guard(*this, op);
     const uint32_t operand = parseUnary();
-    if (is_not) return add(Node{NodeKind::Not, AssignOp::Set, operand, 0, 0});
+    if (is_not) {
+      return add(Node{NodeKind::Not, AssignOp::Set, operand, 0, 0});
+    }
     return add(Node{NodeKind::Negate, AssignOp::Set, operand, 0, 0});
   }
 

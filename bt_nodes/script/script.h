@@ -107,19 +107,27 @@ class Value {
 
   /// Accessors; each throws std::logic_error (naming the actual type) on the wrong type.
   bool asBool() const {
-    if (type_ != Type::Bool) wrongType("asBool");
+    if (type_ != Type::Bool) {
+      wrongType("asBool");
+    }
     return b_;
   }
   int64_t asInt() const {
-    if (type_ != Type::Int) wrongType("asInt");
+    if (type_ != Type::Int) {
+      wrongType("asInt");
+    }
     return i_;
   }
   double asDouble() const {  ///< Double only; an Int is not widened.
-    if (type_ != Type::Double) wrongType("asDouble");
+    if (type_ != Type::Double) {
+      wrongType("asDouble");
+    }
     return d_;
   }
   const std::string& asString() const {
-    if (type_ != Type::String) wrongType("asString");
+    if (type_ != Type::String) {
+      wrongType("asString");
+    }
     return s_;
   }
 
@@ -168,7 +176,9 @@ class Value {
     }
   }
   void destroy() noexcept {
-    if (type_ == Type::String) s_.~basic_string();
+    if (type_ == Type::String) {
+      s_.~basic_string();
+    }
   }
 
   Type type_ = Type::Empty;

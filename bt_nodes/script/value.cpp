@@ -27,7 +27,9 @@ void Value::wrongType(const char* accessor) const {
 }
 
 Value& Value::assignSlow(const Value& other) {
-  if (this == &other) return *this;
+  if (this == &other) {
+    return *this;
+  }
   if (type_ == Type::String && other.type_ == Type::String) {
     s_ = other.s_;
     return *this;
@@ -44,7 +46,9 @@ Value& Value::assignSlow(const Value& other) {
 }
 
 Value& Value::assignSlow(Value&& other) noexcept {
-  if (this == &other) return *this;
+  if (this == &other) {
+    return *this;
+  }
   if (type_ == Type::String && other.type_ == Type::String) {
     s_ = std::move(other.s_);
     return *this;
@@ -56,7 +60,9 @@ Value& Value::assignSlow(Value&& other) noexcept {
 }
 
 bool operator==(const Value& a, const Value& b) {
-  if (a.type_ != b.type_) return false;
+  if (a.type_ != b.type_) {
+    return false;
+  }
   switch (a.type_) {
     case Value::Type::Empty:
       return true;

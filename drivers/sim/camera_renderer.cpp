@@ -1,5 +1,3 @@
-#include <chrono>
-#include <cstdio>
 #include "drivers/sim/camera_renderer.h"
 
 #include <algorithm>
@@ -26,13 +24,14 @@ const Eigen::Vector3d kLaserRgb(1.0, 0.10, 0.08);
 constexpr double kCoreGain = 700.0;
 // Sideways scattering (the red halo), per unit Material::scattering.
 constexpr double kHaloGain = 5.0;
-constexpr double kHaloLength = 0.004;  // decay length of the halo on the surface [m]
+constexpr double kHaloLength = 0.003;  // decay length of the halo on the surface [m]
 // Lens bloom: what the optics spread from very bright pixels (two Gaussians, sigma in px).
 constexpr double kBloomNear = 0.05;
 constexpr double kBloomNearSigma = 2.2;
 constexpr double kBloomFar = 0.015;
 constexpr double kBloomFarSigma = 6.0;
-constexpr float kBackground = 0.02f;  // radiance of rays that hit nothing (dark room)
+constexpr float kOverexposureClip = 6.0f;  // radiance the optical blur still sees above white
+constexpr float kBackground = 0.02f;       // radiance of rays that hit nothing (dark room)
 
 // Small fast generator for per-pixel noise (xoshiro256**), seeded from the caller's rng once
 // per frame, so a frame costs one draw of the caller's generator per stream.
@@ -115,16 +114,19 @@ inline Eigen::Vector3d mul(const Eigen::Matrix3d& m, const Eigen::Vector3d& v) {
 }
 
 struct PreparedPrimitive {
-  Shape shape;
+  Shape shape = Shape::kBox;
   Eigen::Vector3d half;
   Eigen::Matrix3d R_ShapeCamera;  // camera-frame vectors to the shape frame
   Eigen::Vector3d o_Shape;        // camera origin in the shape frame
   Eigen::Matrix3d R_CameraShape;
-  const Material* material;
-  const TextureImage* image;
+  const Material* material = nullptr;
+  const TextureImage* image = nullptr;
   Eigen::Vector2d image_extent;  // rectangle half sizes for image textures, else 0
-  int x0, x1, y0, y1;             // screen rectangle that may show it (inclusive)
-  bool emissive;
+  int x0 = 0;                    // screen rectangle that may show it (inclusive)
+  int x1 = -1;
+  int y0 = 0;
+  int y1 = -1;
+  bool emissive = false;
 };
 
 struct Window {
@@ -145,11 +147,12 @@ struct CameraRenderer::Impl {
   double inv_fx = 1.0;
   double inv_fy = 1.0;
 
-  std::vector<float> zbuf;  // camera z of the visible surface [m], +inf where nothing
-  std::vector<int> ids;     // index into prepared, -1 where nothing
+  std::vector<float> zbuf;      // camera z of the visible surface [m], +inf where nothing
+  std::vector<int> ids;         // index into prepared, -1 where nothing
   std::vector<float> radiance;  // linear RGB, 3 per pixel
   std::vector<float> scratch;
-  std::vector<PreparedPrimitive> prepared;
+  std::vector<PreparedPrimitive> prepared;   // primitives that may show in the image
+  std::vector<PreparedPrimitive> occluders;  // all primitives, for rays toward the laser
   std::vector<float> bloom_src;
   std::vector<float> bloom_tmp;
   std::vector<std::uint8_t> invalid;
@@ -165,8 +168,8 @@ struct CameraRenderer::Impl {
     }
     if (!(params.min_depth >= 0.0) || !(params.min_depth < params.max_depth)) {
       std::ostringstream msg;
-      msg << "CameraRenderer: need 0 <= min_depth < max_depth, got min_depth "
-          << params.min_depth << " m, max_depth " << params.max_depth << " m";
+      msg << "CameraRenderer: need 0 <= min_depth < max_depth, got min_depth " << params.min_depth
+          << " m, max_depth " << params.max_depth << " m";
       throw std::invalid_argument(msg.str());
     }
     X_CameraBase = params.X_BaseCamera.inverse();
@@ -198,6 +201,8 @@ struct CameraRenderer::Impl {
   void prepare(const Scene& scene) {
     prepared.clear();
     prepared.reserve(scene.primitives.size());
+    occluders.clear();
+    occluders.reserve(scene.primitives.size());
     const CameraIntrinsics& k = params.intrinsics;
     for (const Primitive& p : scene.primitives) {
       PreparedPrimitive pp;
@@ -221,6 +226,7 @@ struct CameraRenderer::Impl {
         if (p.shape == Shape::kRectangle) pp.image_extent = pp.half.head<2>();
       }
       pp.emissive = p.material.emission.maxCoeff() > 0.0;
+      occluders.push_back(pp);  // an object out of view may still shade the spot
       // Screen rectangle from the corners of the shape's bounding box.
       bool behind = false;
       double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
@@ -268,19 +274,54 @@ struct CameraRenderer::Impl {
   void castPrimary() {
     std::fill(zbuf.begin(), zbuf.end(), std::numeric_limits<float>::infinity());
     std::fill(ids.begin(), ids.end(), -1);
-    const CameraIntrinsics& k = params.intrinsics;
     for (std::size_t i = 0; i < prepared.size(); ++i) {
-      const PreparedPrimitive& pp = prepared[i];
-      const Eigen::Vector3d du = pp.R_ShapeCamera.col(0) / k.fx;
-      for (int y = pp.y0; y <= pp.y1; ++y) {
-        Eigen::Vector3d d = mul(pp.R_ShapeCamera, rayDir(pp.x0, y));
-        std::size_t idx = static_cast<std::size_t>(y) * width() + pp.x0;
-        for (int x = pp.x0; x <= pp.x1; ++x, ++idx, d += du) {
-          const double t = detail::hitShape(pp.shape, pp.half, pp.o_Shape, d, 1e-6);
-          if (t < zbuf[idx]) {
-            zbuf[idx] = static_cast<float>(t);
-            ids[idx] = static_cast<int>(i);
-          }
+      switch (prepared[i].shape) {
+        case Shape::kRectangle:
+          castOne<Shape::kRectangle>(i);
+          break;
+        case Shape::kBox:
+          castOne<Shape::kBox>(i);
+          break;
+        case Shape::kSphere:
+          castOne<Shape::kSphere>(i);
+          break;
+        case Shape::kCylinder:
+          castOne<Shape::kCylinder>(i);
+          break;
+        case Shape::kCapsule:
+          castOne<Shape::kCapsule>(i);
+          break;
+      }
+    }
+  }
+
+  // One primitive over its screen rectangle; the shape is a template argument so that the
+  // intersection test is inlined into the pixel loop.
+  template <Shape S>
+  void castOne(std::size_t i) {
+    const PreparedPrimitive& pp = prepared[i];
+    const Eigen::Vector3d du = pp.R_ShapeCamera.col(0) * inv_fx;
+    const Eigen::Vector3d& h = pp.half;
+    const Eigen::Vector3d& o = pp.o_Shape;
+    for (int y = pp.y0; y <= pp.y1; ++y) {
+      Eigen::Vector3d d = mul(pp.R_ShapeCamera, rayDir(pp.x0, y));
+      std::size_t idx = static_cast<std::size_t>(y) * width() + pp.x0;
+      for (int x = pp.x0; x <= pp.x1; ++x, ++idx, d += du) {
+        double t;
+        if constexpr (S == Shape::kRectangle) {
+          t = detail::hitRectangle(o, d, h.x(), h.y(), 1e-6);
+        } else if constexpr (S == Shape::kBox) {
+          t = detail::hitBox(o, d, h, 1e-6);
+        } else if constexpr (S == Shape::kSphere) {
+          t = detail::hitSphere(o, d, h.x(), 1e-6);
+        } else if constexpr (S == Shape::kCylinder) {
+          t = detail::hitCylinder(o, d, h.x(), h.z(), 1e-6);
+        } else {
+          t = detail::hitCapsule(o, d, h.x(), h.z() - h.x(), 1e-6);
+        }
+        if (t < zbuf[idx]) {
+          zbuf[idx] = static_cast<float>(t);
+          ids[idx] = static_cast<int>(i);
         }
       }
     }
@@ -299,11 +340,19 @@ struct CameraRenderer::Impl {
     SurfacePoint s;
     s.p = d * static_cast<double>(zbuf[idx]);
     const Eigen::Vector3d p_s = mul(pp.R_ShapeCamera, s.p) + pp.o_Shape;
-    Eigen::Vector3d n_s;
     double u = 0.0;
     double v = 0.0;
-    detail::surfaceAt(pp.shape, pp.half, p_s, mul(pp.R_ShapeCamera, d), n_s, u, v);
-    s.n = mul(pp.R_CameraShape, n_s);
+    if (pp.shape == Shape::kRectangle) {
+      // The common case (floor, table, walls, paper): the normal faces the camera side.
+      const double dz = pp.R_ShapeCamera.row(2).dot(d);
+      s.n = pp.R_CameraShape.col(2) * (dz > 0.0 ? -1.0 : 1.0);
+      u = p_s.x();
+      v = p_s.y();
+    } else {
+      Eigen::Vector3d n_s = Eigen::Vector3d::UnitZ();
+      detail::surfaceAt(pp.shape, pp.half, p_s, mul(pp.R_ShapeCamera, d), n_s, u, v);
+      s.n = mul(pp.R_CameraShape, n_s);
+    }
     if (pp.material->pattern == Pattern::kPlain) {
       s.albedo = pp.material->color;
     } else if (pp.material->pattern == Pattern::kImage && pp.shape == Shape::kRectangle) {
@@ -322,8 +371,8 @@ struct CameraRenderer::Impl {
     Eigen::Vector3d srgb = Eigen::Vector3d::Zero();
     const Eigen::Vector2d& ext = pp.image_extent;
     for (int k = 0; k < 4; ++k) {
-      const Eigen::Vector3d d = mul(pp.R_ShapeCamera, rayDir(x + ((k & 1) ? 0.25 : -0.25),
-                                                              y + ((k & 2) ? 0.25 : -0.25)));
+      const Eigen::Vector3d d =
+          mul(pp.R_ShapeCamera, rayDir(x + ((k & 1) ? 0.25 : -0.25), y + ((k & 2) ? 0.25 : -0.25)));
       const double t = std::abs(d.z()) > 1e-12 ? -pp.o_Shape.z() / d.z() : 0.0;
       const double u = pp.o_Shape.x() + t * d.x();
       const double v = pp.o_Shape.y() + t * d.y();
@@ -336,7 +385,8 @@ struct CameraRenderer::Impl {
       const double level = std::clamp(srgb[c] * (255.0 / 4.0), 0.0, 255.0);
       const int i = std::min(static_cast<int>(level), 254);
       const double f = level - i;
-      srgb[c] = lut[static_cast<std::size_t>(i)] * (1.0 - f) + lut[static_cast<std::size_t>(i + 1)] * f;
+      srgb[c] =
+          lut[static_cast<std::size_t>(i)] * (1.0 - f) + lut[static_cast<std::size_t>(i + 1)] * f;
     }
     return srgb;
   }
@@ -376,7 +426,7 @@ struct CameraRenderer::Impl {
 
   bool occludedTowards(const Eigen::Vector3d& from_C, const Eigen::Vector3d& to_C) const {
     const Eigen::Vector3d d = to_C - from_C;
-    for (const PreparedPrimitive& pp : prepared) {
+    for (const PreparedPrimitive& pp : occluders) {
       const Eigen::Vector3d o_s = pp.R_ShapeCamera * from_C + pp.o_Shape;
       const Eigen::Vector3d d_s = pp.R_ShapeCamera * d;
       const double t = detail::hitShape(pp.shape, pp.half, o_s, d_s, 1e-5 / d.norm());
@@ -396,7 +446,7 @@ struct CameraRenderer::Impl {
     const double w = std::max(spot.beam_radius, 1e-5);
     const double px_per_m = k.fx / P.z();
     const int samples =
-        std::clamp(static_cast<int>(std::ceil(blur.norm() * px_per_m / 0.5)) + 1, 1, 64);
+        std::clamp(static_cast<int>(std::ceil(blur.norm() * px_per_m / 0.75)) + 1, 1, 64);
     std::vector<Eigen::Vector3d> centers(static_cast<std::size_t>(samples));
     std::vector<Eigen::Vector3d> beams(static_cast<std::size_t>(samples));
     double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
@@ -414,7 +464,9 @@ struct CameraRenderer::Impl {
       vmax = std::max(vmax, v);
     }
     if (umin > umax) return win;
-    const double reach = std::max(8.0 * kHaloLength * 1.5, 4.0 * w) * px_per_m / 0.3 + 2.0;
+    // Window: the halo reach of the most scattering material, elongated up to 1 / 0.3 on
+    // surfaces seen at a grazing angle.
+    const double reach = std::max(7.0 * kHaloLength * 1.5, 4.0 * w) * px_per_m / 0.3 + 2.0;
     const double r = std::min(reach, 120.0);
     win.x0 = std::max(0, static_cast<int>(std::floor(umin - r)));
     win.y0 = std::max(0, static_cast<int>(std::floor(vmin - r)));
@@ -422,34 +474,42 @@ struct CameraRenderer::Impl {
     win.y1 = std::min(height() - 1, static_cast<int>(std::ceil(vmax + r)));
     if (win.empty()) return win;
 
+    const Eigen::Vector3d b_mid = (P - E).normalized();
+    const Eigen::Vector3d blur_perp = blur - blur.dot(b_mid) * b_mid;
+    const double blur_perp2 = blur_perp.squaredNorm();
     const double power = spot.power / samples;
+    const int halo_stride = samples > 8 ? 2 : 1;
     constexpr int kSub = 3;  // 3x3 samples per pixel: the core is only a few pixels wide
     for (int y = win.y0; y <= win.y1; ++y) {
       for (int x = win.x0; x <= win.x1; ++x) {
         const std::size_t idx = static_cast<std::size_t>(y) * width() + x;
         if (ids[idx] < 0) continue;
         const Material& m = *prepared[static_cast<std::size_t>(ids[idx])].material;
-        const SurfacePoint sp = surfaceAtPixel(x, y);
-        // Quick reject: nearest approach of this surface point to any beam axis.
-        double nearest = 1e300;
-        for (int s = 0; s < samples; ++s) {
-          const Eigen::Vector3d q = sp.p - centers[static_cast<std::size_t>(s)];
-          const double along = q.dot(beams[static_cast<std::size_t>(s)]);
-          nearest = std::min(nearest, q.squaredNorm() - along * along);
-        }
+        // Quick reject before any shading: distance of the surface point from the swept beam
+        // (the beam axes are parallel to within blur / range, so they form a strip).
+        const Eigen::Vector3d a = rayDir(x, y) * static_cast<double>(zbuf[idx]) - P;
+        const Eigen::Vector3d a_perp = a - a.dot(b_mid) * b_mid;
+        const double f =
+            blur_perp2 > 0.0 ? std::clamp(a_perp.dot(blur_perp) / blur_perp2, -0.5, 0.5) : 0.0;
         const double halo_len = kHaloLength * std::max(m.scattering, 0.05);
-        if (std::sqrt(std::max(nearest, 0.0)) > std::max(8.0 * halo_len, 4.0 * w) + 2.0 / px_per_m)
-          continue;
+        const double reject = std::max(7.0 * halo_len, 4.0 * w) + 2.0 / px_per_m;
+        if ((a_perp - f * blur_perp).squaredNorm() > reject * reject) continue;
+        const SurfacePoint sp = surfaceAtPixel(x, y);
         if (occludedTowards(sp.p + sp.n * 1e-4, E)) continue;
+        const double halo_reach2 = (7.0 * halo_len) * (7.0 * halo_len);  // exp(-7) = 9e-4
+        const double core_reach2 = 6.0 * w * w;  // exp(-12): 6e-6 of the peak
         const double plane_d = sp.p.dot(sp.n);
         const Eigen::Vector3d view = -sp.p.normalized();
+        // The smooth halo needs one sample per pixel; pixels near the core get kSub x kSub.
+        const double core_px = std::sqrt(core_reach2) + 1.5 / px_per_m;
+        const int sub = (a_perp - f * blur_perp).squaredNorm() < core_px * core_px ? kSub : 1;
         double core_sum = 0.0;
         double halo_sum = 0.0;
         double spec_sum = 0.0;
-        for (int sy = 0; sy < kSub; ++sy) {
-          for (int sx = 0; sx < kSub; ++sx) {
+        for (int sy = 0; sy < sub; ++sy) {
+          for (int sx = 0; sx < sub; ++sx) {
             const Eigen::Vector3d d =
-                rayDir(x + (sx + 0.5) / kSub - 0.5, y + (sy + 0.5) / kSub - 0.5);
+                rayDir(x + (sx + 0.5) / sub - 0.5, y + (sy + 0.5) / sub - 0.5);
             const double dn = d.dot(sp.n);
             if (std::abs(dn) < 1e-9) continue;
             const Eigen::Vector3d q = d * (plane_d / dn);
@@ -460,9 +520,14 @@ struct CameraRenderer::Impl {
               const Eigen::Vector3d rel = q - centers[static_cast<std::size_t>(s)];
               const double along = rel.dot(b);
               const double r2 = std::max(0.0, rel.squaredNorm() - along * along);
+              if (r2 > halo_reach2) continue;  // negligible: skip the exps
+              // The halo is smooth over the sample spacing: every halo_stride-th sample, weighted.
+              if (s % halo_stride == 0) {
+                halo_sum += halo_stride * cos_in * std::exp(-std::sqrt(r2) / halo_len);
+              }
+              if (r2 > core_reach2) continue;
               const double core = std::exp(-2.0 * r2 / (w * w));
               core_sum += cos_in * core;
-              halo_sum += cos_in * std::exp(-std::sqrt(r2) / halo_len);
               if (m.specular > 0.0) {
                 const Eigen::Vector3d refl = b - 2.0 * b.dot(sp.n) * sp.n;
                 spec_sum += core * std::pow(std::max(0.0, refl.dot(view)), m.shininess);
@@ -470,7 +535,7 @@ struct CameraRenderer::Impl {
             }
           }
         }
-        const double norm = power / (kSub * kSub);
+        const double norm = power / (sub * sub);
         const double red = sp.albedo.x();
         const double diffuse =
             norm * (kCoreGain * red * core_sum + kHaloGain * m.scattering * red * halo_sum);
@@ -484,56 +549,50 @@ struct CameraRenderer::Impl {
     return win;
   }
 
-  // Lens bloom over a window: spread the light above saturation with two Gaussians.
+  // Lens bloom: spreads the light above the white level found in `win` (grown by `margin`)
+  // with two Gaussians. Separable, and each pass only reads the rows/columns that hold
+  // bright pixels, so a small bright source costs little.
   void bloom(Window win, int margin) {
+    const int W = width();
     win.x0 = std::max(0, win.x0 - margin);
     win.y0 = std::max(0, win.y0 - margin);
-    win.x1 = std::min(width() - 1, win.x1 + margin);
+    win.x1 = std::min(W - 1, win.x1 + margin);
     win.y1 = std::min(height() - 1, win.y1 + margin);
-    bloomCropped(win, true);
-  }
-
-  void bloomCropped(Window win, bool may_crop = false) {
     if (win.empty()) return;
-    const int ww = win.x1 - win.x0 + 1;
-    const int wh = win.y1 - win.y0 + 1;
-    bloom_src.assign(static_cast<std::size_t>(3 * ww * wh), 0.0f);
-    bool any = false;
-    for (int y = 0; y < wh; ++y) {
-      for (int x = 0; x < ww; ++x) {
-        const float* in = &radiance[3 * (static_cast<std::size_t>(y + win.y0) * width() + x + win.x0)];
-        for (int c = 0; c < 3; ++c) {
-          const float excess = std::max(0.0f, in[c] - 1.0f);
-          bloom_src[3 * (static_cast<std::size_t>(y) * ww + x) + c] = excess;
-          any = any || excess > 0.0f;
+    Window bright{win.x1 + 1, win.y1 + 1, win.x0 - 1, win.y0 - 1};
+    for (int y = win.y0; y <= win.y1; ++y) {
+      for (int x = win.x0; x <= win.x1; ++x) {
+        const float* in = &radiance[3 * (static_cast<std::size_t>(y) * W + x)];
+        if (in[0] > 1.0f || in[1] > 1.0f || in[2] > 1.0f) {
+          bright.x0 = std::min(bright.x0, x);
+          bright.y0 = std::min(bright.y0, y);
+          bright.x1 = std::max(bright.x1, x);
+          bright.y1 = std::max(bright.y1, y);
         }
       }
     }
-    if (!any) return;
-    // Only the neighbourhood of the bright pixels matters: crop to it plus the kernel reach.
-    int bx0 = ww, by0 = wh, bx1 = -1, by1 = -1;
-    for (int y = 0; y < wh; ++y) {
-      for (int x = 0; x < ww; ++x) {
-        const float* e = &bloom_src[3 * (static_cast<std::size_t>(y) * ww + x)];
-        if (e[0] > 0.0f || e[1] > 0.0f || e[2] > 0.0f) {
-          bx0 = std::min(bx0, x);
-          by0 = std::min(by0, y);
-          bx1 = std::max(bx1, x);
-          by1 = std::max(by1, y);
-        }
-      }
-    }
+    if (bright.empty()) return;
     const int reach = static_cast<int>(std::ceil(3.0 * kBloomFarSigma));
-    Window crop{std::max(0, win.x0 + bx0 - reach), std::max(0, win.y0 + by0 - reach),
-                std::min(width() - 1, win.x0 + bx1 + reach),
-                std::min(height() - 1, win.y0 + by1 + reach)};
-    if (may_crop && (crop.x0 != win.x0 || crop.y0 != win.y0 || crop.x1 != win.x1 ||
-                     crop.y1 != win.y1)) {
-      bloomCropped(crop);
-      return;
+    const Window out{std::max(0, bright.x0 - reach), std::max(0, bright.y0 - reach),
+                     std::min(W - 1, bright.x1 + reach), std::min(height() - 1, bright.y1 + reach)};
+    const int bw = bright.x1 - bright.x0 + 1;
+    const int bh = bright.y1 - bright.y0 + 1;
+    const int ow = out.x1 - out.x0 + 1;
+    const int oh = out.y1 - out.y0 + 1;
+    // Excess over the white level, over the bright rectangle only.
+    bloom_src.assign(static_cast<std::size_t>(3 * bw * bh), 0.0f);
+    for (int y = 0; y < bh; ++y) {
+      for (int x = 0; x < bw; ++x) {
+        const float* in =
+            &radiance[3 * (static_cast<std::size_t>(y + bright.y0) * W + x + bright.x0)];
+        for (int c = 0; c < 3; ++c) {
+          bloom_src[3 * (static_cast<std::size_t>(y) * bw + x) + c] = std::max(0.0f, in[c] - 1.0f);
+        }
+      }
     }
-    for (const auto& [gain, sigma] : {std::pair{kBloomNear, kBloomNearSigma},
-                                      std::pair{kBloomFar, kBloomFarSigma}}) {
+    std::vector<float> add(static_cast<std::size_t>(3 * ow * oh), 0.0f);
+    for (const auto& [gain, sigma] :
+         {std::pair{kBloomNear, kBloomNearSigma}, std::pair{kBloomFar, kBloomFarSigma}}) {
       const int rad = static_cast<int>(std::ceil(3.0 * sigma));
       std::vector<float> kernel(static_cast<std::size_t>(2 * rad + 1));
       double sum = 0.0;
@@ -543,40 +602,45 @@ struct CameraRenderer::Impl {
         sum += kernel[static_cast<std::size_t>(i + rad)];
       }
       for (float& kv : kernel) kv = static_cast<float>(kv / sum);
-      bloom_tmp.assign(bloom_src.size(), 0.0f);
-      for (int y = 0; y < wh; ++y) {
-        for (int x = 0; x < ww; ++x) {
-          for (int c = 0; c < 3; ++c) {
-            float acc = 0.0f;
-            for (int i = -rad; i <= rad; ++i) {
-              const int xx = x + i;
-              if (xx < 0 || xx >= ww) continue;
-              acc += kernel[static_cast<std::size_t>(i + rad)] *
-                     bloom_src[3 * (static_cast<std::size_t>(y) * ww + xx) + c];
-            }
-            bloom_tmp[3 * (static_cast<std::size_t>(y) * ww + x) + c] = acc;
+      // Horizontal: bright rows x output columns.
+      bloom_tmp.assign(static_cast<std::size_t>(3 * ow * bh), 0.0f);
+      for (int y = 0; y < bh; ++y) {
+        for (int x = 0; x < ow; ++x) {
+          const int gx = x + out.x0;
+          const int lo = std::max(bright.x0, gx - rad);
+          const int hi = std::min(bright.x1, gx + rad);
+          float* dst = &bloom_tmp[3 * (static_cast<std::size_t>(y) * ow + x)];
+          for (int sx = lo; sx <= hi; ++sx) {
+            const float k = kernel[static_cast<std::size_t>(sx - gx + rad)];
+            const float* e = &bloom_src[3 * (static_cast<std::size_t>(y) * bw + sx - bright.x0)];
+            dst[0] += k * e[0];
+            dst[1] += k * e[1];
+            dst[2] += k * e[2];
           }
         }
       }
-      for (int y = 0; y < wh; ++y) {
-        for (int x = 0; x < ww; ++x) {
-          float* out = &radiance[3 * (static_cast<std::size_t>(y + win.y0) * width() + x + win.x0)];
-          for (int c = 0; c < 3; ++c) {
-            float acc = 0.0f;
-            for (int i = -rad; i <= rad; ++i) {
-              const int yy = y + i;
-              if (yy < 0 || yy >= wh) continue;
-              acc += kernel[static_cast<std::size_t>(i + rad)] *
-                     bloom_tmp[3 * (static_cast<std::size_t>(yy) * ww + x) + c];
-            }
-            out[c] += static_cast<float>(gain) * acc;
-          }
+      // Vertical: output rows from the bright rows.
+      for (int y = 0; y < oh; ++y) {
+        const int gy = y + out.y0;
+        const int lo = std::max(bright.y0, gy - rad);
+        const int hi = std::min(bright.y1, gy + rad);
+        for (int sy = lo; sy <= hi; ++sy) {
+          const float k =
+              static_cast<float>(gain) * kernel[static_cast<std::size_t>(sy - gy + rad)];
+          const float* src = &bloom_tmp[3 * static_cast<std::size_t>(sy - bright.y0) * ow];
+          float* dst = &add[3 * static_cast<std::size_t>(y) * ow];
+          for (int i = 0; i < 3 * ow; ++i) dst[i] += k * src[i];
         }
       }
     }
+    for (int y = 0; y < oh; ++y) {
+      float* dst = &radiance[3 * (static_cast<std::size_t>(y + out.y0) * W + out.x0)];
+      const float* src = &add[3 * static_cast<std::size_t>(y) * ow];
+      for (int i = 0; i < 3 * ow; ++i) dst[i] += src[i];
+    }
   }
 
-  // Pass 4: optics (a [1 2 1] blur of clipped radiance), gain, sRGB, noise, 8-bit BGR.
+  // Pass 4: gain, sRGB, optics (a [1 2 1] x [1 2 1] blur), noise, 8-bit BGR.
   void toColor(const Scene& scene, FastRng& rng, ColorImage& out) {
     const int W = width();
     const int H = height();
@@ -588,36 +652,46 @@ struct CameraRenderer::Impl {
     // light edges into the dark side by a fraction of a pixel, enough to bias calibration).
     const float gain = static_cast<float>(scene.lighting.exposure);
     const std::size_t n = radiance.size();
+    // Above the white level the level keeps growing (up to 6x) so that the optics spread an
+    // over-exposed pixel, and a one-pixel spot core still clips its neighbours, as in a real
+    // camera; the final clip to 255 comes after the blur.
     for (std::size_t i = 0; i < n; ++i) {
-      const float v = std::clamp(radiance[i] * gain, 0.0f, 1.0f);
-      scratch[i] = encode[static_cast<std::size_t>(v * 4096.0f)];
+      const float v = std::max(radiance[i] * gain, 0.0f);
+      scratch[i] = v <= 1.0f ? encode[static_cast<std::size_t>(v * 4096.0f)]
+                             : 255.0f * std::min(v, kOverexposureClip);
     }
+    // [1 2 1] / 4 along rows (flat loops over interleaved RGB: neighbours are 3 floats away).
+    const int row_len = 3 * W;
     for (int y = 0; y < H; ++y) {
-      const float* row = &scratch[3 * static_cast<std::size_t>(y) * W];
-      float* dst = &radiance[3 * static_cast<std::size_t>(y) * W];
-      for (int x = 0; x < W; ++x) {
-        const int xl = std::max(0, x - 1);
-        const int xr = std::min(W - 1, x + 1);
-        for (int c = 0; c < 3; ++c) {
-          dst[3 * x + c] =
-              0.25f * row[3 * xl + c] + 0.5f * row[3 * x + c] + 0.25f * row[3 * xr + c];
-        }
+      const float* row = &scratch[static_cast<std::size_t>(y) * row_len];
+      float* dst = &radiance[static_cast<std::size_t>(y) * row_len];
+      for (int i = 0; i < 3; ++i) {
+        dst[i] = 0.75f * row[i] + 0.25f * row[i + 3];
+        dst[row_len - 3 + i] = 0.75f * row[row_len - 3 + i] + 0.25f * row[row_len - 6 + i];
+      }
+      for (int i = 3; i < row_len - 3; ++i) {
+        dst[i] = 0.25f * row[i - 3] + 0.5f * row[i] + 0.25f * row[i + 3];
       }
     }
     const bool noisy = noise.enabled && noise.color_noise_sigma > 0.0;
     const float sigma = static_cast<float>(noise.color_noise_sigma *
                                            std::sqrt(std::max(scene.lighting.exposure, 0.0)));
+    std::vector<float>& line = bloom_tmp;
+    line.resize(static_cast<std::size_t>(row_len));
     for (int y = 0; y < H; ++y) {
-      const float* up = &radiance[3 * static_cast<std::size_t>(std::max(0, y - 1)) * W];
-      const float* mid = &radiance[3 * static_cast<std::size_t>(y) * W];
-      const float* dn = &radiance[3 * static_cast<std::size_t>(std::min(H - 1, y + 1)) * W];
-      std::uint8_t* dst = &out.bgr[3 * static_cast<std::size_t>(y) * W];
+      const float* up = &radiance[static_cast<std::size_t>(std::max(0, y - 1)) * row_len];
+      const float* mid = &radiance[static_cast<std::size_t>(y) * row_len];
+      const float* dn = &radiance[static_cast<std::size_t>(std::min(H - 1, y + 1)) * row_len];
+      for (int i = 0; i < row_len; ++i)
+        line[static_cast<std::size_t>(i)] = 0.25f * up[i] + 0.5f * mid[i] + 0.25f * dn[i];
+      if (noisy) {
+        for (int i = 0; i < row_len; ++i) line[static_cast<std::size_t>(i)] += sigma * rng.gauss();
+      }
+      std::uint8_t* dst = &out.bgr[static_cast<std::size_t>(y) * row_len];
       for (int x = 0; x < W; ++x) {
         for (int c = 0; c < 3; ++c) {
-          float level = 0.25f * up[3 * x + c] + 0.5f * mid[3 * x + c] + 0.25f * dn[3 * x + c];
-          if (noisy) level += sigma * rng.gauss();
-          dst[3 * x + (2 - c)] =
-              static_cast<std::uint8_t>(std::clamp(level + 0.5f, 0.0f, 255.0f));
+          dst[3 * x + (2 - c)] = static_cast<std::uint8_t>(
+              std::clamp(line[static_cast<std::size_t>(3 * x + c)] + 0.5f, 0.0f, 255.0f));
         }
       }
     }
@@ -695,13 +769,15 @@ struct CameraRenderer::Impl {
       for (int b = 0; b < blobs; ++b) {
         const double cx = uniform01(rng) * W;
         const double cy = uniform01(rng) * H;
-        const double r = noise.hole_radius_min +
-                         uniform01(rng) * std::max(0.0, noise.hole_radius_max - noise.hole_radius_min);
+        const double r =
+            noise.hole_radius_min +
+            uniform01(rng) * std::max(0.0, noise.hole_radius_max - noise.hole_radius_min);
         stampHole(cx, cy, r);
       }
       if (label.visible && uniform01(rng) < noise.spot_hole_probability) {
-        const double r = noise.hole_radius_min +
-                         uniform01(rng) * std::max(0.0, noise.hole_radius_max - noise.hole_radius_min);
+        const double r =
+            noise.hole_radius_min +
+            uniform01(rng) * std::max(0.0, noise.hole_radius_max - noise.hole_radius_min);
         const double angle = 2.0 * M_PI * uniform01(rng);
         const double off = uniform01(rng) * r;  // the hole always covers the spot centre
         stampHole(label.x + off * std::cos(angle), label.y + off * std::sin(angle), r);
@@ -774,12 +850,9 @@ void CameraRenderer::render(const Scene& scene, const std::optional<LaserSpot>& 
   // Fixed draw order from the caller's generator: colour stream, depth stream, then holes.
   FastRng color_rng(rng());
   FastRng depth_rng(rng());
-  auto T0 = std::chrono::steady_clock::now();
   im.prepare(scene);
   im.castPrimary();
-  auto T1 = std::chrono::steady_clock::now();
   im.shade(scene);
-  auto T2 = std::chrono::steady_clock::now();
   out.spot = SpotLabel{};
   if (spot) {
     const Window win = im.drawSpot(*spot);
@@ -788,16 +861,12 @@ void CameraRenderer::render(const Scene& scene, const std::optional<LaserSpot>& 
   }
   for (const PreparedPrimitive& pp : im.prepared) {
     if (pp.emissive) {
-      im.bloom(Window{pp.x0, pp.y0, pp.x1, pp.y1}, static_cast<int>(std::ceil(3.0 * kBloomFarSigma)));
+      im.bloom(Window{pp.x0, pp.y0, pp.x1, pp.y1},
+               static_cast<int>(std::ceil(3.0 * kBloomFarSigma)));
     }
   }
-  auto T3 = std::chrono::steady_clock::now();
   im.toColor(scene, color_rng, out.frame.color);
-  auto T4 = std::chrono::steady_clock::now();
   im.toDepth(rng, depth_rng, out.spot, out.frame.depth);
-  auto T5 = std::chrono::steady_clock::now();
-  auto ms=[](auto a, auto b){return std::chrono::duration<double,std::milli>(b-a).count();};
-  fprintf(stderr, "cast %.1f shade %.1f spot %.1f color %.1f depth %.1f\n", ms(T0,T1), ms(T1,T2), ms(T2,T3), ms(T3,T4), ms(T4,T5));
   out.frame.intrinsics = im.params.intrinsics;
   out.frame.stamp = Timestamp{0};
   out.frame.sequence = 0;

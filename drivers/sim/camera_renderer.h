@@ -36,14 +36,14 @@ struct SensorNoise {
   bool enabled = true;
   /// Depth noise sigma(z) = depth_sigma_constant + depth_sigma_quadratic * z^2 [m], z in m:
   /// about 1.6 mm at 0.5 m, 3.2 mm at 1 m, 6 mm at 1.5 m.
-  double depth_sigma_constant = 0.001;   ///< [m]
+  double depth_sigma_constant = 0.001;    ///< [m]
   double depth_sigma_quadratic = 0.0022;  ///< [1/m]
   /// Pixels whose 4-neighbour true depth differs by more than this fraction of their depth
   /// read 0, as the D435 invalidates stereo edges.
   double edge_relative_jump = 0.03;
-  int edge_invalid_width = 1;   ///< width [px] of the zero band on each side of an edge
-  double hole_blobs_mean = 2.0;  ///< mean number of random zero blobs per frame (Poisson)
-  double hole_radius_min = 2.0;  ///< [px]
+  int edge_invalid_width = 1;     ///< width [px] of the zero band on each side of an edge
+  double hole_blobs_mean = 2.0;   ///< mean number of random zero blobs per frame (Poisson)
+  double hole_radius_min = 2.0;   ///< [px]
   double hole_radius_max = 10.0;  ///< [px]
   /// Probability that a frame with a visible spot gets a zero blob overlapping the spot.
   double spot_hole_probability = 0.3;
@@ -54,8 +54,8 @@ struct SensorNoise {
 /// emitter; the renderer re-casts from the emitter itself to find what each part of the beam
 /// lights, so a spot on an edge splits across the surfaces it meets.
 struct LaserSpot {
-  Eigen::Vector3d point{0.45, 0.0, 0.0};   ///< beam centre on the surface [m], base_link
-  Eigen::Vector3d normal{0.0, 0.0, 1.0};   ///< unit surface normal there, base_link
+  Eigen::Vector3d point{0.45, 0.0, 0.0};     ///< beam centre on the surface [m], base_link
+  Eigen::Vector3d normal{0.0, 0.0, 1.0};     ///< unit surface normal there, base_link
   Eigen::Vector3d emitter{1.05, 0.0, 0.45};  ///< laser origin (user's head) [m], base_link
   /// Optical power relative to a typical 1 mW red pointer (1.0). The core saturates the
   /// camera on every surface down to albedo ~0.03 at power 1.
@@ -71,8 +71,8 @@ struct SpotLabel {
   /// The spot centre is in the image and not hidden: its pixel shows the surface the spot is
   /// on (within 5 mm along the camera ray). False when no spot was rendered.
   bool visible = false;
-  double x = 0.0;  ///< projection of LaserSpot::point, image column [px] (pixel centres at .0)
-  double y = 0.0;  ///< image row [px]
+  double x = 0.0;      ///< projection of LaserSpot::point, image column [px] (pixel centres at .0)
+  double y = 0.0;      ///< image row [px]
   double depth = 0.0;  ///< z of LaserSpot::point in the camera optical frame [m]
   Eigen::Vector3d point_camera{0.0, 0.0, 0.0};  ///< LaserSpot::point in the optical frame [m]
 };
@@ -104,7 +104,8 @@ class CameraRenderer {
   /// Throws std::invalid_argument when a Pattern::kImage material names a missing image.
   RenderedFrame render(const Scene& scene, const std::optional<LaserSpot>& spot,
                        std::mt19937_64& rng);
-  /// Same, into `out` (its buffers are reused: no allocation after the first frame).
+  /// Same, into `out`: its image buffers and the renderer's are reused, so after the first
+  /// frame only a few small buffers for the spot and the bloom are allocated.
   void render(const Scene& scene, const std::optional<LaserSpot>& spot, std::mt19937_64& rng,
               RenderedFrame& out);
 

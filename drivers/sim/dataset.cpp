@@ -96,9 +96,8 @@ Primitive randomObject(std::mt19937_64& rng, const Material& m) {
     case 0: {
       const Eigen::Vector3d size(uniform(rng, 0.04, 0.12), uniform(rng, 0.04, 0.12),
                                  uniform(rng, 0.03, 0.15));
-      return Primitive::box(at(base + Eigen::Vector3d(0, 0, 0.5 * size.z()),
-                               uniform(rng, 0.0, M_PI)),
-                            size, m);
+      return Primitive::box(
+          at(base + Eigen::Vector3d(0, 0, 0.5 * size.z()), uniform(rng, 0.0, M_PI)), size, m);
     }
     case 1: {
       const double r = uniform(rng, 0.02, 0.05);
@@ -144,9 +143,15 @@ Layout buildScene(const SceneConditions& c, std::mt19937_64& rng) {
   options.lighting.key_position =
       Eigen::Vector3d(uniform(rng, -0.2, 1.2), uniform(rng, -0.8, 0.8), uniform(rng, 1.2, 2.2));
   options.lighting.exposure = c.exposure;
+  options.keyboard = false;
   Layout layout;
   layout.scene = makeReferenceScene(options);
-  layout.keyboard = static_cast<int>(layout.scene.primitives.size()) - 1;
+  // The keyboard print is the same in every frame: render it once.
+  static const TextureImage keyboard_image = makeKeyboardImage(options.keyboard_print);
+  const int image = layout.scene.addImage(keyboard_image);
+  layout.keyboard = layout.scene.add(
+      Primitive::rectangle(options.X_BaseKeyboard, options.keyboard_print.sheet_size.x(),
+                           options.keyboard_print.sheet_size.y(), Material::printed(image)));
   const int neutral = uniformInt(rng, 1, 3);
   for (int i = 0; i < neutral; ++i) {
     layout.objects.push_back(layout.scene.add(randomObject(rng, objectMaterial(rng))));
@@ -164,15 +169,16 @@ Layout buildScene(const SceneConditions& c, std::mt19937_64& rng) {
     // On top of an object when there is one, else on the table (a device's status light).
     Eigen::Vector3d where(uniform(rng, 0.05, 0.78), uniform(rng, -0.55, 0.55), 0.004);
     if (!layout.objects.empty() && chance(rng, 0.6)) {
-      const Primitive& o = layout.scene.primitives[static_cast<std::size_t>(
-          layout.objects[static_cast<std::size_t>(uniformInt(
-              rng, 0, static_cast<int>(layout.objects.size()) - 1))])];
+      const Primitive& o =
+          layout.scene.primitives[static_cast<std::size_t>(layout.objects[static_cast<std::size_t>(
+              uniformInt(rng, 0, static_cast<int>(layout.objects.size()) - 1))])];
       const double top = o.shape == Shape::kBox        ? 0.5 * o.dims.z()
                          : o.shape == Shape::kCylinder ? 0.5 * o.dims.y()
                                                        : o.dims.x();
       where = o.X_BaseShape.translation() + Eigen::Vector3d(0, 0, top + 0.002);
     }
-    layout.scene.add(Primitive::sphere(where, uniform(rng, 0.002, 0.005), Material::led(ledColor(rng))));
+    layout.scene.add(
+        Primitive::sphere(where, uniform(rng, 0.002, 0.005), Material::led(ledColor(rng))));
   }
   return layout;
 }
@@ -358,8 +364,7 @@ const char* toString(SpotPlacement placement) {
   return "?";
 }
 
-SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction,
-                                 std::mt19937_64& rng) {
+SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction, std::mt19937_64& rng) {
   SceneConditions c;
   if (kind == DatasetKind::kEasy) {
     static const std::array<Surface, 3> easy = {Surface::kWhite, Surface::kWood, Surface::kTiles};
@@ -367,7 +372,7 @@ SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction,
     c.ambient = uniform(rng, 0.25, 0.35);
     c.key = uniform(rng, 0.6, 0.8);
     const double r = uniform(rng, 0.0, 1.0);
-    c.placement = r < 0.8 ? SpotPlacement::kTable
+    c.placement = r < 0.8   ? SpotPlacement::kTable
                   : r < 0.9 ? SpotPlacement::kObject
                             : SpotPlacement::kKeyboard;
     c.spot_power = uniform(rng, 0.8, 1.2);
@@ -388,6 +393,10 @@ SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction,
   } else {  // bright: sun through a window
     c.ambient = uniform(rng, 0.5, 0.7);
     c.key = uniform(rng, 0.8, 1.0);
+  }
+  if (light != 0) {
+    // Auto exposure: white paper facing the key light stays just below the white level.
+    c.exposure = std::min(1.0, 1.0 / (0.85 * (c.ambient + c.key)));
   }
   const double tint = uniform(rng, -0.15, 0.15);  // warm (>0) or cool (<0) light
   c.light_tint = Eigen::Vector3d(1.0 + tint, 1.0, 1.0 - tint);
@@ -492,8 +501,8 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
   for (int i = 0; i < options.frames; ++i) {
     // Each frame has its own generator, so frame i is the same whatever the set size.
     std::seed_seq seq{static_cast<std::uint32_t>(options.seed),
-                      static_cast<std::uint32_t>(options.seed >> 32),
-                      static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(options.kind)};
+                      static_cast<std::uint32_t>(options.seed >> 32), static_cast<std::uint32_t>(i),
+                      static_cast<std::uint32_t>(options.kind)};
     std::mt19937_64 rng(seq);
     const SceneConditions c = sampleConditions(options.kind, options.hard_no_spot_fraction, rng);
     const RenderedFrame frame = renderConditions(c, renderer, rng);

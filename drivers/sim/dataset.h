@@ -41,16 +41,16 @@ const char* toString(SpotPlacement placement);
 /// The conditions of one frame (sampled by sampleConditions, or set by hand in tests).
 struct SceneConditions {
   Surface surface = Surface::kWood;
-  double ambient = 0.3;    ///< ambient irradiance (grey level; dim 0.05..0.12, bright 0.5..0.7)
-  double key = 0.7;        ///< key light irradiance (dim 0.15..0.3, bright 0.8..1.0)
+  double ambient = 0.3;  ///< ambient irradiance (grey level; dim 0.05..0.12, bright 0.5..0.7)
+  double key = 0.7;      ///< key light irradiance (dim 0.15..0.3, bright 0.8..1.0)
   Eigen::Vector3d light_tint{1.0, 1.0, 1.0};  ///< multiplies both lights (warm / cool rooms)
-  double exposure = 1.0;   ///< camera gain (dim rooms 1.5..2.5)
+  double exposure = 1.0;   ///< camera gain (dim 1.5..2.5; else auto exposure <= 1)
   int red_objects = 0;     ///< red boxes / cylinders / balls in view
   int glossy_objects = 0;  ///< lacquered objects whose highlights may face the camera
   int leds = 0;            ///< small bright LEDs (about a third red)
   SpotPlacement placement = SpotPlacement::kTable;
-  double spot_power = 1.0;     ///< LaserSpot::power
-  double blur_length = 0.0;    ///< motion-blur streak length [m] on the surface (0: none)
+  double spot_power = 1.0;   ///< LaserSpot::power
+  double blur_length = 0.0;  ///< motion-blur streak length [m] on the surface (0: none)
   /// Camera pose jitter around the reference pole: position [m] and aim point [m].
   double camera_position_jitter = 0.05;
   double camera_target_jitter = 0.05;
@@ -59,9 +59,9 @@ struct SceneConditions {
 /// How a set is made. Defaults: 100 easy frames, seed 1, depth written.
 struct DatasetOptions {
   DatasetKind kind = DatasetKind::kEasy;
-  int frames = 100;         ///< images to write (>= 0)
-  std::uint64_t seed = 1;   ///< every frame is a function of (seed, frame index)
-  bool write_depth = true;  ///< also write DIR/depth/*.png
+  int frames = 100;             ///< images to write (>= 0)
+  std::uint64_t seed = 1;       ///< every frame is a function of (seed, frame index)
+  bool write_depth = true;      ///< also write DIR/depth/*.png
   CameraIntrinsics intrinsics;  ///< D435 640x480 by default
   SensorNoise noise;
   /// Hard sets: share of frames without a spot (the rest mix all placements).
@@ -69,8 +69,7 @@ struct DatasetOptions {
 };
 
 /// Draws the conditions of a frame of `kind` from `rng`.
-SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction,
-                                 std::mt19937_64& rng);
+SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction, std::mt19937_64& rng);
 
 /// Builds the scene, camera pose and spot for `conditions` (random layout from `rng`) and
 /// renders it with `renderer` (whose pose is moved to the jittered pole pose). When the
@@ -82,9 +81,9 @@ RenderedFrame renderConditions(const SceneConditions& conditions, CameraRenderer
 /// Result of writing a dataset (I/O failures are normal-operation failures, not exceptions).
 struct DatasetResult {
   bool ok = false;
-  std::string error;      ///< what failed, with the path, when !ok
-  int frames = 0;         ///< images written
-  int with_spot = 0;      ///< frames labelled visible = 1
+  std::string error;  ///< what failed, with the path, when !ok
+  int frames = 0;     ///< images written
+  int with_spot = 0;  ///< frames labelled visible = 1
 };
 
 /// Writes the set into `dir` (created if missing; existing files of the same names are

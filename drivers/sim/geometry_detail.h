@@ -15,8 +15,8 @@ namespace laserbt::drivers::sim::detail {
 inline constexpr double kNoHit = std::numeric_limits<double>::infinity();
 
 /// Nearest t > t_min of a ray against a sphere of radius r at the origin.
-inline double hitSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double r,
-                        double t_min, const Eigen::Vector3d& center = Eigen::Vector3d::Zero()) {
+inline double hitSphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double r, double t_min,
+                        const Eigen::Vector3d& center = Eigen::Vector3d::Zero()) {
   const Eigen::Vector3d oc = o - center;
   const double a = d.squaredNorm();
   const double b = oc.dot(d);
@@ -53,8 +53,8 @@ inline double hitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const E
 }
 
 /// Rectangle in z = 0 with half sizes hx, hy; seen from both sides.
-inline double hitRectangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double hx,
-                           double hy, double t_min) {
+inline double hitRectangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double hx, double hy,
+                           double t_min) {
   if (std::abs(d.z()) < 1e-300) return kNoHit;
   const double t = -o.z() / d.z();
   if (!(t > t_min)) return kNoHit;

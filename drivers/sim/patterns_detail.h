@@ -53,8 +53,8 @@ inline const std::array<float, 256>& srgbToLinearTable() {
     std::array<float, 256> t{};
     for (int i = 0; i < 256; ++i) {
       const double c = i / 255.0;
-      t[static_cast<std::size_t>(i)] = static_cast<float>(
-          c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+      t[static_cast<std::size_t>(i)] =
+          static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
     }
     return t;
   }();
@@ -149,8 +149,9 @@ inline Eigen::Vector3d patternColor(const Material& m, const TextureImage* image
     case Pattern::kCloth: {
       const double cu = 0.5 + 0.5 * std::cos(2.0 * M_PI * U);
       const double cv = 0.5 + 0.5 * std::cos(2.0 * M_PI * V);
-      const bool warp_up = ((static_cast<std::int64_t>(fastFloor(U)) +
-                             static_cast<std::int64_t>(fastFloor(V))) & 1) == 0;
+      const bool warp_up =
+          ((static_cast<std::int64_t>(fastFloor(U)) + static_cast<std::int64_t>(fastFloor(V))) &
+           1) == 0;
       const double shade = 0.65 + 0.35 * (warp_up ? cv : cu);
       c = (warp_up ? m.color : m.color2) * shade;
       mean = 0.41 * (m.color + m.color2);

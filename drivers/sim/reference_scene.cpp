@@ -19,11 +19,10 @@ Eigen::Isometry3d ReferenceSceneOptions::defaultKeyboardPose() {
 Scene makeReferenceScene(const ReferenceSceneOptions& options) {
   Scene scene;
   scene.lighting = options.lighting;
-  // Floor 0.75 m below the table top, and the table: a 3 cm top on its frame.
+  // Floor 0.75 m below the table top, and the table top: a 3 cm slab whose top face is z = 0
+  // (one primitive: every extra full-screen primitive costs a ray test per pixel).
   scene.add(Primitive::rectangle(at(0.4, 0.0, -0.75), 6.0, 6.0, options.floor));
-  scene.add(Primitive::rectangle(at(0.4, 0.0, 0.0), 0.8, 1.2, options.table));
-  scene.add(Primitive::box(at(0.4, 0.0, -0.0155), Eigen::Vector3d(0.8, 1.2, 0.03),
-                           Material::plain({0.30, 0.20, 0.10})));
+  scene.add(Primitive::box(at(0.4, 0.0, -0.015), Eigen::Vector3d(0.8, 1.2, 0.03), options.table));
   // A wall across the far end of the table (y = 2), facing the pole camera, so that rays
   // above the table meet something.
   Eigen::Isometry3d wall = Eigen::Isometry3d::Identity();
@@ -33,7 +32,8 @@ Scene makeReferenceScene(const ReferenceSceneOptions& options) {
   if (options.keyboard) {
     const int image = scene.addImage(makeKeyboardImage(options.keyboard_print));
     scene.add(Primitive::rectangle(options.X_BaseKeyboard, options.keyboard_print.sheet_size.x(),
-                                   options.keyboard_print.sheet_size.y(), Material::printed(image)));
+                                   options.keyboard_print.sheet_size.y(),
+                                   Material::printed(image)));
   }
   if (options.objects) {
     scene.add(Primitive::box(at(0.55, -0.20, 0.04, 0.3), Eigen::Vector3d(0.08, 0.12, 0.08),

@@ -94,10 +94,9 @@ Material Material::led(const Eigen::Vector3d& emission) {
   return m;
 }
 
-Primitive Primitive::rectangle(const Eigen::Isometry3d& X_BaseShape, double size_x,
-                               double size_y, const Material& material) {
-  return Primitive{Shape::kRectangle, X_BaseShape, Eigen::Vector3d(size_x, size_y, 0.0),
-                   material};
+Primitive Primitive::rectangle(const Eigen::Isometry3d& X_BaseShape, double size_x, double size_y,
+                               const Material& material) {
+  return Primitive{Shape::kRectangle, X_BaseShape, Eigen::Vector3d(size_x, size_y, 0.0), material};
 }
 
 Primitive Primitive::box(const Eigen::Isometry3d& X_BaseShape, const Eigen::Vector3d& size,
@@ -161,11 +160,11 @@ std::optional<RayHit> castRay(const Scene& scene, const Eigen::Vector3d& origin,
   hit.distance = best;
   hit.point = origin + best * d;
   hit.primitive = best_index;
-  Eigen::Vector3d n_s;
+  Eigen::Vector3d n_s = Eigen::Vector3d::UnitZ();
   double u = 0.0;
   double v = 0.0;
-  detail::surfaceAt(p.shape, detail::halfDims(p), X_ShapeBase * hit.point,
-                    X_ShapeBase.linear() * d, n_s, u, v);
+  detail::surfaceAt(p.shape, detail::halfDims(p), X_ShapeBase * hit.point, X_ShapeBase.linear() * d,
+                    n_s, u, v);
   hit.normal = (p.X_BaseShape.linear() * n_s).normalized();
   return hit;
 }

@@ -42,15 +42,15 @@ struct Material {
   Eigen::Vector3d emission{0.0, 0.0, 0.0};
 
   static Material plain(const Eigen::Vector3d& color);
-  static Material white();                                  ///< matte white paper/plastic
-  static Material black();                                  ///< matte black plastic
-  static Material glossy(const Eigen::Vector3d& color);     ///< lacquered, strong highlight
-  static Material wood();                                   ///< light oak table top
+  static Material white();                               ///< matte white paper/plastic
+  static Material black();                               ///< matte black plastic
+  static Material glossy(const Eigen::Vector3d& color);  ///< lacquered, strong highlight
+  static Material wood();                                ///< light oak table top
   static Material cloth(const Eigen::Vector3d& warp, const Eigen::Vector3d& weft);
-  static Material tiles();                                  ///< beige tiles, grey grout
-  static Material checker();                                ///< colourful printed pattern
+  static Material tiles();                   ///< beige tiles, grey grout
+  static Material checker();                 ///< colourful printed pattern
   static Material printed(int image_index);  ///< white paper printed with Scene::images[i]
-  static Material led(const Eigen::Vector3d& emission);     ///< self-luminous dot
+  static Material led(const Eigen::Vector3d& emission);  ///< self-luminous dot
 };
 
 /// Shapes the renderer knows. Each shape has its own frame, placed by Primitive::X_BaseShape.
@@ -96,8 +96,8 @@ struct TextureImage {
 /// Lights of the room. Defaults: an evenly lit office. Dim room: ambient ~0.06, key ~0.2;
 /// bright: ambient ~0.5, key ~0.9. Light colour goes in the RGB components.
 struct Lighting {
-  Eigen::Vector3d ambient{0.3, 0.3, 0.3};  ///< ambient irradiance, linear RGB
-  Eigen::Vector3d key{0.7, 0.7, 0.7};      ///< key (point) light irradiance, linear RGB
+  Eigen::Vector3d ambient{0.3, 0.3, 0.3};        ///< ambient irradiance, linear RGB
+  Eigen::Vector3d key{0.7, 0.7, 0.7};            ///< key (point) light irradiance, linear RGB
   Eigen::Vector3d key_position{0.6, -0.3, 1.8};  ///< key light position [m] in base_link
   /// Camera gain applied to all light before tone mapping (auto exposure in a dim room ~2).
   /// The colour noise grows with sqrt(exposure).

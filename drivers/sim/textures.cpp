@@ -23,7 +23,8 @@ TextureImage fromMat(const cv::Mat& bgr_or_gray) {
   image.rgb.resize(static_cast<std::size_t>(rgb.cols) * rgb.rows * 3);
   for (int r = 0; r < rgb.rows; ++r) {
     const std::uint8_t* row = rgb.ptr<std::uint8_t>(r);
-    std::copy(row, row + 3 * rgb.cols, image.rgb.begin() + static_cast<std::ptrdiff_t>(r) * 3 * rgb.cols);
+    std::copy(row, row + 3 * rgb.cols,
+              image.rgb.begin() + static_cast<std::ptrdiff_t>(r) * 3 * rgb.cols);
   }
   return image;
 }
@@ -86,11 +87,11 @@ TextureImage makeKeyboardImage(const KeyboardPrint& print) {
     const double scale = 0.045 * ppm / 22.0;  // glyph height about 2.5 cm
     int baseline = 0;
     const int thickness = std::max(1, static_cast<int>(std::lround(0.004 * ppm)));
-    const cv::Size text = cv::getTextSize(b.label, cv::FONT_HERSHEY_SIMPLEX, scale, thickness,
-                                          &baseline);
+    const cv::Size text =
+        cv::getTextSize(b.label, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &baseline);
     const double fit = std::min(1.0, 0.8 * b.size.x() * ppm / std::max(1, text.width));
-    const cv::Size fitted = cv::getTextSize(b.label, cv::FONT_HERSHEY_SIMPLEX, scale * fit,
-                                            thickness, &baseline);
+    const cv::Size fitted =
+        cv::getTextSize(b.label, cv::FONT_HERSHEY_SIMPLEX, scale * fit, thickness, &baseline);
     const cv::Point c = toPx(b.center.x(), b.center.y());
     cv::putText(img, b.label, c + cv::Point(-fitted.width / 2, fitted.height / 2),
                 cv::FONT_HERSHEY_SIMPLEX, scale * fit, cv::Scalar(30, 30, 30), thickness,

@@ -13,8 +13,8 @@ namespace laserbt::drivers::sim {
 
 /// One printed button: an outline with its label in the middle.
 struct PrintedButton {
-  std::string label;                  ///< printed text (short: "+x", "open")
-  Eigen::Vector2d center{0.0, 0.0};   ///< centre [m] in the sheet frame (x right, y up)
+  std::string label;                   ///< printed text (short: "+x", "open")
+  Eigen::Vector2d center{0.0, 0.0};    ///< centre [m] in the sheet frame (x right, y up)
   Eigen::Vector2d size{0.105, 0.099};  ///< width (along x), height (along y) [m]
 };
 
@@ -24,7 +24,7 @@ struct PrintedButton {
 struct KeyboardPrint {
   Eigen::Vector2d sheet_size{0.297, 0.594};  ///< [m]
   std::vector<PrintedButton> buttons;
-  double line_width = 0.003;  ///< outline width [m]
+  double line_width = 0.003;         ///< outline width [m]
   double pixels_per_meter = 1500.0;  ///< texture resolution
 
   /// The paper's 10 buttons (0.105 x 0.099 m), 2 columns x 5 rows, on a 0.25 x 0.53 m sheet:

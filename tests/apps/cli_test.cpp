@@ -4,13 +4,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 
@@ -60,7 +60,7 @@ const std::string kSource = LASERBT_SOURCE_DIR;
 
 TEST(CliValidate, ShippedTreesAreValid) {
   const RunResult r = laserbt("validate " + kSource + "/trees/bench/tick_bench.xml " + kSource +
-                        "/trees/examples/routine_dry_run.xml");
+                              "/trees/examples/routine_dry_run.xml");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("tick_bench.xml: ok"), std::string::npos) << r.out;
 }
@@ -82,9 +82,11 @@ TEST(CliValidate, ReportsEveryErrorWithFileAndLine) {
   const RunResult r = laserbt("validate " + file);
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find(file + ":4: error: port 'msec' of 'Sleep'"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find(file + ":5: error: unknown node 'Sequnce'; did you mean 'Sequence'?"), std::string::npos)
+  EXPECT_NE(r.out.find(file + ":5: error: unknown node 'Sequnce'; did you mean 'Sequence'?"),
+            std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find(file + ":6: error: Decorator 'Inverter' takes exactly 1 child, it has 2"), std::string::npos)
+  EXPECT_NE(r.out.find(file + ":6: error: Decorator 'Inverter' takes exactly 1 child, it has 2"),
+            std::string::npos)
       << r.out;
 }
 
@@ -95,7 +97,8 @@ TEST(CliValidate, MissingFileIsAnErrorNotACrash) {
 }
 
 TEST(CliExec, JsonLastLineHasStatusTicksAndBlackboard) {
-  const RunResult r = laserbt("exec " + kSource + "/trees/examples/routine_dry_run.xml --set hold_ms=1500 --json");
+  const RunResult r =
+      laserbt("exec " + kSource + "/trees/examples/routine_dry_run.xml --set hold_ms=1500 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(lastLine(r.out));
   EXPECT_EQ(j["status"], "SUCCESS");
@@ -103,7 +106,8 @@ TEST(CliExec, JsonLastLineHasStatusTicksAndBlackboard) {
   EXPECT_EQ(j["ticks"], 251);
   EXPECT_EQ(j["blackboard"]["attempts"], 2);
   EXPECT_EQ(j["blackboard"]["held"], true);
-  EXPECT_NE(r.out.find("HoldForCutting/Sequence/RetryUntilSuccessful/TryGrasp  IDLE -> RUNNING"), std::string::npos)
+  EXPECT_NE(r.out.find("HoldForCutting/Sequence/RetryUntilSuccessful/TryGrasp  IDLE -> RUNNING"),
+            std::string::npos)
       << r.out;
 }
 
@@ -122,8 +126,10 @@ TEST(CliExec, FailureExitsOneAndNamesTheNode) {
   r = laserbt("exec " + file + " --json");  // x missing: the script cannot run
   EXPECT_EQ(r.exit_code, 1) << r.out;
   const auto j = nlohmann::json::parse(lastLine(r.out));
-  EXPECT_NE(j["error"].get<std::string>().find("Main/Sequence/ScriptCondition"), std::string::npos) << r.out;
-  EXPECT_NE(j["error"].get<std::string>().find("variable 'x' does not exist"), std::string::npos) << r.out;
+  EXPECT_NE(j["error"].get<std::string>().find("Main/Sequence/ScriptCondition"), std::string::npos)
+      << r.out;
+  EXPECT_NE(j["error"].get<std::string>().find("variable 'x' does not exist"), std::string::npos)
+      << r.out;
 }
 
 TEST(CliExec, MaxTicksAndInvalidFilesExitTwo) {
@@ -136,7 +142,8 @@ TEST(CliExec, MaxTicksAndInvalidFilesExitTwo) {
   const auto j = nlohmann::json::parse(lastLine(r.out));
   EXPECT_EQ(j["status"], "RUNNING");
   EXPECT_EQ(j["ticks"], 5);
-  const std::string bad = writeTemp("bad.xml", "<root BTCPP_format=\"4\"><BehaviorTree ID=\"M\"><Nope/></BehaviorTree></root>");
+  const std::string bad = writeTemp(
+      "bad.xml", "<root BTCPP_format=\"4\"><BehaviorTree ID=\"M\"><Nope/></BehaviorTree></root>");
   r = laserbt("exec " + bad);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find(bad + ":1: error: unknown node 'Nope'"), std::string::npos) << r.out;
@@ -167,10 +174,12 @@ TEST(CliNodes, CheckedInEditorSchemaIsCurrent) {
 }
 
 TEST(CliNodes, ShippedTreesValidateAgainstTheXsd) {
-  if (std::system("command -v xmllint >/dev/null 2>&1") != 0) GTEST_SKIP() << "xmllint not installed";
+  if (std::system("command -v xmllint >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "xmllint not installed";
   for (const char* tree : {"/trees/bench/tick_bench.xml", "/trees/examples/routine_dry_run.xml"}) {
-    const std::string cmd = "xmllint --noout --schema " + kSource + "/editor_schema/laserbt_trees.xsd " + kSource +
-                            tree + " >/dev/null 2>&1";
+    const std::string cmd = "xmllint --noout --schema " + kSource +
+                            "/editor_schema/laserbt_trees.xsd " + kSource + tree +
+                            " >/dev/null 2>&1";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << tree;
   }
   // And the XSD rejects what the validator rejects structurally: a decorator with two children.
@@ -178,8 +187,8 @@ TEST(CliNodes, ShippedTreesValidateAgainstTheXsd) {
   <BehaviorTree ID="M"><Inverter><AlwaysSuccess/><AlwaysSuccess/></Inverter></BehaviorTree>
 </root>
 )");
-  const std::string cmd = "xmllint --noout --schema " + kSource + "/editor_schema/laserbt_trees.xsd " + bad +
-                          " >/dev/null 2>&1";
+  const std::string cmd = "xmllint --noout --schema " + kSource +
+                          "/editor_schema/laserbt_trees.xsd " + bad + " >/dev/null 2>&1";
   EXPECT_NE(std::system(cmd.c_str()), 0);
 }
 

@@ -182,9 +182,9 @@ class BlackboardScopeTest : public ::testing::Test {
   Tree build(const std::string& main_body, const std::string& sub_body,
              const std::string& sub_id = "Sub") {
     return h.buildXml(R"(<root BTCPP_format="4" main_tree_to_execute="Main">
-  <BehaviorTree ID="Main">)" + main_body +
-                      "</BehaviorTree>\n  <BehaviorTree ID=\"" + sub_id + "\">" + sub_body +
-                      "</BehaviorTree>\n</root>");
+  <BehaviorTree ID="Main">)" +
+                      main_body + "</BehaviorTree>\n  <BehaviorTree ID=\"" + sub_id + "\">" +
+                      sub_body + "</BehaviorTree>\n</root>");
   }
   Harness h;
 };
@@ -328,6 +328,31 @@ TEST(BlackboardThreadTest, ConcurrentCreationOfKeysAndScopedLookups) {
   EXPECT_EQ(root->localKeys().size(), std::size_t{kKeys});
   EXPECT_TRUE(child->localKeys().empty());
   EXPECT_EQ(root->get<int>("k299"), 299);
+}
+
+TEST(BlackboardThreadTest, ATreeTicksWhileAnotherThreadWritesItsBlackboard) {
+  // The daemon's pattern: perception writes the newest observation while the tree ticks.
+  Harness h;
+  auto tree = h.build(R"(<Sequence>
+      <ScriptCondition code="spot >= 0"/>
+      <SetBlackboard value="{spot}" output_key="seen"/>
+    </Sequence>)");
+  tree.blackboard().set("spot", 0);
+  constexpr int kWrites = 5000, kTicks = 2000;
+  std::thread writer([&] {
+    for (int i = 1; i <= kWrites; ++i) tree.blackboard().set("spot", i);
+  });
+  int failures = 0, last = 0, backwards = 0;
+  for (int i = 0; i < kTicks; ++i) {
+    failures += tree.tickOnce() != NodeStatus::Success;
+    const int seen = tree.blackboard().get<int>("seen").value_or(-1);
+    backwards += seen < last;  // one writer counting up: a reader never sees it go back
+    last = seen;
+  }
+  writer.join();
+  EXPECT_EQ(failures, 0);
+  EXPECT_EQ(backwards, 0);
+  EXPECT_EQ(tree.blackboard().get<int>("spot"), kWrites);
 }
 
 }  // namespace

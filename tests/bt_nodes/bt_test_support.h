@@ -84,14 +84,13 @@ class AsyncNode final : public StatefulActionNode {
 };
 
 inline void registerTestNodes(NodeRegistry& registry, Recorder& recorder) {
-  registry.registerSimpleAction(
-      "Probe",
-      [&recorder](TreeNode& node) {
-        ++recorder[node.name()].ticks;
-        recorder.order.push_back(node.name());
-        return statusFromPort(node);
-      },
-      {InputPort<std::string>("result", "SUCCESS", "status to return")});
+  registry.registerSimpleAction("Probe",
+                                [&recorder](TreeNode& node) {
+                                  ++recorder[node.name()].ticks;
+                                  recorder.order.push_back(node.name());
+                                  return statusFromPort(node);
+                                },
+                                {InputPort<std::string>("result", "SUCCESS", "status to return")});
   NodeManifest async;
   async.id = "Async";
   async.kind = NodeKind::Action;

@@ -27,7 +27,8 @@ class ControlsTest : public ::testing::Test {
 // ---- Sequence family ----
 
 TEST_F(ControlsTest, SequenceSucceedsWhenAllChildrenSucceed) {
-  auto tree = h.build(R"(<Sequence><Probe name="a"/><Probe name="b"/><Probe name="c"/></Sequence>)");
+  auto tree =
+      h.build(R"(<Sequence><Probe name="a"/><Probe name="b"/><Probe name="c"/></Sequence>)");
   EXPECT_EQ(tree.tickOnce(), kSuccess);
   EXPECT_EQ(h.rec.order, (Names{"a", "b", "c"}));
 }
@@ -42,13 +43,16 @@ TEST_F(ControlsTest, SequenceStopsAtFirstFailureAndRestartsFromTheFirstChild) {
 }
 
 TEST_F(ControlsTest, SequenceResumesAtTheRunningChild) {
-  auto tree = h.build(R"(<Sequence><Probe name="a"/><Async name="b"/><Probe name="c"/></Sequence>)");
+  auto tree =
+      h.build(R"(<Sequence><Probe name="a"/><Async name="b"/><Probe name="c"/></Sequence>)");
   EXPECT_EQ(tree.tickOnce(), kRunning);
   EXPECT_EQ(tree.tickOnce(), kSuccess);
   EXPECT_EQ(h.rec.order, (Names{"a", "b", "b", "c"}));
   // Every child is IDLE again once the sequence completed.
   for (TreeNode* n : tree.nodes()) {
-    if (n != &tree.root()) EXPECT_EQ(n->status(), NodeStatus::Idle) << n->path();
+    if (n != &tree.root()) {
+      EXPECT_EQ(n->status(), NodeStatus::Idle) << n->path();
+    }
   }
 }
 
@@ -156,7 +160,8 @@ TEST_F(ControlsTest, ParallelDefaultsNeedAllSuccessesAndFailOnTheFirstFailure) {
     </Parallel>)");
   EXPECT_EQ(tree.tickOnce(), kFailure);
   EXPECT_EQ(h.rec.halts("slow"), 1);  // the still running child is halted
-  auto all = h.build(R"(<Parallel><Async name="x"/><Async name="y" running_ticks="2"/></Parallel>)");
+  auto all =
+      h.build(R"(<Parallel><Async name="x"/><Async name="y" running_ticks="2"/></Parallel>)");
   EXPECT_EQ(all.tickOnce(), kRunning);
   EXPECT_EQ(all.tickOnce(), kRunning);  // x done, y still running
   EXPECT_EQ(all.tickOnce(), kSuccess);
@@ -187,31 +192,38 @@ TEST_F(ControlsTest, ParallelFailsAsSoonAsSuccessBecomesImpossible) {
   EXPECT_EQ(h.rec.halts("c"), 1);
 }
 
-TEST_F(ControlsTest, ParallelCountLargerThanTheChildrenThrowsWithTheValues) {
-  auto tree = h.build(R"(<Parallel success_count="5"><Probe name="a"/><Probe name="b"/></Parallel>)");
+TEST_F(ControlsTest, ParallelCountLargerThanTheChildrenIsALoadError) {
+  try {
+    h.build(R"(<Parallel success_count="5"><Probe name="a"/><Probe name="b"/></Parallel>)");
+    FAIL() << "expected LoadError";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("'Parallel': success_count = 5 does not fit 2 children"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
+    h.build(R"(<Parallel failure_count="-4"><Probe name="c"/><Probe name="d"/></Parallel>)");
+    FAIL() << "expected LoadError";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("failure_count = -4 does not fit 2 children"), std::string::npos)
+        << e.what();
+  }
+}
+
+// A count that comes from the blackboard can only be checked when the node runs.
+TEST_F(ControlsTest, ParallelCountFromTheBlackboardThrowsWithTheValues) {
+  auto blackboard = Blackboard::create();
+  blackboard->set("n", 5);
+  auto tree = h.build(R"(<Parallel success_count="{n}"><Probe name="a"/><Probe name="b"/></Parallel>)",
+                      blackboard);
   try {
     tree.tickOnce();
     FAIL() << "expected NodeError";
   } catch (const NodeError& e) {
     EXPECT_EQ(e.path(), "Main/Parallel");
-    EXPECT_NE(std::string(e.what()).find("success_count = 5 does not fit 2 children"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("success_count = 5 does not fit 2 children"), std::string::npos)
         << e.what();
   }
-  auto negative =
-      h.build(R"(<Parallel failure_count="-4"><Probe name="c"/><Probe name="d"/></Parallel>)");
-  EXPECT_THROW(
-      {
-        try {
-          negative.tickOnce();
-        } catch (const NodeError& e) {
-          EXPECT_NE(std::string(e.what()).find("failure_count = -4 does not fit 2 children"),
-                    std::string::npos)
-              << e.what();
-          throw;
-        }
-      },
-      NodeError);
 }
 
 // ---- IfThenElse / WhileDoElse ----
@@ -284,7 +296,8 @@ TEST_F(ControlsTest, WhileDoElseWithoutElseFailsAndHaltsTheDoBranch) {
 // Switch<n> with cases "c1".."c<n>" and children "b1".."b<n>" plus "default".
 std::string switchTree(int n) {
   std::string xml = "<Switch" + std::to_string(n) + " variable=\"{var}\"";
-  for (int i = 1; i <= n; ++i) xml += " case_" + std::to_string(i) + "=\"c" + std::to_string(i) + "\"";
+  for (int i = 1; i <= n; ++i)
+    xml += " case_" + std::to_string(i) + "=\"c" + std::to_string(i) + "\"";
   xml += ">";
   for (int i = 1; i <= n; ++i) xml += "<Probe name=\"b" + std::to_string(i) + "\"/>";
   xml += "<Probe name=\"default\"/></Switch" + std::to_string(n) + ">";

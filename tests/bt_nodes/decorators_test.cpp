@@ -91,8 +91,21 @@ TEST_F(DecoratorsTest, RepeatZeroCyclesSucceedsWithoutTickingTheChild) {
   EXPECT_EQ(h.rec.ticks("p"), 0);
 }
 
-TEST_F(DecoratorsTest, RepeatWithACountBelowMinusOneThrowsWithTheValue) {
-  auto tree = h.build(R"(<Repeat num_cycles="-2"><Probe name="p"/></Repeat>)");
+TEST_F(DecoratorsTest, RepeatWithACountBelowMinusOneIsALoadError) {
+  try {
+    h.build(R"(<Repeat num_cycles="-2"><Probe name="p"/></Repeat>)");
+    FAIL() << "expected LoadError";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("port 'num_cycles' of 'Repeat': must be -1 (for ever) or more, not -2"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(DecoratorsTest, RepeatWithACountBelowMinusOneFromTheBlackboardThrows) {
+  auto blackboard = Blackboard::create();
+  blackboard->set("n", -2);
+  auto tree = h.build(R"(<Repeat num_cycles="{n}"><Probe name="p"/></Repeat>)", blackboard);
   const std::string what = errorOf(tree);
   EXPECT_NE(what.find("Main/Repeat"), std::string::npos) << what;
   EXPECT_NE(what.find("num_cycles must be -1 or more, not -2"), std::string::npos) << what;
@@ -133,7 +146,8 @@ TEST_F(DecoratorsTest, RetryUntilSuccessfulForeverReturnsRunningAfterEachFailure
 }
 
 TEST_F(DecoratorsTest, KeepRunningUntilFailureRunsUntilTheChildFails) {
-  auto tree = h.build(R"(<KeepRunningUntilFailure><Probe name="p" result="{r}"/></KeepRunningUntilFailure>)");
+  auto tree = h.build(
+      R"(<KeepRunningUntilFailure><Probe name="p" result="{r}"/></KeepRunningUntilFailure>)");
   tree.blackboard().set("r", std::string("SUCCESS"));
   EXPECT_EQ(tree.tickOnce(), kRunning);
   EXPECT_EQ(tree.tickOnce(), kRunning);
@@ -266,9 +280,8 @@ TEST_F(DecoratorsTest, PreconditionRunsTheChildOnlyWhenTheScriptHolds) {
 }
 
 TEST_F(DecoratorsTest, PreconditionElseGivesTheStatusWhenTheScriptFails) {
-  for (const auto& [text, status] :
-       {std::pair{"SUCCESS", kSuccess}, std::pair{"FAILURE", kFailure},
-        std::pair{"SKIPPED", kSkipped}}) {
+  for (const auto& [text, status] : {std::pair{"SUCCESS", kSuccess}, std::pair{"FAILURE", kFailure},
+                                     std::pair{"SKIPPED", kSkipped}}) {
     SCOPED_TRACE(text);
     auto tree = h.build(std::string(R"(<Precondition if="false" else=")") + text +
                         R"("><Probe name="p"/></Precondition>)");
@@ -278,7 +291,8 @@ TEST_F(DecoratorsTest, PreconditionElseGivesTheStatusWhenTheScriptFails) {
 }
 
 TEST_F(DecoratorsTest, PreconditionIsNotRecheckedWhileTheChildRuns) {
-  auto tree = h.build(R"(<Precondition if="go"><Async name="a" running_ticks="2"/></Precondition>)");
+  auto tree =
+      h.build(R"(<Precondition if="go"><Async name="a" running_ticks="2"/></Precondition>)");
   tree.blackboard().set("go", true);
   EXPECT_EQ(tree.tickOnce(), kRunning);
   tree.blackboard().set("go", false);
@@ -288,13 +302,13 @@ TEST_F(DecoratorsTest, PreconditionIsNotRecheckedWhileTheChildRuns) {
   EXPECT_EQ(tree.tickOnce(), kFailure);  // a new run checks again
 }
 
-TEST_F(DecoratorsTest, PreconditionWithAnInvalidElseIsASetupError) {
+TEST_F(DecoratorsTest, PreconditionWithAnInvalidElseIsALoadError) {
   try {
     h.build(R"(<Precondition if="true" else="RUNNING"><Probe name="p"/></Precondition>)");
-    FAIL() << "expected an exception";
-  } catch (const NodeError& e) {
-    EXPECT_EQ(e.path(), "Main/Precondition");
-    EXPECT_NE(std::string(e.what()).find("'else' must be SUCCESS, FAILURE or SKIPPED"),
+    FAIL() << "expected LoadError";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("port 'else' of 'Precondition': must be SUCCESS, FAILURE or SKIPPED, "
+                                         "not 'RUNNING'"),
               std::string::npos)
         << e.what();
   }

@@ -20,7 +20,8 @@ using testing::Harness;
 const fs::path kData = fs::path(LASERBT_BT_TEST_DATA) / "include";
 
 bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 class IncludeTest : public ::testing::Test {

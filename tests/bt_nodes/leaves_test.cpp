@@ -82,12 +82,23 @@ TEST_F(LeavesTest, HaltedSleepStartsOver) {
   EXPECT_EQ(tree.tickOnce(), kSuccess);
 }
 
-TEST_F(LeavesTest, NegativeSleepThrowsWithTheValue) {
-  auto tree = h.build(R"(<Sleep name="nap" msec="-5"/>)");
+TEST_F(LeavesTest, NegativeSleepIsALoadError) {
+  try {
+    h.build(R"(<Sleep name="nap" msec="-5"/>)");
+    FAIL() << "expected LoadError";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("port 'msec' of 'Sleep': must not be negative, not -5"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(LeavesTest, NegativeSleepFromTheBlackboardThrowsWithTheValue) {
+  auto blackboard = Blackboard::create();
+  blackboard->set("wait", -5);
+  auto tree = h.build(R"(<Sleep name="nap" msec="{wait}"/>)", blackboard);
   const NodeError e = tickError(tree);
   EXPECT_EQ(e.path(), "Main/nap");
-  EXPECT_NE(std::string(e.what()).find("msec must not be negative, not -5"), std::string::npos)
-      << e.what();
+  EXPECT_NE(std::string(e.what()).find("msec must not be negative, not -5"), std::string::npos) << e.what();
 }
 
 TEST_F(LeavesTest, SetBlackboardWritesALiteral) {
@@ -291,7 +302,8 @@ TEST_F(LeavesTest, OnHaltedRunsOnlyWhenARunningNodeIsHalted) {
 }
 
 TEST_F(LeavesTest, OnHaltedRunsWhenWhileStopsTheNode) {
-  auto tree = h.build(R"(<Async name="a" running_ticks="9" _while="go" _onHalted="halted := true"/>)");
+  auto tree =
+      h.build(R"(<Async name="a" running_ticks="9" _while="go" _onHalted="halted := true"/>)");
   tree.blackboard().set("go", true);
   EXPECT_EQ(tree.tickOnce(), kRunning);
   tree.blackboard().set("go", false);
@@ -300,7 +312,8 @@ TEST_F(LeavesTest, OnHaltedRunsWhenWhileStopsTheNode) {
 }
 
 TEST_F(LeavesTest, ForcedResultsRunTheMatchingPostConditions) {
-  auto tree = h.build(R"(<AlwaysFailure _successIf="true" _onSuccess="ok := 1" _onFailure="ko := 1"/>)");
+  auto tree =
+      h.build(R"(<AlwaysFailure _successIf="true" _onSuccess="ok := 1" _onFailure="ko := 1"/>)");
   EXPECT_EQ(tree.tickOnce(), kSuccess);
   EXPECT_EQ(tree.blackboard().get<int>("ok"), 1);
   EXPECT_EQ(tree.blackboard().getEntry("ko"), nullptr);

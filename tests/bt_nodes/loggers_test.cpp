@@ -3,6 +3,7 @@
 #include "bt_nodes/loggers.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -22,7 +23,8 @@ class LoggersTest : public ::testing::Test {
  protected:
   LoggersTest() {
     dir_ = fs::temp_directory_path() /
-           ("laserbt_loggers_test_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("laserbt_loggers_test_" + std::to_string(::getpid()) + "_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::create_directories(dir_);
   }
   ~LoggersTest() override { fs::remove_all(dir_); }
@@ -78,8 +80,8 @@ TEST_F(LoggersTest, ConsoleLoggerShowsHaltsAndSkips) {
 }
 
 // Records the same changes as the file logger, for comparison.
-void recordTransitions(Tree& tree, std::vector<Transition>& out) {
-  tree.addObserver([&out](const StatusChange& c) {
+[[nodiscard]] Subscription recordTransitions(Tree& tree, std::vector<Transition>& out) {
+  return tree.addObserver([&out](const StatusChange& c) {
     out.push_back({toSeconds(c.time), c.node->path(), c.from, c.to});
   });
 }
@@ -101,7 +103,7 @@ TEST_F(LoggersTest, TransitionLogReadsBackIdentically) {
       <AlwaysFailure name='say "no"' _skipIf="false"/>
       <AlwaysSuccess name="never"/>
     </Sequence>)");
-  recordTransitions(tree, expected);
+  const auto recording = recordTransitions(tree, expected);
   const fs::path log = file("run.csv");
   {
     FileTransitionLogger logger(tree, log);
@@ -127,7 +129,7 @@ TEST_F(LoggersTest, TransitionLogReadsBackIdentically) {
 TEST_F(LoggersTest, TransitionLogKeepsPathsWithLineBreaks) {
   std::vector<Transition> expected;
   auto tree = h.build(R"(<AlwaysSuccess name="two&#10;lines"/>)");
-  recordTransitions(tree, expected);
+  const auto recording = recordTransitions(tree, expected);
   const fs::path log = file("newline.csv");
   {
     FileTransitionLogger logger(tree, log);
@@ -179,6 +181,50 @@ TEST_F(LoggersTest, MalformedLogNamesFileAndLine) {
   EXPECT_EQ(errorOf(p), p.string() + ":1: not a transition log (header is 'when,what')");
   EXPECT_EQ(errorOf(file("missing.csv")),
             "cannot read transition log '" + file("missing.csv").string() + "'");
+}
+
+}  // namespace
+}  // namespace laserbt::bt
+
+namespace laserbt::bt {
+namespace {
+
+// Regression: a logger destroyed before its tree left a dangling observer behind.
+TEST(LoggersLifetimeTest, LoggerDestroyedBeforeTreeUnsubscribes) {
+  NodeRegistry registry;
+  registerBuiltinNodes(registry);
+  ManualClock clock;
+  XmlLoader loader(registry);
+  Tree tree = loader.buildFromText(R"(<root BTCPP_format="4"><BehaviorTree ID="M">
+    <Sequence><Sleep msec="10"/><AlwaysSuccess/></Sequence></BehaviorTree></root>)", clock);
+  std::size_t calls = 0;
+  {
+    auto out = std::make_unique<std::ostringstream>();
+    ConsoleLogger logger(tree, *out);
+    const Subscription counting = tree.addObserver([&calls](const StatusChange&) { ++calls; });
+    tree.tickOnce();
+    EXPECT_NE(out->str().find("Sleep  IDLE -> RUNNING"), std::string::npos);
+  }
+  const std::size_t before = calls;
+  EXPECT_GT(before, 0u);
+  clock.advance(std::chrono::milliseconds(10));
+  EXPECT_EQ(tree.tickOnce(), NodeStatus::Success);  // would write to the destroyed stream
+  EXPECT_EQ(calls, before);
+}
+
+TEST(LoggersLifetimeTest, SubscriptionOutlivingTheTreeIsHarmless) {
+  NodeRegistry registry;
+  registerBuiltinNodes(registry);
+  ManualClock clock;
+  XmlLoader loader(registry);
+  Subscription kept;
+  {
+    Tree tree = loader.buildFromText(
+        R"(<root BTCPP_format="4"><BehaviorTree ID="M"><AlwaysSuccess/></BehaviorTree></root>)", clock);
+    kept = tree.addObserver([](const StatusChange&) {});
+  }
+  kept.reset();  // the tree is gone; nothing to remove, nothing to crash
+  SUCCEED();
 }
 
 }  // namespace

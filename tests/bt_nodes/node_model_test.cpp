@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -24,7 +25,8 @@ class Gripper final : public StatefulActionNode {
  public:
   using StatefulActionNode::StatefulActionNode;
   static PortsList providedPorts() {
-    return {InputPort<double>("width", 0.08, "opening [m]"), OutputPort<bool>("holding", "an object is held"),
+    return {InputPort<double>("width", 0.08, "opening [m]"),
+            OutputPort<bool>("holding", "an object is held"),
             BidirectionalPort<int>("attempts", "tries so far")};
   }
 
@@ -39,12 +41,12 @@ class NodeModelTest : public ::testing::Test {
   NodeModelTest() {
     registerBuiltinNodes(registry);
     registry.registerNode<Gripper>("Gripper", "opens or closes the gripper");
-    registry.registerSimpleCondition(
-        "IsHolding", [](TreeNode&) { return NodeStatus::Success; }, {InputPort<bool>("strict", true, "")});
+    registry.registerSimpleCondition("IsHolding", [](TreeNode&) { return NodeStatus::Success; },
+                                     {InputPort<bool>("strict", true, "")});
   }
   // The child element of `parent` named `tag` whose attribute `attr` is `value`.
-  static const tinyxml2::XMLElement* find(const tinyxml2::XMLElement* parent, const char* tag, const char* attr,
-                                          const std::string& value) {
+  static const tinyxml2::XMLElement* find(const tinyxml2::XMLElement* parent, const char* tag,
+                                          const char* attr, const std::string& value) {
     for (auto* e = parent->FirstChildElement(tag); e; e = e->NextSiblingElement(tag)) {
       if (const char* v = e->Attribute(attr); v && value == v) return e;
     }
@@ -118,7 +120,8 @@ TEST_F(NodeModelTest, ModelDescribesPortsWithTypeDefaultAndDescription) {
   const auto* meta = gripper->FirstChildElement("MetaFields");
   ASSERT_NE(meta, nullptr);
   ASSERT_NE(meta->FirstChildElement("Metadata"), nullptr);
-  EXPECT_STREQ(meta->FirstChildElement("Metadata")->Attribute("description"), "opens or closes the gripper");
+  EXPECT_STREQ(meta->FirstChildElement("Metadata")->Attribute("description"),
+               "opens or closes the gripper");
 }
 
 TEST_F(NodeModelTest, ModelEscapesSpecialCharacters) {
@@ -128,7 +131,8 @@ TEST_F(NodeModelTest, ModelEscapesSpecialCharacters) {
   tinyxml2::XMLDocument doc;
   const std::string model = writeTreeNodesModel(registry);
   ASSERT_EQ(doc.Parse(model.c_str()), tinyxml2::XML_SUCCESS) << model;
-  const auto* quote = find(doc.RootElement()->FirstChildElement("TreeNodesModel"), "Action", "ID", "Quote");
+  const auto* quote =
+      find(doc.RootElement()->FirstChildElement("TreeNodesModel"), "Action", "ID", "Quote");
   ASSERT_NE(quote, nullptr);
   const auto* port = quote->FirstChildElement("input_port");
   ASSERT_NE(port, nullptr);
@@ -176,10 +180,11 @@ TEST_F(NodeModelTest, XsdRequiresExactlyThePortsWithoutDefaults) {
   tinyxml2::XMLDocument doc;
   const std::string xsd = writeTreeXsd(registry);
   ASSERT_EQ(doc.Parse(xsd.c_str()), tinyxml2::XML_SUCCESS);
-  const auto* choice = find(doc.RootElement(), "xs:group", "name", "treeNode")->FirstChildElement("xs:choice");
+  const auto* choice =
+      find(doc.RootElement(), "xs:group", "name", "treeNode")->FirstChildElement("xs:choice");
   const auto attr = [&](const char* node, const char* port) {
-    return find(find(choice, "xs:element", "name", node)->FirstChildElement("xs:complexType"), "xs:attribute",
-                "name", port);
+    return find(find(choice, "xs:element", "name", node)->FirstChildElement("xs:complexType"),
+                "xs:attribute", "name", port);
   };
   EXPECT_STREQ(attr("Sleep", "msec")->Attribute("use"), "required");
   EXPECT_STREQ(attr("Sleep", "msec")->Attribute("type"), "integerOrReference");
@@ -194,23 +199,30 @@ TEST_F(NodeModelTest, XsdRequiresExactlyThePortsWithoutDefaults) {
 
 // Optional: a real XSD validator on a shipped tree file.
 TEST_F(NodeModelTest, ShippedTreeValidatesAgainstTheXsdWithXmllint) {
-  if (std::system("xmllint --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "xmllint is not installed";
-  const fs::path dir = fs::temp_directory_path() / "laserbt_node_model_test";
+  if (std::system("xmllint --version > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "xmllint is not installed";
+  const fs::path dir =
+      fs::temp_directory_path() / ("laserbt_node_model_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path xsd = dir / "trees.xsd";
   std::ofstream(xsd) << writeTreeXsd(registry);
-  const fs::path tree = fs::path(LASERBT_BT_TEST_DATA) / ".." / ".." / ".." / "trees" / "bench" / "tick_bench.xml";
+  const fs::path tree =
+      fs::path(LASERBT_BT_TEST_DATA) / ".." / ".." / ".." / "trees" / "bench" / "tick_bench.xml";
   ASSERT_TRUE(fs::exists(tree)) << tree;
-  const std::string command =
-      "xmllint --noout --schema '" + xsd.string() + "' '" + tree.string() + "' > '" + (dir / "out.txt").string() + "' 2>&1";
+  const std::string command = "xmllint --noout --schema '" + xsd.string() + "' '" + tree.string() +
+                              "' > '" + (dir / "out.txt").string() + "' 2>&1";
   const int rc = std::system(command.c_str());
   std::ifstream in(dir / "out.txt");
   const std::string output((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(rc, 0) << output;
   // And a tree missing a required port is rejected.
   const fs::path bad = dir / "bad.xml";
-  std::ofstream(bad) << "<root BTCPP_format=\"4\"><BehaviorTree ID=\"T\"><Sleep/></BehaviorTree></root>\n";
-  EXPECT_NE(std::system(("xmllint --noout --schema '" + xsd.string() + "' '" + bad.string() + "' > /dev/null 2>&1").c_str()), 0);
+  std::ofstream(bad)
+      << "<root BTCPP_format=\"4\"><BehaviorTree ID=\"T\"><Sleep/></BehaviorTree></root>\n";
+  EXPECT_NE(std::system(("xmllint --noout --schema '" + xsd.string() + "' '" + bad.string() +
+                         "' > /dev/null 2>&1")
+                            .c_str()),
+            0);
   fs::remove_all(dir);
 }
 

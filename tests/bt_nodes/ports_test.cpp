@@ -119,17 +119,17 @@ TEST_F(PortsTest, UndeclaredPortIsAnError) {
   auto tree = h.build(R"(<PortNode n="1" io="{x}"/>)");
   const auto r = node(tree).getInput<int>("nope");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error(), "Main/PortNode: 'PortNode' has no port 'nope'");
+  EXPECT_EQ(r.error(), "'PortNode' has no port 'nope'");
   const Status s = node(tree).setOutput("nope", 1);
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.error(), "Main/PortNode: 'PortNode' has no port 'nope'");
+  EXPECT_EQ(s.error(), "'PortNode' has no port 'nope'");
 }
 
 TEST_F(PortsTest, KeyWithoutValueIsAnError) {
   auto tree = h.build(R"(<PortNode n="{count}" io="{x}"/>)");
   const auto r = node(tree).getInput<int>("n");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error(), "Main/PortNode: port 'n' ({count}): the entry has no value yet");
+  EXPECT_EQ(r.error(), "port 'n' ({count}): the entry has no value yet");
 }
 
 TEST_F(PortsTest, UnsetPortOfADirectlyBuiltNodeIsAnError) {
@@ -147,7 +147,7 @@ TEST_F(PortsTest, UnsetPortOfADirectlyBuiltNodeIsAnError) {
   PortNode n(std::move(config));
   const auto r = n.getInput<int>("n");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error(), "bare: port 'n' is not set");
+  EXPECT_EQ(r.error(), "port 'n' is not set");
 }
 
 TEST_F(PortsTest, NodeWithoutClockOrBlackboardIsRefused) {
@@ -170,10 +170,10 @@ TEST_F(PortsTest, NonConvertibleValueIsAnErrorNamingTheText) {
   auto tree = h.build(R"(<PortNode n="{count}" io="{x}"/>)", bb);
   const auto r = node(tree).getInput<int>("n");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error(), "Main/PortNode: port 'n' ({count}): 'plenty' is not a valid int");
+  EXPECT_EQ(r.error(), "port 'n' ({count}): 'plenty' is not a valid int");
   const auto lit = node(tree).getInput<Vector3>("d");
   ASSERT_FALSE(lit);
-  EXPECT_EQ(lit.error(), "Main/PortNode: port 'd': cannot convert a value of type int to Vector3");
+  EXPECT_EQ(lit.error(), "port 'd': cannot convert a value of type int to Vector3");
 }
 
 TEST_F(PortsTest, SetOutputWritesTheBoundKey) {
@@ -189,24 +189,24 @@ TEST_F(PortsTest, SetOutputWritesTheBoundKey) {
   EXPECT_EQ(tree.blackboard().get<int>("result"), 17);
   const Status bad = n.setOutput("out", std::string("many"));
   ASSERT_FALSE(bad);
-  EXPECT_EQ(bad.error(), "Main/PortNode: output port 'out': 'many' is not a valid int");
+  EXPECT_EQ(bad.error(), "output port 'out': 'many' is not a valid int");
 }
 
 TEST_F(PortsTest, SetOutputToAnUnboundPortIsAnError) {
   auto tree = h.build(R"(<PortNode n="1" io="{x}"/>)");
   const Status s = node(tree).setOutput("out", 1);
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.error(), "Main/PortNode: output port 'out' is not bound to a blackboard key");
+  EXPECT_EQ(s.error(), "output port 'out' is not bound to a blackboard key");
   const Status in = node(tree).setOutput("n", 1);
   ASSERT_FALSE(in);
-  EXPECT_EQ(in.error(), "Main/PortNode: port 'n' is an input");
+  EXPECT_EQ(in.error(), "port 'n' is an input");
 }
 
 TEST_F(PortsTest, ReadingAnOutputPortIsAnError) {
   auto tree = h.build(R"(<PortNode n="1" io="{x}"/>)");
   const auto unbound = node(tree).getInput<int>("out");
   ASSERT_FALSE(unbound);
-  EXPECT_EQ(unbound.error(), "Main/PortNode: port 'out' is an output");
+  EXPECT_EQ(unbound.error(), "port 'out' is an output");
   auto bound = h.build(R"(<PortNode n="1" out="{o}" io="{x}"/>)");
   bound.blackboard().set("o", 5);
   const auto r = node(bound).getInput<int>("out");
@@ -230,11 +230,14 @@ std::string parseError(std::string_view text, auto parse) {
 }
 
 TEST(ConvertTest, BoolTexts) {
-  for (const char* t : {"true", "True", "TRUE", "1", " true "}) EXPECT_TRUE(Convert<bool>::fromString(t)) << t;
-  for (const char* t : {"false", "False", "FALSE", "0"}) EXPECT_FALSE(Convert<bool>::fromString(t)) << t;
+  for (const char* t : {"true", "True", "TRUE", "1", " true "})
+    EXPECT_TRUE(Convert<bool>::fromString(t)) << t;
+  for (const char* t : {"false", "False", "FALSE", "0"})
+    EXPECT_FALSE(Convert<bool>::fromString(t)) << t;
   EXPECT_EQ(roundTrip(true), true);
   EXPECT_EQ(roundTrip(false), false);
-  EXPECT_EQ(parseError("yes", Convert<bool>::fromString), "'yes' is not a valid bool (true or false)");
+  EXPECT_EQ(parseError("yes", Convert<bool>::fromString),
+            "'yes' is not a valid bool (true or false)");
   EXPECT_EQ(parseError("", Convert<bool>::fromString), "'' is not a valid bool (true or false)");
 }
 
@@ -248,7 +251,8 @@ TEST(ConvertTest, IntegerTexts) {
   EXPECT_EQ(roundTrip(std::int64_t{-9000000000LL}), -9000000000LL);
   EXPECT_EQ(parseError("2147483648", Convert<int>::fromString), "'2147483648' is not a valid int");
   for (const char* bad : {"12abc", "1.5", "0x10", "", "+", "- 1", "1 2"}) {
-    EXPECT_EQ(parseError(bad, Convert<int>::fromString), "'" + std::string(bad) + "' is not a valid int");
+    EXPECT_EQ(parseError(bad, Convert<int>::fromString),
+              "'" + std::string(bad) + "' is not a valid int");
   }
   EXPECT_EQ(parseError("1e3", Convert<std::int64_t>::fromString), "'1e3' is not a valid int64");
 }
@@ -266,7 +270,8 @@ TEST(ConvertTest, DoubleTextsRoundTripExactly) {
     EXPECT_EQ(roundTrip(v), v) << Convert<double>::toString(v);
   }
   for (const char* bad : {"nan", "inf", "-inf", "1e400", "abc", "", "1.2.3", "1,5"}) {
-    EXPECT_EQ(parseError(bad, Convert<double>::fromString), "'" + std::string(bad) + "' is not a valid double");
+    EXPECT_EQ(parseError(bad, Convert<double>::fromString),
+              "'" + std::string(bad) + "' is not a valid double");
   }
 }
 
@@ -297,15 +302,19 @@ Vector3 rotate(const Pose& p, const Vector3& v) {
   const double r[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
                           {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
                           {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
-  return {r[0][0] * v.x + r[0][1] * v.y + r[0][2] * v.z, r[1][0] * v.x + r[1][1] * v.y + r[1][2] * v.z,
+  return {r[0][0] * v.x + r[0][1] * v.y + r[0][2] * v.z,
+          r[1][0] * v.x + r[1][1] * v.y + r[1][2] * v.z,
           r[2][0] * v.x + r[2][1] * v.y + r[2][2] * v.z};
 }
 
 // Rz(yaw) * Ry(pitch) * Rx(roll) applied to v: fixed-axis X, then Y, then Z.
 Vector3 rotateRpy(double roll, double pitch, double yaw, Vector3 v) {
-  v = {v.x, std::cos(roll) * v.y - std::sin(roll) * v.z, std::sin(roll) * v.y + std::cos(roll) * v.z};
-  v = {std::cos(pitch) * v.x + std::sin(pitch) * v.z, v.y, -std::sin(pitch) * v.x + std::cos(pitch) * v.z};
-  return {std::cos(yaw) * v.x - std::sin(yaw) * v.y, std::sin(yaw) * v.x + std::cos(yaw) * v.y, v.z};
+  v = {v.x, std::cos(roll) * v.y - std::sin(roll) * v.z,
+       std::sin(roll) * v.y + std::cos(roll) * v.z};
+  v = {std::cos(pitch) * v.x + std::sin(pitch) * v.z, v.y,
+       -std::sin(pitch) * v.x + std::cos(pitch) * v.z};
+  return {std::cos(yaw) * v.x - std::sin(yaw) * v.y, std::sin(yaw) * v.x + std::cos(yaw) * v.y,
+          v.z};
 }
 
 TEST(ConvertTest, PoseFromThreeNumbersHasIdentityRotation) {
@@ -326,7 +335,8 @@ TEST(ConvertTest, PoseFromSixNumbersIsRollPitchYaw) {
     const Pose pose = Convert<Pose>::fromString("0;0;0;" + Convert<double>::toString(r) + ";" +
                                                 Convert<double>::toString(p) + ";" +
                                                 Convert<double>::toString(y));
-    EXPECT_NEAR(pose.qw * pose.qw + pose.qx * pose.qx + pose.qy * pose.qy + pose.qz * pose.qz, 1.0, 1e-12);
+    EXPECT_NEAR(pose.qw * pose.qw + pose.qx * pose.qx + pose.qy * pose.qy + pose.qz * pose.qz, 1.0,
+                1e-12);
     for (const Vector3 v : {Vector3{1, 0, 0}, Vector3{0, 1, 0}, Vector3{0.3, -0.2, 0.9}}) {
       const Vector3 got = rotate(pose, v), want = rotateRpy(r, p, y, v);
       EXPECT_NEAR(got.x, want.x, 1e-9);
@@ -353,7 +363,8 @@ TEST(ConvertTest, PoseFromSevenNumbersIsNormalised) {
 TEST(ConvertTest, MalformedPoseTextsAreRefused) {
   const std::string kind = "Pose (x;y;z, x;y;z;roll;pitch;yaw or x;y;z;qw;qx;qy;qz)";
   for (const char* bad : {"1", "1;2", "1;2;3;4", "1;2;3;4;5", "1;2;3;4;5;6;7;8", "x;y;z", ""}) {
-    EXPECT_EQ(parseError(bad, Convert<Pose>::fromString), "'" + std::string(bad) + "' is not a valid " + kind);
+    EXPECT_EQ(parseError(bad, Convert<Pose>::fromString),
+              "'" + std::string(bad) + "' is not a valid " + kind);
   }
   EXPECT_EQ(parseError("1;2;3;0;0;0;0", Convert<Pose>::fromString),
             "'1;2;3;0;0;0;0' is not a valid Pose (the quaternion has zero length)");

@@ -29,7 +29,9 @@ std::atomic<long> g_allocations{0};
 // Out of line so that the compiler does not pair an inlined malloc/free against new/delete.
 [[gnu::noinline]] void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) {
+    return p;
+  }
   throw std::bad_alloc();
 }
 [[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
@@ -53,7 +55,9 @@ class MapEnvironment final : public Environment {
  public:
   std::optional<Value> read(std::string_view name) const override {
     const auto it = vars.find(name);
-    if (it == vars.end()) return std::nullopt;
+    if (it == vars.end()) {
+      return std::nullopt;
+    }
     return it->second;
   }
   std::optional<std::string> write(std::string_view name, const Value& value,
@@ -748,7 +752,9 @@ TEST(ScriptHostileInput, DeeperNestingIsAParseErrorNotACrash) {
   for (const char* unit : {"(", "!", "-", "x := ", "x ? 1 : ", "1 ? "}) {
     SCOPED_TRACE(unit);
     std::string source;
-    for (int i = 0; i < 100000; ++i) source += unit;
+    for (int i = 0; i < 100000; ++i) {
+      source += unit;
+    }
     e = parseError(source);
     EXPECT_EQ(e.message, "expression nested too deeply");
   }
@@ -779,7 +785,9 @@ std::string parseAndEvaluateOnSmallStack(const std::string& source, size_t stack
   pthread_attr_init(&attr);
   pthread_attr_setstacksize(&attr, stack_bytes);
   pthread_t thread;
-  if (pthread_create(&thread, &attr, body, &job) != 0) return "pthread_create failed";
+  if (pthread_create(&thread, &attr, body, &job) != 0) {
+    return "pthread_create failed";
+  }
   pthread_join(thread, nullptr);
   pthread_attr_destroy(&attr);
   return job.outcome;
@@ -810,16 +818,22 @@ TEST(ScriptHostileInput, WorstCaseNestingFitsInASmallStack) {
 TEST(ScriptHostileInput, LongFlatExpressionsNeedNoDeepRecursion) {
   // 200000 operands of one level make one Chain node: parse and evaluate stay flat.
   std::string source = "0";
-  for (int i = 0; i < 200000; ++i) source += i % 2 ? "+1" : "-1+2";
+  for (int i = 0; i < 200000; ++i) {
+    source += i % 2 ? "+1" : "-1+2";
+  }
   EXPECT_EQ(run(source), Value(200000));
   std::string ands = "true";
-  for (int i = 0; i < 100000; ++i) ands += " && true";
+  for (int i = 0; i < 100000; ++i) {
+    ands += " && true";
+  }
   EXPECT_EQ(run(ands), Value(true));
 }
 
 TEST(ScriptHostileInput, OneMegabyteScriptParses) {
   std::string source = "x := 0;";
-  while (source.size() < (1u << 20)) source += "x := x + 1; ";
+  while (source.size() < (1u << 20)) {
+    source += "x := x + 1; ";
+  }
   const size_t statements = (source.size() - 7) / 12;
   MapEnvironment env;
   EXPECT_EQ(run(source, env), Value(static_cast<int64_t>(statements)));
@@ -833,7 +847,9 @@ TEST(ScriptHostileInput, RandomBytesNeverCrash) {
   int parsed_ok = 0;
   for (int i = 0; i < 5000; ++i) {
     std::string source;
-    for (int n = length(rng); n > 0; --n) source += alphabet[pick(rng)];
+    for (int n = length(rng); n > 0; --n) {
+      source += alphabet[pick(rng)];
+    }
     auto result = Script::parse(source);
     if (const auto* error = std::get_if<ParseError>(&result)) {
       EXPECT_FALSE(error->message.empty());
@@ -886,8 +902,12 @@ struct RefExpr {
 };
 
 int precedenceOf(const RefExpr& e) {
-  if (e.op == 0) return 4;
-  if (e.op == 'n') return 3;
+  if (e.op == 0) {
+    return 4;
+  }
+  if (e.op == 'n') {
+    return 3;
+  }
   return e.op == '+' || e.op == '-' ? 1 : 2;
 }
 
@@ -917,8 +937,12 @@ class RefGenerator {
   }
 
   std::string print(const RefExpr& e) {
-    if (e.op == 0) return e.variable.empty() ? std::to_string(e.value) : e.variable;
-    if (e.op == 'n') return "-" + child(*e.lhs, precedenceOf(e) > precedenceOf(*e.lhs));
+    if (e.op == 0) {
+      return e.variable.empty() ? std::to_string(e.value) : e.variable;
+    }
+    if (e.op == 'n') {
+      return "-" + child(*e.lhs, precedenceOf(e) > precedenceOf(*e.lhs));
+    }
     const int p = precedenceOf(e);
     // Left-associative: a right operand of the same level needs parentheses.
     const std::string l = child(*e.lhs, precedenceOf(*e.lhs) < p);
@@ -946,15 +970,23 @@ struct RefResult {
 __extension__ using Wide = __int128;  // wide enough that no step of the reference overflows
 
 RefResult reference(const RefExpr& e, int64_t v, int64_t s) {
-  if (e.op == 0) return {e.variable.empty() ? e.value : (e.variable == "v" ? v : s), "", false};
-  const RefResult a = reference(*e.lhs, v, s);
-  if (!a.value) return a;
+  if (e.op == 0) {
+    return {e.variable.empty() ? e.value : (e.variable == "v" ? v : s), "", false};
+  }
+  RefResult a = reference(*e.lhs, v, s);
+  if (!a.value) {
+    return a;
+  }
   if (e.op == 'n') {
-    if (*a.value == std::numeric_limits<int64_t>::min()) return {std::nullopt, "", true};
+    if (*a.value == std::numeric_limits<int64_t>::min()) {
+      return {std::nullopt, "", true};
+    }
     return {-*a.value, "", false};
   }
-  const RefResult b = reference(*e.rhs, v, s);
-  if (!b.value) return b;
+  RefResult b = reference(*e.rhs, v, s);
+  if (!b.value) {
+    return b;
+  }
   const Wide x = *a.value, y = *b.value;
   Wide r = 0;
   switch (e.op) {
@@ -968,7 +1000,9 @@ RefResult reference(const RefExpr& e, int64_t v, int64_t s) {
       r = x * y;
       break;
     case '%':
-      if (y == 0) return {std::nullopt, "modulo by zero", false};
+      if (y == 0) {
+        return {std::nullopt, "modulo by zero", false};
+      }
       r = x % y;
       break;
   }
@@ -988,7 +1022,9 @@ TEST(ScriptRandomized, IntegerExpressionsMatchAReferenceEvaluator) {
     const auto e = generator.expr(6);
     const std::string source = generator.print(*e);
     const RefResult expected = reference(*e, -17, 23);
-    if (expected.overflow) continue;
+    if (expected.overflow) {
+      continue;
+    }
     SCOPED_TRACE(source);
     auto script = Script::parse(source);
     ASSERT_TRUE(std::holds_alternative<Script>(script));

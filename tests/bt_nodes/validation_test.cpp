@@ -2,9 +2,11 @@
 // input that must neither crash nor hang.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -23,11 +25,10 @@ class ValidationTest : public ::testing::Test {
  protected:
   ValidationTest() {
     registerBuiltinNodes(registry);
-    registry.registerSimpleAction(
-        "ProduceVector", [](TreeNode&) { return NodeStatus::Success; },
-        {OutputPort<Vector3>("out", "a vector")});
-    registry.registerSimpleAction(
-        "ProduceInt", [](TreeNode&) { return NodeStatus::Success; }, {OutputPort<int>("out", "an int")});
+    registry.registerSimpleAction("ProduceVector", [](TreeNode&) { return NodeStatus::Success; },
+                                  {OutputPort<Vector3>("out", "a vector")});
+    registry.registerSimpleAction("ProduceInt", [](TreeNode&) { return NodeStatus::Success; },
+                                  {OutputPort<int>("out", "an int")});
   }
   ValidationReport validate(std::string_view xml, LoadOptions options = {}) {
     return XmlLoader(registry, std::move(options)).validateText(xml, "tree.xml");
@@ -72,14 +73,18 @@ TEST_F(ValidationTest, MalformedXmlIsReportedAtItsLine) {
   const auto e = errors(r);
   ASSERT_EQ(e.size(), 1u) << r.toString();
   EXPECT_NE(e[0].message.find("malformed XML"), std::string::npos) << e[0].message;
-  EXPECT_EQ(e[0].line, 5) << r.toString();
-  const auto unclosed = validate("<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"Main\">\n<Sleep msec=\"5/>\n");
+  // tinyxml2 names the element that is not closed, at the line where it was opened.
+  EXPECT_NE(e[0].message.find("Sequence"), std::string::npos) << e[0].message;
+  EXPECT_EQ(e[0].line, 3) << r.toString();
+  const auto unclosed =
+      validate("<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"Main\">\n<Sleep msec=\"5/>\n");
   ASSERT_FALSE(unclosed.ok());
   EXPECT_NE(unclosed.toString().find("malformed XML"), std::string::npos) << unclosed.toString();
 }
 
 TEST_F(ValidationTest, DiagnosticToStringIsCompilerStyle) {
-  const auto r = validate("<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"Main\">\n<Sleep/>\n</BehaviorTree>\n</root>");
+  const auto r = validate(
+      "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"Main\">\n<Sleep/>\n</BehaviorTree>\n</root>");
   ASSERT_EQ(r.diagnostics.size(), 1u);
   EXPECT_EQ(r.diagnostics[0].toString(),
             "tree.xml:3: error: 'Sleep' needs port 'msec' (int): how long to wait [ms]");
@@ -155,7 +160,8 @@ TEST_F(ValidationTest, TreeStructureErrors) {
   const auto e = errors(r);
   ASSERT_EQ(e.size(), 4u) << r.toString();
   EXPECT_EQ(e[0].line, 2);
-  EXPECT_NE(e[0].message.find("BehaviorTree 'A' must have exactly one root node, it has 2"), std::string::npos);
+  EXPECT_NE(e[0].message.find("BehaviorTree 'A' must have exactly one root node, it has 2"),
+            std::string::npos);
   EXPECT_EQ(e[1].line, 3);
   EXPECT_NE(e[1].message.find("<BehaviorTree> needs an ID attribute"), std::string::npos);
   EXPECT_EQ(e[2].line, 4);
@@ -245,7 +251,9 @@ TEST_F(ValidationTest, KeyTypeDisagreementInOneTree) {
     </Sequence>
   </BehaviorTree>
 </root>)"),
-                 5, "blackboard key 't' is used as int by Sleep.msec but as Vector3 by ProduceVector.out at tree.xml:4");
+                 5,
+                 "blackboard key 't' is used as int by Sleep.msec but as Vector3 by "
+                 "ProduceVector.out at tree.xml:4");
 }
 
 TEST_F(ValidationTest, KeysOfTheSameTypeAndTextReadersAgree) {
@@ -425,11 +433,13 @@ TEST_F(ValidationTest, ScriptSyntaxErrorsNameTheColumn) {
   const auto e = errors(r);
   ASSERT_EQ(e.size(), 4u) << r.toString();
   EXPECT_EQ(e[0].line, 4);
-  EXPECT_NE(e[0].message.find("script in port 'code', column 6:"), std::string::npos) << e[0].message;
+  EXPECT_NE(e[0].message.find("script in port 'code', column 6:"), std::string::npos)
+      << e[0].message;
   EXPECT_EQ(e[1].line, 5);
   EXPECT_NE(e[1].message.find("script in _skipIf, column"), std::string::npos) << e[1].message;
   EXPECT_EQ(e[2].line, 6);
-  EXPECT_NE(e[2].message.find("script in port 'code', column 7:"), std::string::npos) << e[2].message;
+  EXPECT_NE(e[2].message.find("script in port 'code', column 7:"), std::string::npos)
+      << e[2].message;
   EXPECT_EQ(e[3].line, 7);
   EXPECT_NE(e[3].message.find("script in port 'if', column 4:"), std::string::npos) << e[3].message;
 }
@@ -479,7 +489,8 @@ TEST_F(ValidationTest, BinaryGarbageIsAnError) {
 }
 
 TEST_F(ValidationTest, FiftyMegabyteFileIsHandledQuickly) {
-  const auto dir = std::filesystem::temp_directory_path() / "laserbt_validation_test";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("laserbt_validation_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto file = dir / "big.xml";
   int lines = 0;
@@ -487,7 +498,8 @@ TEST_F(ValidationTest, FiftyMegabyteFileIsHandledQuickly) {
     std::ofstream out(file, std::ios::binary);
     out << "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"Big\">\n<Sequence>\n";
     lines = 3;
-    const std::string line = "<AlwaysSuccess name=\"a fairly long node name to fill the file quickly\"/>\n";
+    const std::string line =
+        "<AlwaysSuccess name=\"a fairly long node name to fill the file quickly\"/>\n";
     std::size_t bytes = 0;
     while (bytes < 50u * 1024u * 1024u) {
       out << line;
@@ -496,17 +508,24 @@ TEST_F(ValidationTest, FiftyMegabyteFileIsHandledQuickly) {
     }
     out << "<NoSuchNode/>\n</Sequence>\n</BehaviorTree>\n</root>\n";
   }
-  const auto start = std::chrono::steady_clock::now();  // a test measuring itself, not logic code
+  // The test measures itself (not logic code): processor time, which other jobs sharing the
+  // machine do not inflate, and wall time only as a guard against hangs.
+  const std::clock_t cpu_start = std::clock();
+  const auto wall_start = std::chrono::steady_clock::now();
   const auto r = XmlLoader(registry).validateFile(file);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  const double wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   std::filesystem::remove_all(dir);
   const auto e = errors(r);
   ASSERT_EQ(e.size(), 1u) << r.toString().substr(0, 1000);
   EXPECT_EQ(e[0].line, lines + 1);
   EXPECT_NE(e[0].message.find("unknown node 'NoSuchNode'"), std::string::npos);
-  EXPECT_LT(seconds, 10.0);
-  RecordProperty("validate_seconds", std::to_string(seconds));
-  std::printf("validated a %d-line 50 MB file in %.2f s\n", lines, seconds);
+  EXPECT_LT(cpu_seconds, 5.0);
+  EXPECT_LT(wall_seconds, 60.0);
+  RecordProperty("validate_cpu_seconds", std::to_string(cpu_seconds));
+  std::printf("validated a %d-line 50 MB file in %.2f s processor time (%.2f s wall)\n", lines,
+              cpu_seconds, wall_seconds);
 }
 
 TEST_F(ValidationTest, FilesOverTheSizeLimitAreRefused) {

@@ -49,7 +49,8 @@ TEST_F(XmlLoaderTest, LoadOptionsMainTreeOverridesTheFile) {
 }
 
 TEST_F(XmlLoaderTest, ASingleTreeNeedsNoMainTreeAttribute) {
-  auto tree = h.buildXml(R"(<root BTCPP_format="4"><BehaviorTree ID="Only"><AlwaysSuccess/></BehaviorTree></root>)");
+  auto tree = h.buildXml(
+      R"(<root BTCPP_format="4"><BehaviorTree ID="Only"><AlwaysSuccess/></BehaviorTree></root>)");
   EXPECT_EQ(tree.mainTreeId(), "Only");
 }
 
@@ -86,7 +87,8 @@ TEST_F(XmlLoaderTest, SubTreeIsInstantiatedWithItsOwnScopeAndRemapping) {
   EXPECT_EQ(dynamic_cast<SubTreeNode*>(w1)->subtreeId(), "Worker");
   EXPECT_NE(tree.findNode("Main/Sequence/w1/Script"), nullptr);
   EXPECT_NE(tree.findNode("Main/Sequence/w2/Script"), nullptr);
-  EXPECT_EQ(&tree.findNode("Main/Sequence/w1/Script")->config().blackboard->root(), &tree.blackboard());
+  EXPECT_EQ(&tree.findNode("Main/Sequence/w1/Script")->config().blackboard->root(),
+            &tree.blackboard());
   EXPECT_NE(tree.findNode("Main/Sequence/w1/Script")->config().blackboard, &tree.blackboard());
 }
 
@@ -113,7 +115,8 @@ TEST_F(XmlLoaderTest, CompactAndExplicitFormsBuildTheSameTree) {
 }
 
 TEST_F(XmlLoaderTest, ExplicitFormWithTheWrongKindIsAnError) {
-  const auto report = h.loader.validateText(testing::mainTree(R"(<Condition ID="AlwaysSuccess"/>)"));
+  const auto report =
+      h.loader.validateText(testing::mainTree(R"(<Condition ID="AlwaysSuccess"/>)"));
   ASSERT_EQ(report.diagnostics.size(), 1u) << report.toString();
   EXPECT_EQ(report.diagnostics[0].line, 3);
   EXPECT_NE(report.diagnostics[0].message.find("'AlwaysSuccess' is a"), std::string::npos);
@@ -162,16 +165,19 @@ TEST_F(XmlLoaderTest, BuildsFromAFile) {
   h.setMs(10);
   EXPECT_EQ(tree.tickOnce(), NodeStatus::Success);
   EXPECT_EQ(tree.blackboard().get<int>("steps"), 2);
-  EXPECT_EQ(tree.root().config().file.substr(tree.root().config().file.size() - 12), "two_step.xml");
+  EXPECT_EQ(tree.root().config().file.substr(tree.root().config().file.size() - 12),
+            "two_step.xml");
 }
 
 TEST_F(XmlLoaderTest, MissingFileIsAnError) {
-  const auto report = h.loader.validateFile(std::string(LASERBT_BT_TEST_DATA) + "/no_such_file.xml");
+  const auto report =
+      h.loader.validateFile(std::string(LASERBT_BT_TEST_DATA) + "/no_such_file.xml");
   ASSERT_FALSE(report.ok());
   EXPECT_NE(report.diagnostics[0].message.find("cannot open"), std::string::npos)
       << report.toString();
-  EXPECT_THROW(h.loader.buildFromFile(std::string(LASERBT_BT_TEST_DATA) + "/no_such_file.xml", h.clock),
-               LoadError);
+  EXPECT_THROW(
+      h.loader.buildFromFile(std::string(LASERBT_BT_TEST_DATA) + "/no_such_file.xml", h.clock),
+      LoadError);
 }
 
 // ---- registering custom nodes ----
@@ -180,7 +186,8 @@ class Counter final : public SyncActionNode {
  public:
   using SyncActionNode::SyncActionNode;
   static PortsList providedPorts() {
-    return {InputPort<int>("step", 1, "added on every tick"), BidirectionalPort<int>("value", "the count")};
+    return {InputPort<int>("step", 1, "added on every tick"),
+            BidirectionalPort<int>("value", "the count")};
   }
 
  protected:
@@ -234,7 +241,8 @@ TEST_F(XmlLoaderTest, RegisterSimpleActionAndCondition) {
       },
       {InputPort<std::string>("who"), OutputPort<std::string>("greeting")}, "says hello");
   h.registry.registerSimpleCondition(
-      "IsEven", [](TreeNode& node) {
+      "IsEven",
+      [](TreeNode& node) {
         return node.getInput<int>("n").value() % 2 == 0 ? NodeStatus::Success : NodeStatus::Failure;
       },
       {InputPort<int>("n")});
@@ -287,7 +295,9 @@ TEST_F(XmlLoaderTest, RegistrationMistakesThrowWithTheOffendingName) {
   };
   EXPECT_EQ(message([&] { h.registry.registerNode<Counter>("Sequence"); }),
             "node ID 'Sequence' is already registered");
-  EXPECT_EQ(message([&] { h.registry.registerSimpleAction("", [](TreeNode&) { return NodeStatus::Success; }); }),
+  EXPECT_EQ(message([&] {
+              h.registry.registerSimpleAction("", [](TreeNode&) { return NodeStatus::Success; });
+            }),
             "a node ID must not be empty");
   EXPECT_EQ(message([&] {
               h.registry.registerSimpleAction("Bad", [](TreeNode&) { return NodeStatus::Success; },
@@ -318,7 +328,8 @@ TEST_F(XmlLoaderTest, RegistryListsAndSuggests) {
   std::vector<std::string> ids;
   for (const auto* m : all) ids.push_back(m->id);
   EXPECT_TRUE(std::is_sorted(ids.begin(), ids.end()));
-  for (const char* id : {"Sequence", "Fallback", "Parallel", "Sleep", "Timeout", "Switch6", "RunOnce"}) {
+  for (const char* id :
+       {"Sequence", "Fallback", "Parallel", "Sleep", "Timeout", "Switch6", "RunOnce"}) {
     EXPECT_NE(std::find(ids.begin(), ids.end(), id), ids.end()) << id;
   }
   EXPECT_EQ(h.registry.suggest("Sequnce"), (std::vector<std::string>{"Sequence"}));

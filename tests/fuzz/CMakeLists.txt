@@ -15,4 +15,5 @@ else()
   target_link_libraries(xml_loader_fuzz_replay PRIVATE laserbt::build_options laserbt::bt)
   add_test(NAME xml_loader_fuzz_replay
            COMMAND xml_loader_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+  set_tests_properties(xml_loader_fuzz_replay PROPERTIES LABELS engine)
 endif()

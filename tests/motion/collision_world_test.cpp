@@ -26,7 +26,8 @@ Eigen::Vector3d randomPoint(std::mt19937_64& rng, double scale) {
   return {u(rng), u(rng), u(rng)};
 }
 
-double pointBoxDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+double pointBoxDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& lo,
+                        const Eigen::Vector3d& hi) {
   return (p - p.cwiseMax(lo).cwiseMin(hi)).norm();
 }
 
@@ -52,6 +53,18 @@ TEST(SegmentDistances, SegmentBoxMatchesDenseSampling) {
     EXPECT_GE(exact, sampled - 1e-3);  // sampling step is below 1 mm
     EXPECT_NEAR(pointBoxDistance(a + (b - a) * t, c - h, c + h), exact, 1e-12);
   }
+}
+
+// Regression: a segment crossing two face planes at the same parameter (here x = 0 and y = 0 at
+// t = 0.25) used to end the search early and miss the nearest point beyond.
+TEST(SegmentDistances, SegmentBoxHandlesCoincidentPlaneCrossings) {
+  const Eigen::Vector3d lo(0, 0, 0), hi(1, 1, 1);
+  double t = 0.0;
+  // beyond the corner (1, 1, 1): d^2 = 2 (4t - 2)^2 + (1 - 1.5t)^2, minimal at t = 35 / 68.5
+  const double t_min = 35.0 / 68.5;
+  const double d_min = std::sqrt(2 * std::pow(4 * t_min - 2, 2) + std::pow(1 - 1.5 * t_min, 2));
+  EXPECT_NEAR(segmentBoxDistance({-1, -1, 2}, {3, 3, 0.5}, lo, hi, &t), d_min, 1e-12);
+  EXPECT_NEAR(t, t_min, 1e-12);
 }
 
 TEST(SegmentDistances, SegmentSegmentMatchesDenseSampling) {

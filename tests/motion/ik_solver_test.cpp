@@ -81,8 +81,9 @@ TEST(IkSolver, TopGraspReachesTheFarCornersTwoCentimetresAboveTheTable) {
   const RobotModel m = RobotModel::reference();
   const IkSolver ik(m);
   std::vector<JointVector> solutions;
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.75, 0.35, 0.02), Eigen::Vector3d(0.75, -0.35, 0.02),
-                                  Eigen::Vector3d(0.15, 0.35, 0.02), Eigen::Vector3d(0.15, 0.0, 0.4)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.75, 0.35, 0.02), Eigen::Vector3d(0.75, -0.35, 0.02),
+        Eigen::Vector3d(0.15, 0.35, 0.02), Eigen::Vector3d(0.15, 0.0, 0.4)}) {
     EXPECT_EQ(ik.solveTopGrasp(p, homeConfiguration(), solutions), IkStatus::kSuccess)
         << p.transpose();
   }

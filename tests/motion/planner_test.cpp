@@ -34,7 +34,8 @@ class PlannerTest : public ::testing::Test {
     for (double x = 0.25; x < 0.33; x += 0.02) {
       for (double y = -0.25; y < -0.17; y += 0.02) {
         for (double z = 0.0; z < 0.12; z += 0.02) {
-          voxels.emplace_back(Eigen::Vector3d(x, y, z), Eigen::Vector3d(x + 0.02, y + 0.02, z + 0.02));
+          voxels.emplace_back(Eigen::Vector3d(x, y, z),
+                              Eigen::Vector3d(x + 0.02, y + 0.02, z + 0.02));
         }
       }
     }
@@ -67,7 +68,8 @@ TEST_F(PlannerTest, PlansAroundTheWallAndThePathNeverCollidesWhenDenselyRechecke
   EXPECT_FALSE(r.direct);  // the straight joint line crosses the wall
   EXPECT_GE(r.path.size(), 3u);
   expectCollisionFree(r.trajectory);
-  const Eigen::Isometry3d X = model_.toolPose(r.trajectory.sample(r.trajectory.duration()).position);
+  const Eigen::Isometry3d X =
+      model_.toolPose(r.trajectory.sample(r.trajectory.duration()).position);
   EXPECT_LT((X.translation() - Eigen::Vector3d(0.5, 0.3, 0.05)).norm(), 1e-6);
   EXPECT_LT((X.linear().col(2) + Eigen::Vector3d::UnitZ()).norm(), 1e-6);
 }
@@ -140,7 +142,8 @@ TEST_F(PlannerTest, RefusesATargetBeyondReach) {
   EXPECT_STREQ(toString(r.status), "target out of reach");
   const PlanResult below = planner.plan(home_, PlanTarget::topGrasp({0.02, 0.12, -0.6}));
   EXPECT_EQ(below.status, PlanStatus::kGoalJointLimits);
-  EXPECT_EQ(below.reason, "target (0.020, 0.120, -0.600) m is reachable only beyond the joint limits");
+  EXPECT_EQ(below.reason,
+            "target (0.020, 0.120, -0.600) m is reachable only beyond the joint limits");
 }
 
 TEST_F(PlannerTest, RefusesABadStart) {
@@ -165,6 +168,22 @@ TEST_F(PlannerTest, DirectLineIsUsedWhenFree) {
   EXPECT_TRUE(r.direct);
   EXPECT_EQ(r.path.size(), 2u);
   expectCollisionFree(r.trajectory);
+}
+
+TEST_F(PlannerTest, PlansToAFullPose) {
+  const Planner planner(model_, world_);
+  // a pose with the gripper tilted 45 degrees, taken from a free configuration
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = (Eigen::AngleAxisd(0.785, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(3.14159, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  X.translation() = Eigen::Vector3d(0.45, 0.35, 0.25);
+  const PlanResult r = planner.plan(home_, PlanTarget::pose(X));
+  ASSERT_EQ(r.status, PlanStatus::kSuccess) << r.reason;
+  expectCollisionFree(r.trajectory);
+  const Eigen::Isometry3d reached =
+      model_.toolPose(r.trajectory.sample(r.trajectory.duration()).position);
+  EXPECT_TRUE(reached.isApprox(X, 1e-6));
 }
 
 TEST_F(PlannerTest, PlannersChosenByNameSolveTheWallProblem) {

@@ -49,7 +49,8 @@ std::string messageOf(const std::function<void()>& f) {
 TEST(RobotModel, LoadsJointsLimitsAndAccelerations) {
   const RobotModel m = RobotModel::reference();
   EXPECT_EQ(m.name(), "laserbt_assistive_arm");
-  for (int i = 0; i < kArmDof; ++i) EXPECT_EQ(m.armJoints()[i].name, "joint" + std::to_string(i + 1));
+  for (int i = 0; i < kArmDof; ++i)
+    EXPECT_EQ(m.armJoints()[i].name, "joint" + std::to_string(i + 1));
   EXPECT_DOUBLE_EQ(m.lowerLimits()[1], -2.094);
   EXPECT_DOUBLE_EQ(m.upperLimits()[2], 2.967);
   EXPECT_DOUBLE_EQ(m.maxVelocities()[5], 2.5);
@@ -110,8 +111,9 @@ TEST(RobotModel, DetectsSphericalWrist) {
   EXPECT_NEAR(g->forearm, 0.45, 1e-12);
   EXPECT_NEAR(g->wrist_to_tool, 0.22, 1e-12);
   EXPECT_NEAR(g->lateral_offset, 0.12, 1e-12);
-  const std::string offset = replaceOnce(referenceUrdf(), "<origin xyz=\"0 0 0.25\"/><axis xyz=\"0 0 1\"/>",
-                                         "<origin xyz=\"0.01 0 0.25\"/><axis xyz=\"0 0 1\"/>");
+  const std::string offset =
+      replaceOnce(referenceUrdf(), "<origin xyz=\"0 0 0.25\"/><axis xyz=\"0 0 1\"/>",
+                  "<origin xyz=\"0.01 0 0.25\"/><axis xyz=\"0 0 1\"/>");
   EXPECT_EQ(RobotModel::fromUrdfString(offset).sphericalWrist(), nullptr);
 }
 
@@ -135,7 +137,8 @@ TEST(RobotModel, ForwardKinematicsMatchesHandComputedPoses) {
 
   q << 0, kPi / 2, -kPi / 2, 0, kPi / 2, 0;  // upper arm along +x, forearm up, tool along +x
   X = m.toolPose(q);
-  EXPECT_NEAR((X.translation() - Eigen::Vector3d(0.48 + 0.22, 0.12, 0.275 + 0.45)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((X.translation() - Eigen::Vector3d(0.48 + 0.22, 0.12, 0.275 + 0.45)).norm(), 0.0,
+              1e-12);
   EXPECT_NEAR((X.linear().col(2) - Eigen::Vector3d(1, 0, 0)).norm(), 0.0, 1e-12);
 
   q << kPi / 2, kPi / 2, 0, 0, 0, 0;  // arm horizontal along +y

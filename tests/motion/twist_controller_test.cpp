@@ -49,8 +49,9 @@ class TwistControllerTest : public ::testing::Test {
 };
 
 TEST_F(TwistControllerTest, KeepsTheToolOnAStraightLineOverTenCentimetres) {
-  for (const Eigen::Vector3d& dir : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, -1, 0),
-                                    Eigen::Vector3d(0.6, 0.0, -0.8), Eigen::Vector3d(-1, 1, 1).normalized()}) {
+  for (const Eigen::Vector3d& dir :
+       {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0.6, 0.0, -0.8),
+        Eigen::Vector3d(-1, 1, 1).normalized()}) {
     q_ = referenceHomeConfiguration(model_);
     controller_.reset();
     const Eigen::Isometry3d X0 = model_.toolPose(q_);
@@ -61,7 +62,8 @@ TEST_F(TwistControllerTest, KeepsTheToolOnAStraightLineOverTenCentimetres) {
       const Eigen::Vector3d d = X.translation() - X0.translation();
       travelled = d.dot(dir);
       worst = std::max(worst, (d - travelled * dir).norm());
-      worst_angle = std::max(worst_angle, Eigen::AngleAxisd(X.linear() * X0.linear().transpose()).angle());
+      worst_angle =
+          std::max(worst_angle, Eigen::AngleAxisd(X.linear() * X0.linear().transpose()).angle());
     }
     EXPECT_GE(travelled, 0.1) << dir.transpose();
     EXPECT_LT(worst, 0.002) << dir.transpose();
@@ -90,7 +92,7 @@ TEST_F(TwistControllerTest, SlowsDownBeforeASingularityAndHalts) {
   EXPECT_TRUE(slowed);
   EXPECT_GT(speed_in_band, 0.0);
   EXPECT_LT(speed_in_band, 0.6 * commanded);  // half-way into the band: well below command
-  EXPECT_LT(r.velocity.norm(), 1e-3);          // at rest ...
+  EXPECT_LT(r.velocity.norm(), 1e-3);         // at rest ...
   EXPECT_LT(max_cond, p.singularity_halt_threshold + 1.0);  // ... before the halt threshold
   // moving away from the singularity is not slowed
   for (int k = 0; k < 50; ++k) r = jog(linear({0, -commanded, 0}), k);
@@ -109,9 +111,10 @@ TEST_F(TwistControllerTest, StopsAtAJointLimit) {
     ASSERT_TRUE(model_.withinLimits(q_)) << "step " << k << ": " << q_.transpose();
   }
   EXPECT_TRUE(flagged);
-  const double limit = std::abs(q_[5] - model_.upperLimits()[5]) < std::abs(q_[5] - model_.lowerLimits()[5])
-                           ? model_.upperLimits()[5]
-                           : model_.lowerLimits()[5];
+  const double limit =
+      std::abs(q_[5] - model_.upperLimits()[5]) < std::abs(q_[5] - model_.lowerLimits()[5])
+          ? model_.upperLimits()[5]
+          : model_.lowerLimits()[5];
   EXPECT_LT(std::abs(q_[5] - limit), 0.01);
   EXPECT_LT(r.velocity.norm(), 1e-3);
 }

@@ -31,8 +31,11 @@ TEST(CloudFilters, CropsToTheWorkspaceBox) {
   p.crop_max = {0.8, 0.5, 0.5};
   p.voxel_size_m = 0.0;
   CloudFilter filter(p);
-  const Points in = {{0.4f, 0.0f, 0.1f}, {0.9f, 0.0f, 0.1f}, {0.4f, 0.0f, 0.0f},
-                     {0.4f, -0.6f, 0.2f}, {0.7f, 0.4f, 0.45f}};
+  const Points in = {{0.4f, 0.0f, 0.1f},
+                     {0.9f, 0.0f, 0.1f},
+                     {0.4f, 0.0f, 0.0f},
+                     {0.4f, -0.6f, 0.2f},
+                     {0.7f, 0.4f, 0.45f}};
   Points out;
   const CloudFilterStats s = filter.filter(in, {}, out);
   EXPECT_EQ(s.input, 5);

@@ -28,8 +28,8 @@ TEST(DwellTracker, StableAfterDwellTimeWithJitterInsideTheRadius) {
   std::uniform_real_distribution<double> jitter(-0.012, 0.012);
   const Eigen::Vector3d target(0.45, 0.1, 0.0);
   for (int k = 0; k < 90; ++k) {  // 30 Hz for 2.97 s
-    const auto& s = dwell.update(seen(target + Eigen::Vector3d(jitter(rng), jitter(rng), 0)),
-                                 clock.now());
+    const auto& s =
+        dwell.update(seen(target + Eigen::Vector3d(jitter(rng), jitter(rng), 0)), clock.now());
     EXPECT_FALSE(s.stable) << "frame " << k;
     clock.advance(milliseconds(33));
   }

@@ -12,8 +12,8 @@ const std::string kShipped = std::string(LASERBT_TREES_DIR) + "/keyboards/paper_
 TEST(KeyboardLayout, ShippedDefaultHasThePapersTenButtons) {
   const KeyboardLayout k = loadKeyboardLayout(kShipped);
   ASSERT_EQ(k.buttons.size(), 10u);
-  const std::set<std::string> expected = {"x_plus",   "x_minus",      "y_plus",       "y_minus",
-                                          "z_plus",   "z_minus",      "yaw_plus",     "yaw_minus",
+  const std::set<std::string> expected = {"x_plus",       "x_minus",      "y_plus",   "y_minus",
+                                          "z_plus",       "z_minus",      "yaw_plus", "yaw_minus",
                                           "open_gripper", "close_gripper"};
   std::set<std::string> names;
   for (const auto& b : k.buttons) {
@@ -74,16 +74,17 @@ TEST(KeyboardLayout, ErrorsNameFileAndLine) {
     EXPECT_STREQ(e.what(), "b.xml:2: error: attribute 'x' is not a number: 'a'");
   }
   try {
-    parseKeyboardLayout("<keyboard>\n<pose x=\"0\" y=\"0\"/>\n\n<button x=\"0\" y=\"0\"/>\n</keyboard>",
-                        "c.xml");
+    parseKeyboardLayout(
+        "<keyboard>\n<pose x=\"0\" y=\"0\"/>\n\n<button x=\"0\" y=\"0\"/>\n</keyboard>", "c.xml");
     FAIL();
   } catch (const LayoutError& e) {
     EXPECT_STREQ(e.what(), "c.xml:4: error: <button> needs a non-empty 'name'");
   }
   try {
-    parseKeyboardLayout("<keyboard>\n<pose x=\"0\" y=\"0\"/>\n<button name=\"q\" x=\"0\" y=\"0\" "
-                        "width=\"-1\"/>\n</keyboard>",
-                        "d.xml");
+    parseKeyboardLayout(
+        "<keyboard>\n<pose x=\"0\" y=\"0\"/>\n<button name=\"q\" x=\"0\" y=\"0\" "
+        "width=\"-1\"/>\n</keyboard>",
+        "d.xml");
     FAIL();
   } catch (const LayoutError& e) {
     EXPECT_STREQ(e.what(),

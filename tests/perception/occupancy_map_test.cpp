@@ -22,7 +22,7 @@ Points scene(bool with_box) {
   if (with_box) {
     for (int i = -5; i <= 5; ++i) {
       for (int j = -5; j <= 5; ++j) {
-        pts.push_back({0.4f + 0.01f * i, 0.01f * j, 0.1f});  // top
+        pts.push_back({0.4f + 0.01f * i, 0.01f * j, 0.1f});                          // top
         for (int k = 0; k <= 10; ++k) pts.push_back({0.35f, 0.01f * j, 0.01f * k});  // near side
       }
     }
@@ -44,7 +44,7 @@ TEST(OccupancyMap, ObjectAppearsAndDisappearsWithinASecond) {
     if (map.state({0.41, 0.01, 0.1}) == CellState::kOccupied) frames_to_appear = f + 1;
   }
   EXPECT_GE(frames_to_appear, 1);
-  EXPECT_LE(frames_to_appear, 30);  // under a second at 30 Hz
+  EXPECT_LE(frames_to_appear, 30);                                // under a second at 30 Hz
   for (int f = 0; f < 60; ++f) map.update(scene(true), kCamera);  // long enough to saturate
 
   int frames_to_clear = -1;

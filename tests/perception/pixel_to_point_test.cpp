@@ -96,14 +96,14 @@ TEST(PixelToPoint, TransformsToTheBaseFrame) {
   X_BaseCamera.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
   Eigen::Vector3d p{7.0, 7.0, 7.0};
   PointStatus status = PointStatus::kNoDepth;
-  ASSERT_TRUE(pixelToBasePoint(plane(1000), intrinsics(), X_BaseCamera, {320.0, 240.0}, p, {},
-                               &status));
+  ASSERT_TRUE(
+      pixelToBasePoint(plane(1000), intrinsics(), X_BaseCamera, {320.0, 240.0}, p, {}, &status));
   EXPECT_EQ(status, PointStatus::kOk);
   // Camera z (forward) maps to base -y after a +90 degree turn about x.
   EXPECT_TRUE(p.isApprox(Eigen::Vector3d(0.4, -1.9, 0.9), 1e-9)) << p.transpose();
   Eigen::Vector3d untouched{7.0, 7.0, 7.0};
-  EXPECT_FALSE(pixelToBasePoint(plane(1000), intrinsics(), X_BaseCamera, {-5.0, 0.0}, untouched,
-                                {}, &status));
+  EXPECT_FALSE(pixelToBasePoint(plane(1000), intrinsics(), X_BaseCamera, {-5.0, 0.0}, untouched, {},
+                                &status));
   EXPECT_EQ(status, PointStatus::kOutOfImage);
   EXPECT_EQ(untouched, Eigen::Vector3d(7.0, 7.0, 7.0));
 }

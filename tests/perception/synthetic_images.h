@@ -43,7 +43,7 @@ inline void addGaussian(drivers::ColorImage& img, double cx, double cy, double s
 
 /// A laser spot as a camera sees it: a saturated near-white core in a red halo.
 inline void drawLaserSpot(drivers::ColorImage& img, double cx, double cy, double scale = 1.0) {
-  addGaussian(img, cx, cy, 4.0 * scale, 10, 10, 150);   // halo
+  addGaussian(img, cx, cy, 4.0 * scale, 10, 10, 150);    // halo
   addGaussian(img, cx, cy, 1.3 * scale, 400, 400, 600);  // core
 }
 

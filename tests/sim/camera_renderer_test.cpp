@@ -29,7 +29,8 @@ CameraParams downward(double height) {
   return p;
 }
 
-Scene plainPlane(double size_x, double size_y, const Material& m = Material::plain({0.5, 0.5, 0.5})) {
+Scene plainPlane(double size_x, double size_y,
+                 const Material& m = Material::plain({0.5, 0.5, 0.5})) {
   Scene scene;
   scene.add(Primitive::rectangle(Eigen::Isometry3d::Identity(), size_x, size_y, m));
   return scene;
@@ -82,7 +83,8 @@ TEST(CameraRenderer, PlaneAtKnownDepthWithinNoiseBounds) {
   CameraRenderer renderer(downward(0.8), noise);
   std::mt19937_64 rng(7);
   const RenderedFrame f = renderer.render(scene, std::nullopt, rng);
-  const double sigma_mm = 1000.0 * (noise.depth_sigma_constant + noise.depth_sigma_quadratic * 0.64);
+  const double sigma_mm =
+      1000.0 * (noise.depth_sigma_constant + noise.depth_sigma_quadratic * 0.64);
   double sum = 0.0;
   double sum2 = 0.0;
   int n = 0;
@@ -195,8 +197,8 @@ TEST(CameraRenderer, SpotLabelMatchesSaturatedCoreOnPlainSurface) {
     }
     EXPECT_LE(std::hypot(bx / ties - u, by / ties - v), 1.0) << "trial " << trial;
     // The halo around the core is red: a few pixels out, red clearly dominates.
-    const std::uint8_t* ring = bgrAt(f, static_cast<int>(std::lround(u)) + 4,
-                                     static_cast<int>(std::lround(v)));
+    const std::uint8_t* ring =
+        bgrAt(f, static_cast<int>(std::lround(u)) + 4, static_cast<int>(std::lround(v)));
     EXPECT_GT(ring[2], ring[1] + 30) << "trial " << trial;
   }
 }
@@ -231,6 +233,25 @@ TEST(CameraRenderer, SpotHiddenBehindObjectIsNotVisible) {
   EXPECT_FALSE(f.spot.visible);
   EXPECT_NEAR(f.spot.x, 320.0, 1e-9);
   // Nothing saturated in the image: the spot is drawn only where the camera sees it.
+  int saturated = 0;
+  for (std::size_t i = 0; i + 2 < f.frame.color.bgr.size(); i += 3) {
+    if (f.frame.color.bgr[i + 1] >= 250) ++saturated;
+  }
+  EXPECT_EQ(saturated, 0);
+}
+
+TEST(CameraRenderer, BeamBlockedOutOfViewDrawsNoSpot) {
+  Scene scene = plainPlane(2.0, 2.0);
+  // A box next to the emitter, far outside the image, cuts the beam.
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(0.55, 0.0, 0.46);
+  scene.add(Primitive::box(X, {0.05, 0.05, 0.05}, Material::white()));
+  CameraRenderer renderer(downward(0.9));
+  const auto box_px = renderer.project({0.55, 0.0, 0.46});
+  ASSERT_TRUE(box_px.has_value());
+  ASSERT_GT(box_px->x(), 700.0);  // out of the 640 px wide image
+  std::mt19937_64 rng(1);
+  const RenderedFrame f = renderer.render(scene, spotAt({0.0, 0.0, 0.0}), rng);
   int saturated = 0;
   for (std::size_t i = 0; i + 2 < f.frame.color.bgr.size(); i += 3) {
     if (f.frame.color.bgr[i + 1] >= 250) ++saturated;
@@ -312,15 +333,15 @@ TEST(CameraRenderer, SpotHoleCoversTheSpotCentre) {
   std::mt19937_64 rng(9);
   const RenderedFrame f = renderer.render(plainPlane(2.0, 2.0), spotAt({0.1, 0.05, 0.0}), rng);
   ASSERT_TRUE(f.spot.visible);
-  EXPECT_EQ(depthAt(f, static_cast<int>(std::lround(f.spot.x)),
-                    static_cast<int>(std::lround(f.spot.y))),
-            0);
+  EXPECT_EQ(
+      depthAt(f, static_cast<int>(std::lround(f.spot.x)), static_cast<int>(std::lround(f.spot.y))),
+      0);
   noise.spot_hole_probability = 0.0;
   CameraRenderer clean(downward(0.9), noise);
   const RenderedFrame g = clean.render(plainPlane(2.0, 2.0), spotAt({0.1, 0.05, 0.0}), rng);
-  EXPECT_GT(depthAt(g, static_cast<int>(std::lround(g.spot.x)),
-                    static_cast<int>(std::lround(g.spot.y))),
-            0);
+  EXPECT_GT(
+      depthAt(g, static_cast<int>(std::lround(g.spot.x)), static_cast<int>(std::lround(g.spot.y))),
+      0);
 }
 
 TEST(CameraRenderer, NoiseDisabledGivesExactDepth) {

@@ -165,8 +165,7 @@ TEST(Dataset, HardConditionsMixEverythingWithDistractorsWithoutSpot) {
   // The no-spot mix is half without a spot; easy sets always have one.
   int mix_off = 0;
   for (int i = 0; i < 1000; ++i) {
-    mix_off += sampleConditions(DatasetKind::kNoSpotMix, 0.2, rng).placement ==
-                       SpotPlacement::kOff
+    mix_off += sampleConditions(DatasetKind::kNoSpotMix, 0.2, rng).placement == SpotPlacement::kOff
                    ? 1
                    : 0;
     EXPECT_NE(sampleConditions(DatasetKind::kEasy, 0.2, rng).placement, SpotPlacement::kOff);
@@ -229,7 +228,8 @@ TEST(Dataset, UnwritableDirectoryIsReportedNotThrown) {
   const fs::path dir = freshDir("file");
   fs::create_directories(dir);
   { std::ofstream(dir / "plain_file") << "x"; }
-  const DatasetResult r = writeDataset(smallOptions(DatasetKind::kEasy, 1, 1), dir / "plain_file" / "sub");
+  const DatasetResult r =
+      writeDataset(smallOptions(DatasetKind::kEasy, 1, 1), dir / "plain_file" / "sub");
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.error.find("plain_file"), std::string::npos) << r.error;
 }

@@ -18,8 +18,7 @@ TEST(ArucoTexture, RenderedMarkerIsDetectedWhereItsCornersProject) {
   options.objects = false;
   Scene scene = makeReferenceScene(options);
   Eigen::Isometry3d X_BaseMarker = Eigen::Isometry3d::Identity();
-  X_BaseMarker.linear() =
-      Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_BaseMarker.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   X_BaseMarker.translation() = Eigen::Vector3d(0.45, 0.0, 0.001);
   const double side = 0.10;
   addArucoMarker(scene, X_BaseMarker, side, cv::aruco::DICT_4X4_50, 7);
@@ -52,8 +51,8 @@ TEST(ArucoTexture, ImageHasBorderQuietZoneAndSize) {
   const TextureImage img = makeArucoImage(cv::aruco::DICT_4X4_50, 0, 10, 1);
   EXPECT_EQ(img.width, (4 + 2 + 2) * 10);
   EXPECT_EQ(img.height, img.width);
-  EXPECT_EQ(img.rgb[0], 255);                          // quiet zone is white
-  EXPECT_EQ(img.rgb[3 * (10 * img.width + 10)], 0);    // marker border is black
+  EXPECT_EQ(img.rgb[0], 255);                        // quiet zone is white
+  EXPECT_EQ(img.rgb[3 * (10 * img.width + 10)], 0);  // marker border is black
 }
 
 TEST(ArucoTexture, RejectsUnknownDictionaryAndId) {
@@ -88,7 +87,9 @@ TEST(KeyboardPrint, PaperDefaultHasTheTenButtonsOnTheSheet) {
   EXPECT_EQ(img.height, 795);  // 0.53 m
   // Paper is white and button outlines are dark: the top-left button's outline crosses the
   // sheet's vertical centre line (x = 0) between two buttons.
-  const auto lum = [&](int x, int y) { return img.rgb[3 * (static_cast<std::size_t>(y) * img.width + x)]; };
+  const auto lum = [&](int x, int y) {
+    return img.rgb[3 * (static_cast<std::size_t>(y) * img.width + x)];
+  };
   EXPECT_GT(lum(5, 5), 200);
   int dark = 0;
   for (int x = 180; x < 196; ++x) dark += lum(x, 400) < 100 ? 1 : 0;

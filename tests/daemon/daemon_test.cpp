@@ -1,0 +1,337 @@
+// The daemon's loops stepped by hand on a ManualClock with the example plugin: commands reach the
+// arm, stale commands stop it, every fault ends with a stopped arm, hot reload keeps an invalid
+// tree out.
+
+#include "apps/daemon/daemon.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "apps/daemon/devices.h"
+#include "daemon_test_support.h"
+
+namespace laserbt::daemon {
+namespace {
+
+using namespace std::chrono_literals;
+using test::configXml;
+using test::treeXml;
+using test::writeFile;
+
+const std::string kJogTree = treeXml("Jog", "    <JogJoint joint=\"0\" velocity=\"0.5\"/>");
+const std::string kSleepTree = treeXml("Sleeper", "    <Sleep msec=\"100000\"/>");
+
+class DaemonTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = test::testDir(); }
+
+  /// Builds the daemon on the example plugin; `tree` is written to dir/tree.xml.
+  void make(const std::string& tree, const std::string& arm_params = "",
+            const std::string& camera_params = "", const std::string& extra = "") {
+    tree_file_ = dir_ / "tree.xml";
+    writeFile(tree_file_, tree);
+    config_ = parseDaemonConfig(configXml(tree_file_, arm_params, camera_params, extra), "test.xml",
+                                dir_);
+    daemon_ = std::make_unique<Daemon>(config_, DeviceSources().create(config_, clock_), clock_,
+                                       test::makeTestRegistry);
+  }
+
+  /// Advances the clock in 4 ms steps (the control rate), stepping every loop.
+  void run(Duration span) {
+    for (Duration t{0}; t < span; t += 4ms) {
+      clock_.advance(4ms);
+      daemon_->stepCamera();
+      daemon_->stepTree();
+      daemon_->stepControl();
+    }
+  }
+
+  double jointVelocity() { return daemon_->context().arm().state().velocity.at(0); }
+  void expectArmStopsWithin(Duration span) {
+    run(span);
+    const auto s = daemon_->context().arm().state();
+    for (double v : s.velocity) EXPECT_EQ(v, 0.0);
+    const auto a = daemon_->context().arm().activity();
+    EXPECT_TRUE(a == drivers::ArmActivity::kIdle || a == drivers::ArmActivity::kFaulted)
+        << drivers::toString(a);
+  }
+  std::string allLog() {
+    std::string out;
+    for (const auto& l : daemon_->logger().recent(1000)) out += l + "\n";
+    return out;
+  }
+  const NodeStatusInfo* node(const DaemonStatus& s, const std::string& path) {
+    for (const auto& n : s.nodes) {
+      if (n.path == path) return &n;
+    }
+    return nullptr;
+  }
+
+  std::filesystem::path dir_;
+  std::filesystem::path tree_file_;
+  ManualClock clock_{Timestamp{1'000'000'000}};
+  DaemonConfig config_;
+  std::unique_ptr<Daemon> daemon_;
+};
+
+TEST_F(DaemonTest, StartsIdleAndDoesNotTick) {
+  make(kJogTree);
+  run(100ms);
+  const DaemonStatus s = daemon_->status();
+  EXPECT_EQ(s.mode, DaemonMode::kIdle);
+  EXPECT_EQ(s.tree_id, "Jog");
+  EXPECT_EQ(s.ticks, 0u);
+  EXPECT_GT(s.frames, 0u);  // the camera thread runs regardless
+  EXPECT_EQ(jointVelocity(), 0.0);
+}
+
+TEST_F(DaemonTest, RunningTreeDrivesTheArmAndStopHaltsIt) {
+  make(kJogTree);
+  ASSERT_TRUE(daemon_->start().ok);
+  run(300ms);
+  EXPECT_NEAR(jointVelocity(), 0.5, 1e-9);  // ramped up at 4 rad/s^2 within 0.125 s
+  DaemonStatus s = daemon_->status();
+  EXPECT_EQ(s.mode, DaemonMode::kRunning);
+  ASSERT_NE(node(s, "Jog/JogJoint"), nullptr);
+  EXPECT_EQ(node(s, "Jog/JogJoint")->status, bt::NodeStatus::Running);
+  ASSERT_TRUE(s.command.has_value());
+  EXPECT_EQ(s.command->at(0), 0.5);
+
+  ASSERT_TRUE(daemon_->stop().ok);
+  s = daemon_->status();
+  EXPECT_EQ(s.mode, DaemonMode::kIdle);
+  EXPECT_EQ(node(s, "Jog/JogJoint")->status, bt::NodeStatus::Idle);
+  EXPECT_FALSE(s.command.has_value());
+  expectArmStopsWithin(200ms);
+}
+
+TEST_F(DaemonTest, CommandNotRefreshedStopsTheArm) {
+  make(kSleepTree);
+  ASSERT_TRUE(daemon_->start().ok);
+  daemon_->context().commandJointVelocity({0.3, 0, 0, 0, 0, 0});
+  run(60ms);
+  EXPECT_GT(jointVelocity(), 0.1);
+  // command_timeout is 0.1 s: the control loop drops the stale command and stops the arm.
+  run(100ms);
+  EXPECT_FALSE(daemon_->status().command.has_value());
+  expectArmStopsWithin(200ms);
+  EXPECT_NE(allLog().find("velocity command expired; arm stopped"), std::string::npos);
+  EXPECT_EQ(daemon_->status().mode, DaemonMode::kRunning);  // not a fault
+}
+
+TEST_F(DaemonTest, NodeExceptionStopsArmAndNamesTheNode) {
+  make(treeXml("Thrower",
+               "    <ReactiveSequence>\n      <ThrowAfter after=\"40\"/>\n"
+               "      <JogJoint joint=\"0\" velocity=\"0.5\"/>\n    </ReactiveSequence>"));
+  ASSERT_TRUE(daemon_->start().ok);
+  run(400ms);  // 50 Hz would be 20 ticks; stepped every 4 ms this is 100 ticks
+  const DaemonStatus s = daemon_->status();
+  EXPECT_EQ(s.mode, DaemonMode::kFaulted);
+  ASSERT_FALSE(s.errors.empty());
+  EXPECT_EQ(s.errors.back().kind, "node");
+  EXPECT_EQ(s.errors.back().node, "Thrower/ReactiveSequence/ThrowAfter");
+  EXPECT_NE(s.errors.back().message.find("deliberate failure on tick 40"), std::string::npos);
+  ASSERT_TRUE(s.last_result.has_value());
+  EXPECT_EQ(*s.last_result, bt::NodeStatus::Failure);
+  for (const auto& n : s.nodes) EXPECT_EQ(n.status, bt::NodeStatus::Idle) << n.path;
+  EXPECT_NE(allLog().find("node fault: Thrower/ReactiveSequence/ThrowAfter: deliberate failure"),
+            std::string::npos);
+  expectArmStopsWithin(200ms);
+  // The daemon stays up: a new start is accepted.
+  EXPECT_TRUE(daemon_->start().ok);
+}
+
+TEST_F(DaemonTest, ArmFaultStopsArmAndHaltsTree) {
+  make(kJogTree, "<param key=\"max_position\" value=\"0.05\"/>");
+  ASSERT_TRUE(daemon_->start().ok);
+  run(400ms);
+  const DaemonStatus s = daemon_->status();
+  EXPECT_EQ(s.mode, DaemonMode::kFaulted);
+  ASSERT_FALSE(s.errors.empty());
+  EXPECT_EQ(s.errors.back().kind, "arm");
+  EXPECT_NE(s.errors.back().message.find("joint_limit"), std::string::npos)
+      << s.errors.back().message;
+  EXPECT_NE(s.arm_fault.find("upper limit"), std::string::npos) << s.arm_fault;
+  EXPECT_EQ(node(s, "Jog/JogJoint")->status, bt::NodeStatus::Idle);
+  EXPECT_FALSE(s.command.has_value());
+  expectArmStopsWithin(100ms);
+}
+
+TEST_F(DaemonTest, SilentCameraStopsArmAndHaltsTree) {
+  make(kJogTree, "", "<param key=\"freeze_after\" value=\"3\"/>",
+       "  <rates camera_timeout_s=\"0.2\"/>\n");
+  ASSERT_TRUE(daemon_->start().ok);
+  run(150ms);
+  EXPECT_EQ(daemon_->status().mode, DaemonMode::kRunning);
+  EXPECT_GT(jointVelocity(), 0.0);
+  run(250ms);
+  const DaemonStatus s = daemon_->status();
+  EXPECT_EQ(s.mode, DaemonMode::kFaulted);
+  ASSERT_FALSE(s.errors.empty());
+  EXPECT_EQ(s.errors.back().kind, "camera");
+  EXPECT_NE(s.errors.back().message.find("(camera_timeout_s 0.200 s)"), std::string::npos)
+      << s.errors.back().message;
+  EXPECT_EQ(s.frames, 3u);
+  EXPECT_EQ(node(s, "Jog/JogJoint")->status, bt::NodeStatus::Idle);
+  expectArmStopsWithin(200ms);
+}
+
+TEST_F(DaemonTest, EStopRefusesStartUntilReset) {
+  make(kJogTree);
+  ASSERT_TRUE(daemon_->start().ok);
+  run(200ms);
+  ASSERT_GT(jointVelocity(), 0.0);
+  ASSERT_TRUE(daemon_->estop().ok);
+  EXPECT_NE(daemon_->context().arm().activity(), drivers::ArmActivity::kVelocity);
+  const ActionResult refused = daemon_->start();
+  EXPECT_FALSE(refused.ok);
+  EXPECT_EQ(refused.message, "emergency stop engaged: POST /reset first");
+  expectArmStopsWithin(200ms);
+  EXPECT_EQ(daemon_->status().mode, DaemonMode::kEStopped);
+  ASSERT_TRUE(daemon_->reset().ok);
+  EXPECT_EQ(daemon_->status().mode, DaemonMode::kIdle);
+  EXPECT_TRUE(daemon_->start().ok);
+  run(100ms);
+  EXPECT_GT(jointVelocity(), 0.0);
+}
+
+TEST_F(DaemonTest, HotReloadKeepsOldTreeOnInvalidFileAndSwapsValidOne) {
+  make(kJogTree);
+  ASSERT_TRUE(daemon_->start().ok);
+  run(200ms);
+  ASSERT_NEAR(jointVelocity(), 0.5, 1e-9);
+
+  // Line 3 names a node that does not exist.
+  writeFile(tree_file_, treeXml("Broken", "    <NoSuchNode/>"), 5);
+  run(600ms);  // one poll period (0.5 s) and a bit
+  DaemonStatus s = daemon_->status();
+  EXPECT_FALSE(s.last_reload_ok);
+  ASSERT_FALSE(s.last_reload_diagnostics.empty());
+  EXPECT_NE(s.last_reload_diagnostics.front().find(tree_file_.string() + ":3: error:"),
+            std::string::npos)
+      << s.last_reload_diagnostics.front();
+  EXPECT_NE(allLog().find(tree_file_.string() + ":3: error:"), std::string::npos);
+  EXPECT_EQ(s.tree_id, "Jog");  // the old tree, untouched and still running
+  EXPECT_EQ(s.mode, DaemonMode::kRunning);
+  EXPECT_EQ(node(s, "Jog/JogJoint")->status, bt::NodeStatus::Running);
+  EXPECT_NEAR(jointVelocity(), 0.5, 1e-9);
+
+  writeFile(tree_file_, kSleepTree, 10);
+  run(600ms);
+  s = daemon_->status();
+  EXPECT_TRUE(s.last_reload_ok);
+  EXPECT_EQ(s.tree_id, "Sleeper");
+  EXPECT_EQ(s.mode, DaemonMode::kRunning);
+  ASSERT_NE(node(s, "Sleeper/Sleep"), nullptr);
+  EXPECT_EQ(node(s, "Sleeper/Sleep")->status, bt::NodeStatus::Running);
+  EXPECT_NE(allLog().find("tree 'Sleeper' loaded from " + tree_file_.string()), std::string::npos);
+  expectArmStopsWithin(200ms);  // the old tree's motion was stopped at the swap
+}
+
+TEST_F(DaemonTest, LoadTreeTextValidatesFirst) {
+  make(kSleepTree);
+  const ActionResult bad = daemon_->loadTreeText(
+      "<root BTCPP_format=\"4\"><BehaviorTree ID=\"X\">"
+      "<Sleep/></BehaviorTree></root>",
+      "<api>");
+  EXPECT_FALSE(bad.ok);
+  ASSERT_FALSE(bad.diagnostics.empty());
+  EXPECT_EQ(bad.diagnostics.front().rfind("<api>:1: error:", 0), 0u) << bad.diagnostics.front();
+  EXPECT_EQ(daemon_->status().tree_id, "Sleeper");
+  const ActionResult good = daemon_->loadTreeText(kJogTree);
+  EXPECT_TRUE(good.ok) << good.message;
+  EXPECT_EQ(daemon_->status().tree_id, "Jog");
+  EXPECT_TRUE(daemon_->status().tree_file.empty());  // text stops the file watching
+}
+
+TEST_F(DaemonTest, LayoutReloadReportsInvalidFile) {
+  const auto layout = dir_ / "layout.xml";
+  writeFile(layout, "<keyboard/>\n");
+  make(kSleepTree, "", "", "  <keyboard_layout file=\"" + layout.string() + "\"/>\n");
+  writeFile(layout, "<keyboard>\n  <button\n</keyboard>\n", 5);
+  run(600ms);
+  DaemonStatus s = daemon_->status();
+  EXPECT_FALSE(s.last_reload_ok);
+  ASSERT_FALSE(s.last_reload_diagnostics.empty());
+  EXPECT_EQ(s.last_reload_diagnostics.front().rfind(layout.string() + ":", 0), 0u);
+  EXPECT_EQ(s.layout_version, 0u);
+  writeFile(layout, "<keyboard>\n  <button name=\"a\"/>\n</keyboard>\n", 10);
+  run(600ms);
+  EXPECT_EQ(daemon_->status().layout_version, 1u);
+}
+
+TEST_F(DaemonTest, RunLogHasOneJsonLinePerPeriod) {
+  make(kJogTree, "", "", "  <run_log file=\"run.jsonl\"/>\n");
+  ASSERT_TRUE(daemon_->start().ok);
+  run(1000ms);
+  daemon_->shutdown();
+  std::ifstream in(dir_ / "run.jsonl");
+  std::string line;
+  int lines = 0;
+  std::string last;
+  while (std::getline(in, line)) {
+    ++lines;
+    last = line;
+  }
+  EXPECT_GE(lines, 10);
+  EXPECT_LE(lines, 11);
+  EXPECT_NE(last.find("\"joint_velocity\":[0.5,0.0,0.0,0.0,0.0,0.0]"), std::string::npos) << last;
+  EXPECT_NE(last.find("\"gripper\":{\"effort\":"), std::string::npos) << last;
+  EXPECT_NE(last.find("\"spot\":null"), std::string::npos) << last;
+}
+
+TEST_F(DaemonTest, ThreadsRunAndStopCleanly) {
+  make(kJogTree);
+  ASSERT_TRUE(daemon_->start().ok);
+  daemon_->startThreads();
+  // The threads wait on the ManualClock: advance it from here, bounded in wall time.
+  for (int i = 0; i < 2000 && daemon_->status().ticks < 5; ++i) {
+    clock_.advance(2ms);
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  EXPECT_GE(daemon_->status().ticks, 5u);
+  daemon_->shutdown();
+  EXPECT_EQ(daemon_->status().mode, DaemonMode::kIdle);
+  EXPECT_NE(daemon_->context().arm().activity(), drivers::ArmActivity::kVelocity);
+}
+
+TEST(DeviceSourcesTest, UnknownSourceNamesTheKnownOnes) {
+  DaemonConfig config = parseDaemonConfig(
+      "<laserbt_daemon>\n<devices>\n<camera source=\"sim\"/>\n<arm source=\"sim\"/>\n</devices>\n"
+      "<tree file=\"t.xml\"/>\n</laserbt_daemon>\n",
+      "cfg.xml", "/tmp");
+  config.file = "cfg.xml";
+  ManualClock clock;
+  try {
+    DeviceSources().create(config, clock);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "cfg.xml:3: error: no camera source 'sim' (known: plugin)");
+  }
+}
+
+TEST(DeviceSourcesTest, PluginFactoryErrorNamesLine) {
+  DaemonConfig config = parseDaemonConfig(
+      std::string("<laserbt_daemon>\n<devices>\n<camera library=\"") + LASERBT_EXAMPLE_PLUGIN +
+          "\"/>\n<arm library=\"" + LASERBT_EXAMPLE_PLUGIN +
+          "\">\n<param key=\"max_velocty\" value=\"1\"/>\n</arm>\n</devices>\n"
+          "<tree file=\"t.xml\"/>\n</laserbt_daemon>\n",
+      "cfg.xml", "/tmp");
+  config.file = "cfg.xml";
+  ManualClock clock;
+  try {
+    DeviceSources().create(config, clock);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("cfg.xml:4: error: cannot create the arm: ", 0), 0u) << what;
+    EXPECT_NE(what.find("unknown parameter 'max_velocty'"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace laserbt::daemon

@@ -1,0 +1,102 @@
+// The example plugin's test-pattern camera through the Camera interface, on a ManualClock.
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+#include "drivers/plugins/example/example_camera.h"
+#include "tests/drivers/drivers_test_support.h"
+
+namespace laserbt::drivers {
+namespace {
+
+using std::chrono::milliseconds;
+
+TEST(ExampleCamera, InfoFollowsParameters) {
+  ManualClock clock;
+  const auto cam = testing::examplePlugin().createCamera(
+      {{"width", "320"}, {"height", "240"}, {"rate_hz", "15"}}, clock);
+  const CameraInfo info = cam->info();
+  EXPECT_EQ(info.name, "example:pattern");
+  EXPECT_EQ(info.intrinsics.width, 320);
+  EXPECT_EQ(info.intrinsics.height, 240);
+  EXPECT_DOUBLE_EQ(info.intrinsics.fx, 307.5);
+  EXPECT_DOUBLE_EQ(info.intrinsics.cy, 120.0);
+  EXPECT_DOUBLE_EQ(info.frame_rate_hz, 15.0);
+  EXPECT_TRUE(info.has_depth);
+}
+
+TEST(ExampleCamera, DeliversNewestFrameOnceWithAcquisitionStamp) {
+  ManualClock clock(Timestamp{std::chrono::seconds(5)});
+  const auto cam = testing::examplePlugin().createCamera(
+      {{"width", "64"}, {"height", "48"}, {"rate_hz", "10"}, {"depth_mm", "800"}}, clock);
+  auto f = cam->grab(milliseconds(50));
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->sequence, 0u);
+  EXPECT_EQ(f->stamp, std::chrono::seconds(5));
+  EXPECT_EQ(f->color.width, 64);
+  EXPECT_EQ(f->color.bgr.size(), 64u * 48u * 3u);
+  EXPECT_EQ(f->depth.mm.size(), 64u * 48u);
+  EXPECT_EQ(f->depth.mm[0], 800);
+  EXPECT_EQ(f->depth.mm[47 * 64], 847);  // one millimetre per row
+  EXPECT_EQ(f->intrinsics.width, 64);
+  // No new frame: nothing, not the old frame with a new stamp.
+  clock.advance(milliseconds(99));
+  EXPECT_FALSE(cam->grab(milliseconds(50)).has_value());
+  // Frames 1..3 arrived; only the newest is handed out, stamped when it was acquired.
+  clock.advance(milliseconds(250));
+  f = cam->grab(milliseconds(50));
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->sequence, 3u);
+  EXPECT_EQ(f->stamp, std::chrono::seconds(5) + milliseconds(300));
+  EXPECT_FALSE(cam->grab(Duration{0}).has_value());
+}
+
+TEST(ExampleCamera, PatternChangesFromFrameToFrame) {
+  ManualClock clock;
+  const auto cam = testing::examplePlugin().createCamera(
+      {{"width", "64"}, {"height", "48"}, {"rate_hz", "10"}}, clock);
+  const auto a = cam->grab(Duration{0});
+  clock.advance(milliseconds(100));
+  const auto b = cam->grab(Duration{0});
+  ASSERT_TRUE(a && b);
+  EXPECT_NE(a->color.bgr, b->color.bgr);
+  EXPECT_EQ(a->depth.mm, b->depth.mm);
+  // The same sequence number always draws the same pattern.
+  example::ExampleCameraParams p;
+  p.width = 64;
+  p.height = 48;
+  RgbdFrame again;
+  example::drawTestPattern(p, 1, again);
+  EXPECT_EQ(again.color.bgr, b->color.bgr);
+}
+
+TEST(ExampleCamera, FrozenCameraStopsDelivering) {
+  ManualClock clock;
+  const auto cam = testing::examplePlugin().createCamera(
+      {{"width", "8"}, {"height", "8"}, {"rate_hz", "100"}, {"freeze_after", "2"}}, clock);
+  ASSERT_TRUE(cam->grab(Duration{0}).has_value());
+  clock.advance(milliseconds(10));
+  const auto f = cam->grab(Duration{0});
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->sequence, 1u);
+  for (int i = 0; i < 5; ++i) {
+    clock.advance(milliseconds(10));
+    EXPECT_FALSE(cam->grab(Duration{0}).has_value()) << i;
+  }
+}
+
+TEST(ExampleCamera, BadParametersAreNamed) {
+  ManualClock clock;
+  const PluginLibrary lib = testing::examplePlugin();
+  try {
+    lib.createCamera({{"width", "0"}}, clock);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(),
+                 "driver plugin 'example' could not create a camera: width must be 1..4096, "
+                 "got 0");
+  }
+}
+
+}  // namespace
+}  // namespace laserbt::drivers

@@ -1,0 +1,46 @@
+<?xml version="1.0"?>
+<!-- The reference set-up of DESIGN.md, the default simulated world of `laserbt run` / `demo`.
+     Schema: drivers/sim/world/README.md. Metres, radians, REP-103 (z up). The robot stands at
+     the world origin, so world = base_link here. Objects are the paper's (Torielli et al.,
+     RA-L 2024): bread, a bottle with a cap, a wooden block, a container, a soft ball, a small
+     cardboard glass; all inside the target workspace x 0.15..0.75, y -0.35..0.35. -->
+<world name="reference">
+  <robot x="0" y="0" z="0" yaw="0" initial_joints="0 -0.6 1.2 0 0.9 0"/>
+  <table x_min="0.0" x_max="0.8" y_min="-0.6" y_max="0.6" top_z="0.0" thickness="0.03"
+         floor_below="0.75" material="wood"/>
+  <!-- D435-like on a pole beside the table, aimed at the workspace centre. -->
+  <camera x="0.4" y="-0.9" z="0.9" look_at="0.45 0.0 0.0"
+          width="640" height="480" fx="615" fy="615" cx="320" cy="240" rate_hz="30"/>
+  <!-- Seated at the far edge, head 0.45 m above the table top, facing -x. -->
+  <user head="1.05 0.0 0.45" look_at="0.45 0.0 0.0"/>
+  <!-- The paper keyboard lies flat beside the workspace; its pose and buttons are the layout
+       file's (the same file perception reads). -->
+  <keyboard layout="../keyboards/paper_keyboard.xml" sheet_width="0.25" sheet_height="0.53"/>
+  <lighting ambient="0.3" key="0.7" key_position="0.6 -0.3 1.8" exposure="1"/>
+
+  <object name="bread" x="0.55" y="-0.24" z="0.04" yaw="0.2">
+    <box size="0.18 0.09 0.08" material="plain" color="0.62 0.40 0.18"/>
+  </object>
+  <!-- Body and cap: grasped by the cap (0.032 m across) with a top grasp. -->
+  <object name="bottle" x="0.32" y="0.22" z="0.0">
+    <cylinder z="0.1" radius="0.035" length="0.2" material="glossy" color="0.10 0.45 0.15"/>
+    <cylinder z="0.2125" radius="0.016" length="0.025" material="plain" color="0.85 0.85 0.85"/>
+  </object>
+  <object name="wooden_block" x="0.62" y="0.04" z="0.025" yaw="0.4">
+    <box size="0.05 0.05 0.05" material="wood"/>
+  </object>
+  <!-- An open box: a floor and four walls. -->
+  <object name="container" x="0.30" y="-0.15" z="0.0" graspable="false">
+    <box z="0.0025" size="0.16 0.16 0.005" material="plain" color="0.55 0.45 0.30"/>
+    <box x="0.0775" z="0.035" size="0.005 0.16 0.07" material="plain" color="0.55 0.45 0.30"/>
+    <box x="-0.0775" z="0.035" size="0.005 0.16 0.07" material="plain" color="0.55 0.45 0.30"/>
+    <box y="0.0775" z="0.035" size="0.15 0.005 0.07" material="plain" color="0.55 0.45 0.30"/>
+    <box y="-0.0775" z="0.035" size="0.15 0.005 0.07" material="plain" color="0.55 0.45 0.30"/>
+  </object>
+  <object name="soft_ball" x="0.66" y="0.24" z="0.03">
+    <sphere radius="0.03" material="cloth" color="0.90 0.80 0.25" color2="0.80 0.70 0.20"/>
+  </object>
+  <object name="small_glass" x="0.47" y="0.30" z="0.04">
+    <cylinder radius="0.03" length="0.08" material="white"/>
+  </object>
+</world>
