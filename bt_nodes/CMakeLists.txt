@@ -28,3 +28,5 @@ target_include_directories(laserbt_bt PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laserbt_bt
   PUBLIC laserbt::core laserbt::bt_script
   PRIVATE laserbt::build_options tinyxml2::tinyxml2)
+
+add_subdirectory(laser)

@@ -26,6 +26,8 @@ std::size_t editDistance(std::string_view a, std::string_view b) {
 
 }  // namespace
 
+std::size_t typoLimit(std::string_view word);
+
 const PortInfo* NodeManifest::findPort(std::string_view name) const {
   for (const auto& p : ports) {
     if (p.name == name) return &p;
@@ -97,9 +99,24 @@ std::unique_ptr<TreeNode> NodeRegistry::create(std::string_view id, NodeConfig c
   return it->second.builder(std::move(config));
 }
 
+std::size_t typoLimit(std::string_view word) { return std::max<std::size_t>(2, word.size() / 3); }
+
+std::string nearestName(std::string_view word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = typoLimit(word) + 1;
+  for (const auto& c : candidates) {
+    const std::size_t d = editDistance(word, c);
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
 std::vector<std::string> NodeRegistry::suggest(std::string_view unknown, std::size_t max) const {
   std::vector<std::pair<std::size_t, std::string>> scored;
-  const std::size_t limit = std::max<std::size_t>(2, unknown.size() / 3);
+  const std::size_t limit = typoLimit(unknown);
   for (const auto& [id, r] : nodes_) {
     const std::size_t d = editDistance(unknown, id);
     if (d <= limit) scored.emplace_back(d, id);

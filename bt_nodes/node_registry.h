@@ -76,6 +76,10 @@ class NodeRegistry {
   std::map<std::string, Registration, std::less<>> nodes_;
 };
 
+/// The candidate closest to `word` by edit distance (case-insensitive), or "" when none is
+/// close enough to be a likely typo.
+std::string nearestName(std::string_view word, const std::vector<std::string>& candidates);
+
 /// Adds the standard control, decorator and action nodes (BehaviorTree.CPP v4 names and ports).
 void registerBuiltinNodes(NodeRegistry& registry);
 

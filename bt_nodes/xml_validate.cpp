@@ -22,34 +22,6 @@ std::string join(const std::vector<std::string>& items) {
   return out;
 }
 
-std::size_t distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-std::string nearest(std::string_view word, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
-  for (const auto& c : candidates) {
-    const std::size_t d = distance(word, c);
-    if (d < best_d) {
-      best_d = d;
-      best = c;
-    }
-  }
-  return best;
-}
-
 // One use of a blackboard key, for the type agreement check.
 struct KeyUse {
   std::string tree;  // "" for the root scope ('@' keys)
@@ -97,7 +69,7 @@ class Validator {
       std::vector<std::string> ids;
       for (const auto* man : registry_.manifests()) ids.push_back(man->id);
       for (const auto& t : doc_.trees) ids.push_back(t.id);
-      const std::string hint = nearest(nid.id, ids);
+      const std::string hint = nearestName(nid.id, ids);
       if (!hint.empty()) msg += "; did you mean '" + hint + "'?";
       doc_.error(e.file, e.line, msg);
     } else {
@@ -169,7 +141,7 @@ class Validator {
         std::vector<std::string> names;
         for (const auto& port : m.ports) names.push_back(port.name);
         std::string msg = "'" + m.id + "' has no port '" + name + "'";
-        const std::string hint = nearest(name, names);
+        const std::string hint = nearestName(name, names);
         if (!hint.empty()) {
           msg += "; did you mean '" + hint + "'?";
         } else if (names.empty()) {
@@ -252,7 +224,7 @@ class Validator {
       std::vector<std::string> ids;
       for (const auto& t : doc_.trees) ids.push_back(t.id);
       std::string msg = "SubTree '" + id + "' does not exist";
-      const std::string hint = nearest(id, ids);
+      const std::string hint = nearestName(id, ids);
       msg += hint.empty() ? (ids.empty() ? "" : "; trees: " + join(ids))
                           : "; did you mean '" + hint + "'?";
       doc_.error(e.file, e.line, msg);

@@ -1,0 +1,3 @@
+add_executable(laser_trajectory_execution_test trajectory_execution_test.cpp)
+target_link_libraries(laser_trajectory_execution_test PRIVATE laserbt::build_options laserbt::laser_nodes GTest::gtest_main)
+gtest_discover_tests(laser_trajectory_execution_test DISCOVERY_TIMEOUT 60)
