@@ -43,7 +43,7 @@ TEST(SimArm, VelocityCommandExpiresAndArmStopsByItself) {
   r.run(milliseconds(90));
   EXPECT_EQ(r.arm.activity(), ArmActivity::kVelocity);
   EXPECT_NEAR(r.s().velocity[0], 0.18, 1e-6);  // 90 ms at 2 rad/s^2
-  r.run(milliseconds(20));  // past the 100 ms watchdog
+  r.run(milliseconds(20));                     // past the 100 ms watchdog
   EXPECT_EQ(r.arm.activity(), ArmActivity::kStopping);
   r.run(milliseconds(500));
   EXPECT_EQ(r.arm.activity(), ArmActivity::kIdle);
@@ -64,8 +64,9 @@ TEST(SimArm, ValidForShortensTheCommand) {
 TEST(SimArm, AlreadyExpiredCommandIsRejected) {
   Rig r;
   r.run(milliseconds(500));
-  EXPECT_EQ(r.arm.commandVelocities({{0.4, 0.0}, r.clock.now() - milliseconds(200), milliseconds(50)}),
-            CommandStatus::kRejectedExpired);
+  EXPECT_EQ(
+      r.arm.commandVelocities({{0.4, 0.0}, r.clock.now() - milliseconds(200), milliseconds(50)}),
+      CommandStatus::kRejectedExpired);
   EXPECT_EQ(r.arm.activity(), ArmActivity::kIdle);
 }
 
@@ -159,7 +160,8 @@ TEST(SimArm, TrajectoryChecks) {
   EXPECT_EQ(r.arm.commandTrajectory({Timestamp{0}, {{milliseconds(0), {0.2, 0.0}, {}}}}),
             CommandStatus::kRejectedLimits);  // first waypoint at 0 is not where the arm is
   EXPECT_EQ(r.arm.commandTrajectory(
-                {Timestamp{0}, {{milliseconds(500), {0.1, 0.0}, {}}, {milliseconds(500), {0.2, 0.0}, {}}}}),
+                {Timestamp{0},
+                 {{milliseconds(500), {0.1, 0.0}, {}}, {milliseconds(500), {0.2, 0.0}, {}}}}),
             CommandStatus::kRejectedInvalid);
   EXPECT_EQ(r.arm.commandTrajectory({Timestamp{0}, {{milliseconds(100), {0.2, 0.0}, {}}}}),
             CommandStatus::kRejectedLimits);  // 2 rad/s

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <thread>
 
 #include "world_fixture.h"
 
@@ -92,6 +94,59 @@ TEST(SimCamera, RenderedSpotMatchesTheLaserHit) {
   const int x = static_cast<int>(std::lround(label.x)), y = static_cast<int>(std::lround(label.y));
   const std::uint8_t red = f->color.bgr[3 * (y * 160 + x) + 2];
   EXPECT_GT(red, 240);
+}
+
+TEST(SimCamera, SameSeedSameFrames) {
+  auto frame = [](std::uint64_t seed) {
+    SimWorldParams p = renderedParams();
+    p.seed = seed;
+    SimWorld world(testing::referenceWorld(true), p, gantryGeometry);
+    testing::run(world, milliseconds(100));
+    return world.camera().grab(milliseconds(0)).value();
+  };
+  const RgbdFrame a = frame(4), b = frame(4), c = frame(5);
+  EXPECT_EQ(a.color.bgr, b.color.bgr);
+  EXPECT_EQ(a.depth.mm, b.depth.mm);
+  EXPECT_NE(a.color.bgr, c.color.bgr);  // sensor noise and tremor differ
+}
+
+TEST(SimCamera, ArmLinksFromTheKinematicsAreRendered) {
+  SimWorldParams p = renderedParams();
+  p.camera_noise.enabled = false;
+  p.arm.initial_position = {0.45, 0.0, 0.2, 0.0, 0.0, 0.0};  // column from z 0.26 up to 0.8
+  SimWorld world(testing::referenceWorld(true), p, gantryGeometry);
+  testing::run(world, milliseconds(40));
+  const RgbdFrame f = world.camera().grab(milliseconds(0)).value();
+  const Eigen::Vector3d surface(0.45, -0.02, 0.45);  // column side facing the camera
+  const auto px = world.project(surface);
+  ASSERT_TRUE(px.has_value());
+  const int x = static_cast<int>(std::lround(px->x())), y = static_cast<int>(std::lround(px->y()));
+  const double z = (world.cameraParams().X_BaseCamera.inverse() * surface).z();
+  EXPECT_NEAR(f.depth.mm[y * 160 + x] / 1000.0, z, 0.01);
+}
+
+TEST(SimCamera, GrabsFromAnotherThreadWhileTheWorldSteps) {
+  SimWorld world(testing::referenceWorld(true), renderedParams(), gantryGeometry);
+  std::atomic<bool> done{false};
+  std::vector<std::uint64_t> sequences;
+  std::thread camera_thread([&] {
+    bool last = false;
+    while (!last) {
+      last = done.load();  // one more grab after the world stopped
+      if (auto f = world.camera().grab(milliseconds(0))) sequences.push_back(f->sequence);
+      std::this_thread::yield();
+    }
+  });
+  for (int i = 0; i < 60; ++i) {
+    world.step(milliseconds(10));
+    world.arm().commandVelocities({{0.05, 0.0, 0.0, 0.0, 0.0, 0.0}, world.clock().now(), {}});
+    std::this_thread::yield();
+  }
+  done = true;
+  camera_thread.join();
+  ASSERT_FALSE(sequences.empty());
+  for (std::size_t i = 1; i < sequences.size(); ++i) EXPECT_GT(sequences[i], sequences[i - 1]);
+  EXPECT_LE(sequences.back(), 18u);  // 0.6 s at 30 Hz
 }
 
 TEST(SimCamera, RejectsANonPositiveFrameRate) {

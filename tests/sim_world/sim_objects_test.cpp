@@ -78,8 +78,8 @@ TEST(SimObjects, FindsThePartBetweenTheJaws) {
 TEST(SimObjects, HeldObjectFollowsTheToolAndDropsOnRelease) {
   TableSpec table;
   table.X_BaseTable = at(0.4, 0.0, 0.0);
-  SimObjects objects({object("block", at(0.5, 0.0, 0.025), part(PartShape::kBox, {0.05, 0.05, 0.05}))},
-                     table);
+  SimObjects objects(
+      {object("block", at(0.5, 0.0, 0.025), part(PartShape::kBox, {0.05, 0.05, 0.05}))}, table);
   objects.attach(0, gantryTool(0.5, 0.0, 0.04, 0.0));
   objects.followTool(gantryTool(0.6, 0.1, 0.30, 0.0));
   EXPECT_TRUE(objects.pose(0).translation().isApprox(Eigen::Vector3d(0.6, 0.1, 0.285)));

@@ -60,6 +60,20 @@ TEST(SimWorld, PositionNoiseHasTheConfiguredSpread) {
   EXPECT_NEAR(sigma, 0.004, 0.0004) << n << " samples";
 }
 
+TEST(SimWorld, ReferenceCameraSeesTheKeyboardAndTheObjects) {
+  SimWorld world(referenceWorld(), gantryWorldParams(), gantryGeometry);
+  auto inImage = [&](const Eigen::Vector3d& p) {
+    const auto px = world.project(p);
+    return px && px->x() >= 0 && px->x() < 640 && px->y() >= 0 && px->y() < 480;
+  };
+  for (const KeyboardButtonSpec& b : world.description().keyboard.buttons) {
+    EXPECT_TRUE(inImage(world.description().buttonCenter(b.name))) << b.name;
+  }
+  for (const WorldObject& o : world.description().objects) {
+    EXPECT_TRUE(inImage(o.X_BaseObject.translation())) << o.name;
+  }
+}
+
 TEST(SimWorld, PointingOffTheTableOrIntoTheAirGivesNoSpot) {
   SimWorld world(referenceWorld(), gantryWorldParams(), gantryGeometry);
   world.user().turnTo(UserTarget::offTable(), world.clock().now());
@@ -73,35 +87,41 @@ TEST(SimWorld, PointingOffTheTableOrIntoTheAirGivesNoSpot) {
   EXPECT_GT(world.latestSpot().sequence, 0u);  // samples keep coming, without a spot
 }
 
-TEST(SimWorld, LookingAtAButtonPutsTheSpotOnIt) {
-  SimWorld world(referenceWorld(), gantryWorldParams(), gantryGeometry);
-  world.user().turnTo(UserTarget::onButton("close_gripper"), world.clock().now());
-  run(world, seconds(3));
-  const SpotSample s = world.latestSpot();
-  ASSERT_TRUE(s.visible);
-  EXPECT_EQ(s.surface, SurfaceKind::kKeyboard);
-  const Eigen::Vector3d centre = world.description().buttonCenter("close_gripper");
-  const Eigen::Vector3d local = world.description().keyboard.X_BaseKeyboard.inverse() * s.point;
-  const Eigen::Vector3d c_local = world.description().keyboard.X_BaseKeyboard.inverse() * centre;
-  EXPECT_LT(std::abs(local.x() - c_local.x()), 0.105 / 2);
-  EXPECT_LT(std::abs(local.y() - c_local.y()), 0.099 / 2);
+TEST(SimWorld, LookingAtEachButtonPutsAVisibleSpotOnIt) {
+  SimWorldParams p = gantryWorldParams();
+  p.fast.position_noise = 0.0;
+  SimWorld world(referenceWorld(), p, gantryGeometry);
+  const KeyboardSpec& kb = world.description().keyboard;
+  for (const KeyboardButtonSpec& b : kb.buttons) {
+    world.user().turnTo(UserTarget::onButton(b.name), world.clock().now());
+    run(world, seconds(3));
+    const SpotSample s = world.latestSpot();
+    EXPECT_EQ(s.surface, SurfaceKind::kKeyboard) << b.name;
+    EXPECT_TRUE(s.visible) << b.name;  // nothing hides the keyboard from the pole camera
+    const Eigen::Vector3d local = kb.X_BaseKeyboard.inverse() * s.true_point;
+    EXPECT_LT(std::abs(local.x() - b.center.x()), b.width / 2) << b.name;
+    EXPECT_LT(std::abs(local.y() - b.center.y()), b.height / 2) << b.name;
+  }
 }
 
 TEST(SimWorld, ObjectsAndTheArmCatchTheLaser) {
   SimWorld world(referenceWorld(), gantryWorldParams(), gantryGeometry);
-  const Eigen::Vector3d cap = world.description().find("bottle")->X_BaseObject.translation() +
-                              Eigen::Vector3d(0, 0, 0.225);
+  const Eigen::Vector3d cap =
+      world.description().find("bottle")->X_BaseObject.translation() + Eigen::Vector3d(0, 0, 0.225);
   world.user().turnTo(UserTarget::toward(cap - Eigen::Vector3d(0, 0, 0.05)), world.clock().now());
   run(world, seconds(2));
   EXPECT_EQ(world.laserHit().surface, SurfaceKind::kObject);
   EXPECT_EQ(world.objects().name(world.laserHit().object), "bottle");
-  // Drive the gantry down so its jaws cut the beam toward the table centre.
+  // Drive the gantry down so its column cuts the beam toward the table centre.
   world.user().turnTo(UserTarget::toward({0.45, 0.0, 0.0}), world.clock().now());
-  ASSERT_EQ(world.arm().commandPositions({{0.6, 0.0, 0.1, 0, 0, 0}, seconds(2)}),
+  ASSERT_EQ(world.arm().commandPositions({{0.6, 0.0, 0.02, 0, 0, 0}, seconds(2)}),
             CommandStatus::kAccepted);
   run(world, seconds(3));
   EXPECT_EQ(world.laserHit().surface, SurfaceKind::kArm);
-  EXPECT_TRUE(world.latestSpot().visible);
+  EXPECT_EQ(world.latestSpot().surface, SurfaceKind::kArm);
+  // The spot is on the column's side facing the user, which the pole camera (at x = 0.4)
+  // cannot see: no spot is reported.
+  EXPECT_FALSE(world.latestSpot().visible);
 }
 
 TEST(SimWorld, GripperPicksTheBottleByItsCapAndPutsItBack) {
@@ -183,6 +203,17 @@ TEST(SimWorld, ArmGeometryFollowsTheArm) {
   EXPECT_EQ(world.scene().primitives.size(), 4u + 11u + 1u + 2u);
 }
 
+TEST(SimWorld, ParamsFromWorldTakeTheFileSettings) {
+  WorldDescription w = referenceWorld();
+  w.user.tremor_amplitude = 0.001;
+  w.spot = {0.003, 0.2};
+  const SimWorldParams p = paramsFromWorld(w);
+  EXPECT_DOUBLE_EQ(p.user.tremor_amplitude, 0.001);
+  EXPECT_DOUBLE_EQ(p.fast.position_noise, 0.003);
+  EXPECT_DOUBLE_EQ(p.fast.dropout_probability, 0.2);
+  EXPECT_EQ(p.mode, SpotMode::kFast);
+}
+
 TEST(SimWorld, RejectsAnEmptyGeometryFunction) {
   try {
     SimWorld world(referenceWorld(), gantryWorldParams(), ArmGeometryFn{});
@@ -193,6 +224,14 @@ TEST(SimWorld, RejectsAnEmptyGeometryFunction) {
   SimWorldParams p = gantryWorldParams();
   p.fast.dropout_probability = 1.5;
   EXPECT_THROW(SimWorld(referenceWorld(), p, gantryGeometry), std::invalid_argument);
+  WorldDescription w = referenceWorld();
+  w.camera.frame_rate_hz = 0.0;
+  try {
+    SimWorld world(w, gantryWorldParams(), gantryGeometry);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "SimWorld: camera frame_rate_hz must be > 0, got 0.000000");
+  }
 }
 
 }  // namespace

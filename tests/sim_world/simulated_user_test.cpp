@@ -51,7 +51,8 @@ TEST(SimulatedUser, ReachesTheTargetWithinTheTremorBound) {
   const Eigen::Vector3d target(0.3, -0.25, 0.0);
   user.turnTo(UserTarget::toward(target), Timestamp{0});
   double worst = 0.0;
-  for (Timestamp t = user.turnEnd(); t < user.turnEnd() + milliseconds(5000); t += milliseconds(10)) {
+  for (Timestamp t = user.turnEnd(); t < user.turnEnd() + milliseconds(5000);
+       t += milliseconds(10)) {
     worst = std::max(worst, angleBetween(user.laserDirection(t), target - user.head()));
   }
   EXPECT_LE(worst, 0.003 * std::sqrt(2.0) + 1e-9);
@@ -100,7 +101,8 @@ TEST(SimulatedUser, ButtonLookAwayAndOffTableTargets) {
 TEST(SimulatedUser, ScriptStartsTurnsAtTheirTimes) {
   SimulatedUser user = makeUser(0.0);
   const Eigen::Vector3d a(0.6, 0.2, 0.0), b(0.3, -0.2, 0.0);
-  user.setScript({{milliseconds(3000), UserTarget::toward(b)}, {milliseconds(500), UserTarget::toward(a)}});
+  user.setScript(
+      {{milliseconds(3000), UserTarget::toward(b)}, {milliseconds(500), UserTarget::toward(a)}});
   for (Timestamp t{0}; t <= milliseconds(6000); t += milliseconds(10)) {
     user.step(t);
     if (t == milliseconds(2990)) {
@@ -108,6 +110,17 @@ TEST(SimulatedUser, ScriptStartsTurnsAtTheirTimes) {
     }
   }
   EXPECT_LT(angleBetween(user.laserDirection(milliseconds(6000)), b - user.head()), 1e-9);
+}
+
+TEST(SimulatedUser, ScriptWithAnUnknownButtonIsRejectedUpFront) {
+  SimulatedUser user = makeUser(0.0);
+  try {
+    user.setScript({{milliseconds(100), UserTarget::onButton("x_plus")},
+                    {milliseconds(900), UserTarget::onButton("warp")}});
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "SimulatedUser: script names unknown keyboard button 'warp'");
+  }
 }
 
 TEST(SimulatedUser, RejectsBadParameters) {

@@ -52,12 +52,15 @@ TEST(WorldFile, LoadsReferenceWorld) {
   // Camera on the pole, optical axis toward the workspace.
   EXPECT_TRUE(w.camera.X_BaseCamera.translation().isApprox(Eigen::Vector3d(0.4, -0.9, 0.9)));
   const Eigen::Vector3d axis = w.camera.X_BaseCamera.linear().col(2);
-  const Eigen::Vector3d to_target = (Eigen::Vector3d(0.45, 0, 0) - Eigen::Vector3d(0.4, -0.9, 0.9)).normalized();
+  const Eigen::Vector3d to_target =
+      (Eigen::Vector3d(0.45, 0, 0) - Eigen::Vector3d(0.4, -0.9, 0.9)).normalized();
   EXPECT_NEAR(axis.dot(to_target), 1.0, 1e-9);
   EXPECT_EQ(w.camera.intrinsics.width, 640);
   EXPECT_DOUBLE_EQ(w.camera.frame_rate_hz, 30.0);
   EXPECT_TRUE(w.user.head.isApprox(Eigen::Vector3d(1.05, 0.0, 0.45)));
-  EXPECT_EQ(w.robot.initial_joints.size(), 6u);
+  EXPECT_TRUE(w.robot.initial_joints.empty());
+  EXPECT_NE(w.robot.urdf.find("motion/models/assistive_arm.urdf"), std::string::npos);
+  EXPECT_EQ(w.robot.urdf.find(".."), std::string::npos);  // resolved and normalised
   EXPECT_NEAR(w.table.topZ(), 0.0, 1e-12);
   EXPECT_TRUE(w.table.covers({0.79, 0.59, 0.0}));
   EXPECT_FALSE(w.table.covers({0.81, 0.0, 0.0}));
@@ -74,12 +77,13 @@ TEST(WorldFile, MinimalWorldHasDefaults) {
 
 TEST(WorldFile, RobotPoseConvertsWorldToBaseLink) {
   const WorldDescription w = parseWorld(R"(<world>
-  <robot x="1" y="0" z="0" yaw="1.5707963267948966"/>
+  <robot x="1" y="0" z="0" yaw="1.5707963267948966" initial_joints="0.1 -0.2 0.3"/>
   <camera x="1" y="1" z="1" look_at="0 1 0.5" />
   <object name="o" x="1" y="1" z="0"><sphere radius="0.02"/></object>
 </world>)",
                                         "t.xml");
   EXPECT_TRUE(w.objects[0].X_BaseObject.translation().isApprox(Eigen::Vector3d(1, 0, 0), 1e-9));
+  EXPECT_EQ(w.robot.initial_joints, (std::vector<double>{0.1, -0.2, 0.3}));
 }
 
 TEST(WorldFile, InlineKeyboardAndParts) {
@@ -106,6 +110,22 @@ TEST(WorldFile, InlineKeyboardAndParts) {
   EXPECT_THROW(w.buttonCenter("nope"), std::out_of_range);
 }
 
+TEST(WorldFile, SpotAndTremorSettings) {
+  const WorldDescription w = parseWorld(R"(<world>
+  <camera x="0.4" y="-0.9" z="0.9" look_at="0.45 0 0"/>
+  <user tremor="0.005"/>
+  <spot noise="0.001" dropout="0.1"/>
+</world>)",
+                                        "t.xml");
+  EXPECT_DOUBLE_EQ(w.user.tremor_amplitude, 0.005);
+  EXPECT_DOUBLE_EQ(w.spot.noise, 0.001);
+  EXPECT_DOUBLE_EQ(w.spot.dropout, 0.1);
+  EXPECT_EQ(
+      errorOf("<world>\n<camera look_at=\"0 0 0\" x=\"1\"/>\n<spot dropout=\"2\"/>\n</world>"),
+      "test.xml:3: error: <spot> needs noise >= 0 and dropout in 0..1, got noise 0.002, "
+      "dropout 2");
+}
+
 TEST(WorldFile, SyntaxErrorNamesLine) {
   // tinyxml2 names the line of the element it could not finish.
   EXPECT_EQ(errorOf("<world>\n<camera x=\"1\"\n</world>").rfind("test.xml:2: error: ", 0), 0u)
@@ -113,14 +133,16 @@ TEST(WorldFile, SyntaxErrorNamesLine) {
 }
 
 TEST(WorldFile, UnknownElementNamesLineAndTag) {
-  const std::string e = errorOf("<world>\n  <camera look_at=\"0 0 0\" x=\"1\"/>\n  <lamp/>\n</world>");
-  EXPECT_EQ(e, "test.xml:3: error: unknown element <lamp> in <world> (known: robot, table, "
-               "camera, user, keyboard, lighting, object)");
+  const std::string e =
+      errorOf("<world>\n  <camera look_at=\"0 0 0\" x=\"1\"/>\n  <lamp/>\n</world>");
+  EXPECT_EQ(e,
+            "test.xml:3: error: unknown element <lamp> in <world> (known: robot, table, "
+            "camera, user, keyboard, spot, lighting, object)");
 }
 
 TEST(WorldFile, BadNumberNamesAttributeAndValue) {
-  const std::string e = errorOf(
-      "<world>\n<camera look_at=\"0 0 0\" x=\"1\"/>\n<table x_min=\"zero\"/>\n</world>");
+  const std::string e =
+      errorOf("<world>\n<camera look_at=\"0 0 0\" x=\"1\"/>\n<table x_min=\"zero\"/>\n</world>");
   EXPECT_EQ(e, "test.xml:3: error: attribute 'x_min' of <table> is not a finite number: 'zero'");
 }
 
@@ -162,8 +184,9 @@ TEST(WorldFile, WorldLevelErrors) {
                     "x_max=\"0\"/>\n</world>"),
             "test.xml:3: error: <table> needs x_min < x_max and y_min < y_max, got x 1..0, y "
             "-0.6..0.6");
-  EXPECT_NE(errorOf("<world>\n<camera look_at=\"0 0 0\"/>\n</world>").find("test.xml:2: error: "
-                                                                          "bad camera aim"),
+  EXPECT_NE(errorOf("<world>\n<camera look_at=\"0 0 0\"/>\n</world>")
+                .find("test.xml:2: error: "
+                      "bad camera aim"),
             std::string::npos);
 }
 

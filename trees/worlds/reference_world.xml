@@ -5,14 +5,18 @@
      RA-L 2024): bread, a bottle with a cap, a wooden block, a container, a soft ball, a small
      cardboard glass; all inside the target workspace x 0.15..0.75, y -0.35..0.35. -->
 <world name="reference">
-  <robot x="0" y="0" z="0" yaw="0" initial_joints="0 -0.6 1.2 0 0.9 0"/>
+  <!-- No initial_joints: the arm starts where the daemon puts it (motion's
+       referenceHomeConfiguration for the reference arm, or the arm's default). -->
+  <robot x="0" y="0" z="0" yaw="0" urdf="../../motion/models/assistive_arm.urdf"/>
   <table x_min="0.0" x_max="0.8" y_min="-0.6" y_max="0.6" top_z="0.0" thickness="0.03"
          floor_below="0.75" material="wood"/>
   <!-- D435-like on a pole beside the table, aimed at the workspace centre. -->
   <camera x="0.4" y="-0.9" z="0.9" look_at="0.45 0.0 0.0"
           width="640" height="480" fx="615" fy="615" cx="320" cy="240" rate_hz="30"/>
   <!-- Seated at the far edge, head 0.45 m above the table top, facing -x. -->
-  <user head="1.05 0.0 0.45" look_at="0.45 0.0 0.0"/>
+  <user head="1.05 0.0 0.45" look_at="0.45 0.0 0.0" tremor="0.003"/>
+  <!-- Fast (non-rendered) spot mode: position noise sigma per axis [m], dropout probability. -->
+  <spot noise="0.002" dropout="0.0"/>
   <!-- The paper keyboard lies flat beside the workspace; its pose and buttons are the layout
        file's (the same file perception reads). -->
   <keyboard layout="../keyboards/paper_keyboard.xml" sheet_width="0.25" sheet_height="0.53"/>

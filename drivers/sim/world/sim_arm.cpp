@@ -30,7 +30,7 @@ struct SimArm::State {
   std::size_t n = 0;
   double tau = 0.05;
   Timestamp last{0};
-  std::vector<double> q, v, v_des, q_ref, v_ref;
+  std::vector<double> q, v, v_des, q_ref, v_ref, a_ref;
   ArmActivity activity = ArmActivity::kIdle;
   Fault fault;
   bool estop = false;
@@ -44,11 +44,13 @@ struct SimArm::State {
     if (t <= knots.front().t) {
       q_ref = knots.front().q;
       std::fill(v_ref.begin(), v_ref.end(), 0.0);
+      std::fill(a_ref.begin(), a_ref.end(), 0.0);
       return;
     }
     if (t >= knots.back().t) {
       q_ref = knots.back().q;
       std::fill(v_ref.begin(), v_ref.end(), 0.0);
+      std::fill(a_ref.begin(), a_ref.end(), 0.0);
       return;
     }
     std::size_t k = 1;
@@ -62,9 +64,12 @@ struct SimArm::State {
                  h11 = s3 - s2;
     const double d00 = (6 * s2 - 6 * s) / h, d10 = 3 * s2 - 4 * s + 1, d01 = (-6 * s2 + 6 * s) / h,
                  d11 = 3 * s2 - 2 * s;
+    const double e00 = (12 * s - 6) / (h * h), e10 = (6 * s - 4) / h, e01 = (6 - 12 * s) / (h * h),
+                 e11 = (6 * s - 2) / h;
     for (std::size_t i = 0; i < n; ++i) {
       q_ref[i] = h00 * a.q[i] + h10 * h * a.v[i] + h01 * b.q[i] + h11 * h * b.v[i];
       v_ref[i] = d00 * a.q[i] + d10 * a.v[i] + d01 * b.q[i] + d11 * b.v[i];
+      a_ref[i] = e00 * a.q[i] + e10 * a.v[i] + e01 * b.q[i] + e11 * b.v[i];
     }
   }
 
@@ -86,7 +91,8 @@ struct SimArm::State {
         break;
       case ArmActivity::kTrajectory:
         sample(t);
-        for (std::size_t i = 0; i < n; ++i) v_des[i] = v_ref[i] + (q_ref[i] - q[i]) / (4 * tau);
+        for (std::size_t i = 0; i < n; ++i)
+          v_des[i] = v_ref[i] + tau * a_ref[i] + (q_ref[i] - q[i]) / (4 * tau);
         break;
       case ArmActivity::kStopping:
       case ArmActivity::kFaulted:
@@ -170,19 +176,17 @@ SimArm::SimArm(const Clock& clock, SimArmParams params)
     require(info.min_position[i] < info.max_position[i],
             "joint '" + j + "': min_position " + std::to_string(info.min_position[i]) +
                 " must be < max_position " + std::to_string(info.max_position[i]));
-    require(info.max_velocity[i] > 0.0,
-            "joint '" + j + "': max_velocity must be > 0, got " +
-                std::to_string(info.max_velocity[i]));
-    require(info.max_acceleration[i] > 0.0,
-            "joint '" + j + "': max_acceleration must be > 0, got " +
-                std::to_string(info.max_acceleration[i]));
+    require(info.max_velocity[i] > 0.0, "joint '" + j + "': max_velocity must be > 0, got " +
+                                            std::to_string(info.max_velocity[i]));
+    require(info.max_acceleration[i] > 0.0, "joint '" + j +
+                                                "': max_acceleration must be > 0, got " +
+                                                std::to_string(info.max_acceleration[i]));
   }
   require(info.velocity_command_timeout > Duration{0},
           "velocity_command_timeout must be > 0, got " +
               std::to_string(info.velocity_command_timeout.count()) + " ns");
-  require(params.time_constant > Duration{0}, "time_constant must be > 0, got " +
-                                                  std::to_string(params.time_constant.count()) +
-                                                  " ns");
+  require(params.time_constant > Duration{0},
+          "time_constant must be > 0, got " + std::to_string(params.time_constant.count()) + " ns");
   require(params.max_substep > Duration{0}, "max_substep must be > 0");
   if (params.initial_position.empty()) {
     params.initial_position.resize(n);
@@ -208,6 +212,7 @@ SimArm::SimArm(const Clock& clock, SimArmParams params)
   s.v_des.assign(n, 0.0);
   s.q_ref = s.q;
   s.v_ref.assign(n, 0.0);
+  s.a_ref.assign(n, 0.0);
   s.v_cmd.assign(n, 0.0);
   s.last = clock.now();
   s.p = std::move(params);
@@ -390,8 +395,7 @@ CommandStatus SimArm::clearFault() {
   s.advance(clock_.now());
   if (s.estop) return CommandStatus::kRejectedFault;
   if (s.activity == ArmActivity::kFaulted) {
-    const bool moving =
-        std::any_of(s.v.begin(), s.v.end(), [](double x) { return x != 0.0; });
+    const bool moving = std::any_of(s.v.begin(), s.v.end(), [](double x) { return x != 0.0; });
     s.activity = moving ? ArmActivity::kStopping : ArmActivity::kIdle;
   }
   s.fault = {};

@@ -5,7 +5,8 @@
 // constant `time_constant`), with |acceleration| <= max_acceleration and |velocity| <=
 // max_velocity. The desired velocity is the command (velocity mode), zero (stopping,
 // faulted), or the reference's velocity plus a position correction (trajectories and
-// position commands: v_ref + (q_ref - q) / (4 * time_constant), a critically damped track).
+// position commands: v_ref + time_constant * a_ref + (q_ref - q) / (4 * time_constant): the
+// acceleration feed-forward cancels the lag, the correction is critically damped).
 //
 // Position commands follow a cubic from rest to rest over move_time; they are accepted when
 // the average speed is within max_velocity (the cubic peaks at 1.5 times the average, and a
@@ -34,7 +35,7 @@ struct SimArmParams {
   ArmInfo info = defaultInfo();
   std::vector<double> initial_position;  ///< [rad or m]; empty = all zeros (clamped to limits)
   Duration time_constant = std::chrono::milliseconds(50);  ///< first-order velocity lag, > 0
-  double start_tolerance = 1e-3;  ///< max |q - first waypoint| at time 0 [rad or m]
+  double start_tolerance = 1e-3;   ///< max |q - first waypoint| at time 0 [rad or m]
   double arrive_tolerance = 1e-3;  ///< |q - goal| to count as arrived [rad or m]
   double rest_velocity = 1e-3;     ///< |v| below this counts as rest [rad/s or m/s]
   Duration max_substep = std::chrono::milliseconds(1);  ///< integration step, > 0

@@ -16,8 +16,8 @@ SimCamera::SimCamera(SimCameraParams params, const Scene& scene_template)
 
 SimCamera::~SimCamera() = default;
 
-void SimCamera::capture(const Scene& scene, const std::optional<LaserSpot>& spot,
-                        Timestamp stamp, std::uint64_t sequence) {
+void SimCamera::capture(const Scene& scene, const std::optional<LaserSpot>& spot, Timestamp stamp,
+                        std::uint64_t sequence) {
   std::lock_guard lock(pending_mutex_);
   if (frozen_) return;
   pending_primitives_.assign(scene.primitives.begin(), scene.primitives.end());

@@ -7,8 +7,9 @@
 // with the clock's time then. grab() renders the newest snapshot not yet grabbed (older ones
 // are dropped, as a camera queue does) and returns at once when there is none: the world
 // clock is simulated, waiting could never end. Sequence numbers count frame times since the
-// start (from the caller), so they increase by at least one per new frame and jump over dropped/frozen ones.
-// freeze(true) makes the camera deliver nothing new (captures are dropped) until unfrozen.
+// start (from the caller), so they increase by at least one per new frame and jump over
+// dropped/frozen ones. freeze(true) makes the camera deliver nothing new (captures are dropped)
+// until unfrozen.
 
 #include <cstdint>
 #include <memory>

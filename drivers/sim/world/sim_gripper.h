@@ -21,9 +21,9 @@ namespace laserbt::drivers::sim::world {
 /// Parameters of SimGripper. Defaults: 0.08 m opening, 0.1 m/s jaws, starts open.
 struct SimGripperParams {
   GripperInfo info{"sim_gripper", 0.08};
-  double speed = 0.1;              ///< jaw opening speed [m/s], > 0
-  double initial_opening = -1.0;   ///< [m]; < 0 = fully open
-  JawGeometry jaws;                ///< used to decide what is between the jaws
+  double speed = 0.1;                                   ///< jaw opening speed [m/s], > 0
+  double initial_opening = -1.0;                        ///< [m]; < 0 = fully open
+  JawGeometry jaws;                                     ///< used to decide what is between the jaws
   Duration max_substep = std::chrono::milliseconds(1);  ///< integration step, > 0
 };
 

@@ -80,8 +80,7 @@ void SimObjects::setPose(int object, const Eigen::Isometry3d& X_BaseObject) {
 }
 
 std::optional<GraspCandidate> SimObjects::between(const Eigen::Isometry3d& X_BaseTool,
-                                                  double opening,
-                                                  const JawGeometry& jaws) const {
+                                                  double opening, const JawGeometry& jaws) const {
   std::lock_guard lock(mutex_);
   const Eigen::Vector3d o = X_BaseTool.translation();
   const Eigen::Vector3d y = X_BaseTool.linear().col(1);
@@ -148,7 +147,8 @@ double SimObjects::lowestLocked(int object) const {
   double lowest = std::numeric_limits<double>::infinity();
   for (const ObjectPart& part : e.spec.parts) {
     const Eigen::Isometry3d X = e.X_BaseObject * part.X_ObjectPart;
-    lowest = std::min(lowest, X.translation().z() - partHalfExtent(part, X, Eigen::Vector3d::UnitZ()));
+    lowest =
+        std::min(lowest, X.translation().z() - partHalfExtent(part, X, Eigen::Vector3d::UnitZ()));
   }
   return lowest;
 }

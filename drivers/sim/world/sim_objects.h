@@ -33,7 +33,7 @@ struct GraspCandidate {
 
 /// Geometry of the jaws in the tool frame (z out of the gripper, jaws closing along y).
 struct JawGeometry {
-  double length = 0.04;  ///< how far the jaws reach back from the tips, along -z [m]
+  double length = 0.04;   ///< how far the jaws reach back from the tips, along -z [m]
   double margin = 0.005;  ///< a part this close to the jaw line still counts as between [m]
 };
 

@@ -71,8 +71,11 @@ struct SimWorld::Impl {
   Duration period{0};
 
   Impl(WorldDescription w, SimWorldParams p, ArmGeometryFn fn)
-      : world(std::move(w)), params(std::move(p)), geometry_fn(std::move(fn)),
-        clock(params.start), rng(params.seed) {}
+      : world(std::move(w)),
+        params(std::move(p)),
+        geometry_fn(std::move(fn)),
+        clock(params.start),
+        rng(params.seed) {}
 
   void add(const Primitive& prim, SurfaceKind kind, int object = -1) {
     scene.add(prim);
@@ -221,6 +224,14 @@ struct SimWorld::Impl {
   }
 };
 
+SimWorldParams paramsFromWorld(const WorldDescription& world) {
+  SimWorldParams p;
+  p.user.tremor_amplitude = world.user.tremor_amplitude;
+  p.fast.position_noise = world.spot.noise;
+  p.fast.dropout_probability = world.spot.dropout;
+  return p;
+}
+
 SimWorld::SimWorld(WorldDescription world, SimWorldParams params, ArmGeometryFn geometry) {
   if (!geometry) throw std::invalid_argument("SimWorld: the arm geometry function is empty");
   if (!(params.fast.position_noise >= 0.0)) {
@@ -230,6 +241,10 @@ SimWorld::SimWorld(WorldDescription world, SimWorldParams params, ArmGeometryFn 
   if (!(params.fast.dropout_probability >= 0.0 && params.fast.dropout_probability <= 1.0)) {
     throw std::invalid_argument("SimWorld: fast.dropout_probability must be in 0..1, got " +
                                 std::to_string(params.fast.dropout_probability));
+  }
+  if (!(world.camera.frame_rate_hz > 0.0)) {
+    throw std::invalid_argument("SimWorld: camera frame_rate_hz must be > 0, got " +
+                                std::to_string(world.camera.frame_rate_hz));
   }
   if (params.arm.initial_position.empty()) {
     params.arm.initial_position = world.robot.initial_joints;
@@ -246,8 +261,8 @@ SimWorld::SimWorld(WorldDescription world, SimWorldParams params, ArmGeometryFn 
   });
   std::map<std::string, Eigen::Vector3d> buttons;
   for (const KeyboardButtonSpec& b : w.keyboard.buttons) buttons[b.name] = w.buttonCenter(b.name);
-  m.user = std::make_unique<SimulatedUser>(m.params.user, std::move(buttons),
-                                           w.user.initial_target, m.params.seed ^ 0x5eedu);
+  m.user = std::make_unique<SimulatedUser>(m.params.user, std::move(buttons), w.user.initial_target,
+                                           m.params.seed ^ 0x5eedu);
   m.camera_params.intrinsics = w.camera.intrinsics;
   m.camera_params.X_BaseCamera = w.camera.X_BaseCamera;
   m.X_CameraBase = w.camera.X_BaseCamera.inverse();

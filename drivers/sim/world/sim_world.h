@@ -12,8 +12,9 @@
 // The laser makes a spot only on the table, the keyboard, an object or the arm: a ray that
 // meets nothing (looking away) or only the room (floor, wall: off the table) gives none.
 //
-// Threads: step() runs on one thread; the devices (arm(), gripper(), camera()) may be used
-// from others. scene() is for the stepping thread only.
+// Threads: step() runs on one thread; the devices (arm(), gripper(), camera()) and the
+// read-outs (laserHit(), latestSpot(), armGeometry()) may be used from others. user(),
+// objects() setters and scene() are for the stepping thread only.
 
 #include <Eigen/Geometry>
 
@@ -56,18 +57,16 @@ struct LaserHit {
   Eigen::Vector3d normal{0, 0, 1};           ///< unit, base_link
   int object = -1;                           ///< SimObjects index when surface == kObject
   /// A spot is there (table, keyboard, object or arm).
-  bool spot() const {
-    return surface != SurfaceKind::kNone && surface != SurfaceKind::kRoom;
-  }
+  bool spot() const { return surface != SurfaceKind::kNone && surface != SurfaceKind::kRoom; }
 };
 
 /// One spot report at a camera frame time.
 struct SpotSample {
-  Timestamp stamp{0};          ///< world clock
-  std::uint64_t sequence = 0;  ///< frame number (0 = no frame yet)
-  bool visible = false;        ///< a spot is reported (on a spot surface, in view, not dropped)
-  Eigen::Vector3d point{0, 0, 0};       ///< reported spot [m] base_link, noise included
-  Eigen::Vector2d pixel{0, 0};          ///< projection of `point` [px]
+  Timestamp stamp{0};              ///< world clock
+  std::uint64_t sequence = 0;      ///< frame number (0 = no frame yet)
+  bool visible = false;            ///< a spot is reported (on a spot surface, in view, not dropped)
+  Eigen::Vector3d point{0, 0, 0};  ///< reported spot [m] base_link, noise included
+  Eigen::Vector2d pixel{0, 0};     ///< projection of `point` [px]
   Eigen::Vector3d true_point{0, 0, 0};  ///< where the laser really hit [m] base_link
   SurfaceKind surface = SurfaceKind::kNone;
 };
@@ -78,13 +77,17 @@ struct SimWorldParams {
   FastSpotParams fast;
   SimArmParams arm;  ///< initial_position from the world file's <robot> when empty here
   SimGripperParams gripper;
-  UserParams user;  ///< head from the world file's <user>
+  UserParams user;           ///< head from the world file's <user>
   SensorNoise camera_noise;  ///< rendered mode
   std::uint64_t seed = 1;    ///< spot noise, dropout, user tremor, camera noise
   Material arm_material = Material::plain({0.25, 0.25, 0.28});
   double laser_power = 1.0;  ///< relative to a 1 mW pointer (rendered mode)
   Timestamp start{0};        ///< initial clock time
 };
+
+/// The defaults above with what the world file sets: user tremor (<user tremor>) and the
+/// fast-mode spot noise and dropout (<spot>).
+SimWorldParams paramsFromWorld(const WorldDescription& world);
 
 class SimWorld {
  public:

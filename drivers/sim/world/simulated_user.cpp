@@ -104,6 +104,12 @@ void SimulatedUser::turnTo(const UserTarget& target, Timestamp now) {
 }
 
 void SimulatedUser::setScript(std::vector<UserScriptStep> script) {
+  for (const UserScriptStep& step : script) {
+    if (step.target.kind == UserTarget::Kind::kButton && buttons_.count(step.target.button) == 0) {
+      throw std::invalid_argument("SimulatedUser: script names unknown keyboard button '" +
+                                  step.target.button + "'");
+    }
+  }
   std::stable_sort(script.begin(), script.end(),
                    [](const UserScriptStep& a, const UserScriptStep& b) { return a.at < b.at; });
   script_ = std::move(script);

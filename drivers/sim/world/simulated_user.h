@@ -71,6 +71,7 @@ class SimulatedUser {
   /// std::invalid_argument for an unknown button (the message names it) or a target at the head.
   void turnTo(const UserTarget& target, Timestamp now);
   /// Replaces the script; steps are started by step() when their time comes (sorted by time).
+  /// Throws std::invalid_argument naming an unknown button (checked here, not mid-run).
   void setScript(std::vector<UserScriptStep> script);
   /// Starts the script steps due at `now`.
   void step(Timestamp now);

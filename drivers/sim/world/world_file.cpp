@@ -84,8 +84,8 @@ Eigen::Vector3d vec3(const Ctx& ctx, const XMLElement* el, const char* name,
   const std::vector<double> v = numberList(ctx, el, name);
   if (allow_scalar && v.size() == 1) return Eigen::Vector3d::Constant(v[0]);
   if (v.size() != 3) {
-    ctx.fail(el, "attribute '" + std::string(name) + "' of " + tag(el) +
-                     " needs 3 numbers, got '" + el->Attribute(name) + "'");
+    ctx.fail(el, "attribute '" + std::string(name) + "' of " + tag(el) + " needs 3 numbers, got '" +
+                     el->Attribute(name) + "'");
   }
   return {v[0], v[1], v[2]};
 }
@@ -100,8 +100,8 @@ Eigen::Matrix3d rpy(double roll, double pitch, double yaw) {
 // x y z roll pitch yaw attributes, each defaulting to 0.
 Eigen::Isometry3d pose(const Ctx& ctx, const XMLElement* el) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = rpy(number(ctx, el, "roll", 0.0), number(ctx, el, "pitch", 0.0),
-                   number(ctx, el, "yaw", 0.0));
+  X.linear() =
+      rpy(number(ctx, el, "roll", 0.0), number(ctx, el, "pitch", 0.0), number(ctx, el, "yaw", 0.0));
   X.translation() = Eigen::Vector3d(number(ctx, el, "x", 0.0), number(ctx, el, "y", 0.0),
                                     number(ctx, el, "z", 0.0));
   return X;
@@ -143,8 +143,9 @@ Material material(const Ctx& ctx, const XMLElement* el, const Material& fallback
 ObjectPart parsePart(const Ctx& ctx, const XMLElement* el) {
   ObjectPart p;
   const std::string name = el->Name();
-  checkAttributes(ctx, el, {"x", "y", "z", "roll", "pitch", "yaw", "size", "radius", "length",
-                            "material", "color", "color2", "pattern_scale"});
+  checkAttributes(ctx, el,
+                  {"x", "y", "z", "roll", "pitch", "yaw", "size", "radius", "length", "material",
+                   "color", "color2", "pattern_scale"});
   p.X_ObjectPart = pose(ctx, el);
   p.material = material(ctx, el, Material{});
   if (name == "box") {
@@ -163,17 +164,18 @@ ObjectPart parsePart(const Ctx& ctx, const XMLElement* el) {
     p.dims = {positive(ctx, el, "radius", requiredNumber(ctx, el, "radius")),
               positive(ctx, el, "length", requiredNumber(ctx, el, "length")), 0.0};
   } else {
-    ctx.fail(el, "unknown element " + tag(el) + " in <object> (known: box, sphere, cylinder, "
-                 "capsule)");
+    ctx.fail(el, "unknown element " + tag(el) +
+                     " in <object> (known: box, sphere, cylinder, "
+                     "capsule)");
   }
   return p;
 }
 
 std::string defaultLabel(const std::string& name) {
   static const std::map<std::string, std::string> labels = {
-      {"x_plus", "+x"},        {"x_minus", "-x"},        {"y_plus", "+y"},
-      {"y_minus", "-y"},       {"z_plus", "+z"},         {"z_minus", "-z"},
-      {"yaw_plus", "+yaw"},    {"yaw_minus", "-yaw"},    {"open_gripper", "open"},
+      {"x_plus", "+x"},          {"x_minus", "-x"},     {"y_plus", "+y"},
+      {"y_minus", "-y"},         {"z_plus", "+z"},      {"z_minus", "-z"},
+      {"yaw_plus", "+yaw"},      {"yaw_minus", "-yaw"}, {"open_gripper", "open"},
       {"close_gripper", "close"}};
   const auto it = labels.find(name);
   return it != labels.end() ? it->second : name;
@@ -272,8 +274,9 @@ void parseKeyboard(const Ctx& ctx, const XMLElement* el, const Eigen::Isometry3d
 
 void parseCamera(const Ctx& ctx, const XMLElement* el, const Eigen::Isometry3d& X_BaseWorld,
                  CameraSpec& cam) {
-  checkAttributes(ctx, el, {"x", "y", "z", "roll", "pitch", "yaw", "look_at", "width", "height",
-                            "fx", "fy", "cx", "cy", "rate_hz"});
+  checkAttributes(ctx, el,
+                  {"x", "y", "z", "roll", "pitch", "yaw", "look_at", "width", "height", "fx", "fy",
+                   "cx", "cy", "rate_hz"});
   CameraIntrinsics& k = cam.intrinsics;
   k.width = static_cast<int>(positive(ctx, el, "width", number(ctx, el, "width", k.width)));
   k.height = static_cast<int>(positive(ctx, el, "height", number(ctx, el, "height", k.height)));
@@ -319,7 +322,8 @@ const WorldObject* WorldDescription::find(const std::string& name) const {
 
 Eigen::Vector3d WorldDescription::buttonCenter(const std::string& name) const {
   for (const KeyboardButtonSpec& b : keyboard.buttons) {
-    if (b.name == name) return keyboard.X_BaseKeyboard * Eigen::Vector3d(b.center.x(), b.center.y(), 0.0);
+    if (b.name == name)
+      return keyboard.X_BaseKeyboard * Eigen::Vector3d(b.center.x(), b.center.y(), 0.0);
   }
   throw std::out_of_range("world '" + this->name + "' has no keyboard button '" + name + "'");
 }
@@ -361,41 +365,55 @@ WorldDescription parseWorld(const std::string& xml, const std::string& source,
     if (name == "robot") {
       continue;
     } else if (name == "table") {
-      checkAttributes(ctx, el, {"x_min", "x_max", "y_min", "y_max", "top_z", "thickness",
-                                "floor_below", "material", "color", "color2", "pattern_scale"});
+      checkAttributes(ctx, el,
+                      {"x_min", "x_max", "y_min", "y_max", "top_z", "thickness", "floor_below",
+                       "material", "color", "color2", "pattern_scale"});
       const double x0 = number(ctx, el, "x_min", 0.0), x1 = number(ctx, el, "x_max", 0.8);
       const double y0 = number(ctx, el, "y_min", -0.6), y1 = number(ctx, el, "y_max", 0.6);
       if (!(x1 > x0) || !(y1 > y0)) {
         std::ostringstream m;
-        m << "<table> needs x_min < x_max and y_min < y_max, got x " << x0 << ".." << x1
-          << ", y " << y0 << ".." << y1;
+        m << "<table> needs x_min < x_max and y_min < y_max, got x " << x0 << ".." << x1 << ", y "
+          << y0 << ".." << y1;
         ctx.fail(el, m.str());
       }
       Eigen::Isometry3d X_WorldTable = Eigen::Isometry3d::Identity();
-      X_WorldTable.translation() = Eigen::Vector3d((x0 + x1) / 2, (y0 + y1) / 2,
-                                                   number(ctx, el, "top_z", 0.0));
+      X_WorldTable.translation() =
+          Eigen::Vector3d((x0 + x1) / 2, (y0 + y1) / 2, number(ctx, el, "top_z", 0.0));
       w.table.X_BaseTable = X_BaseWorld * X_WorldTable;
       w.table.size = {x1 - x0, y1 - y0};
       w.table.thickness = positive(ctx, el, "thickness", number(ctx, el, "thickness", 0.03));
-      w.table.floor_below =
-          positive(ctx, el, "floor_below", number(ctx, el, "floor_below", 0.75));
+      w.table.floor_below = positive(ctx, el, "floor_below", number(ctx, el, "floor_below", 0.75));
       w.table.material = material(ctx, el, Material::wood());
     } else if (name == "camera") {
       parseCamera(ctx, el, X_BaseWorld, w.camera);
     } else if (name == "user") {
-      checkAttributes(ctx, el, {"head", "look_at"});
+      checkAttributes(ctx, el, {"head", "look_at", "tremor"});
+      w.user.tremor_amplitude = number(ctx, el, "tremor", w.user.tremor_amplitude);
+      if (w.user.tremor_amplitude < 0.0) {
+        ctx.fail(el, "attribute 'tremor' of <user> must be >= 0, got " +
+                         std::string(el->Attribute("tremor")));
+      }
       w.user.head = X_BaseWorld * vec3(ctx, el, "head", X_BaseWorld.inverse() * w.user.head);
       w.user.initial_target =
           X_BaseWorld * vec3(ctx, el, "look_at", X_BaseWorld.inverse() * w.user.initial_target);
     } else if (name == "keyboard") {
       parseKeyboard(ctx, el, X_BaseWorld, w.keyboard);
+    } else if (name == "spot") {
+      checkAttributes(ctx, el, {"noise", "dropout"});
+      w.spot.noise = number(ctx, el, "noise", w.spot.noise);
+      w.spot.dropout = number(ctx, el, "dropout", w.spot.dropout);
+      if (w.spot.noise < 0.0 || w.spot.dropout < 0.0 || w.spot.dropout > 1.0) {
+        std::ostringstream m;
+        m << "<spot> needs noise >= 0 and dropout in 0..1, got noise " << w.spot.noise
+          << ", dropout " << w.spot.dropout;
+        ctx.fail(el, m.str());
+      }
     } else if (name == "lighting") {
       checkAttributes(ctx, el, {"ambient", "key", "key_position", "exposure"});
       w.lighting.ambient = vec3(ctx, el, "ambient", w.lighting.ambient, true);
       w.lighting.key = vec3(ctx, el, "key", w.lighting.key, true);
-      w.lighting.key_position =
-          X_BaseWorld * vec3(ctx, el, "key_position",
-                             X_BaseWorld.inverse() * w.lighting.key_position);
+      w.lighting.key_position = X_BaseWorld * vec3(ctx, el, "key_position",
+                                                   X_BaseWorld.inverse() * w.lighting.key_position);
       w.lighting.exposure = positive(ctx, el, "exposure", number(ctx, el, "exposure", 1.0));
     } else if (name == "object") {
       checkAttributes(ctx, el, {"name", "x", "y", "z", "roll", "pitch", "yaw", "graspable"});
@@ -420,7 +438,7 @@ WorldDescription parseWorld(const std::string& xml, const std::string& source,
       w.objects.push_back(std::move(o));
     } else {
       ctx.fail(el, "unknown element " + tag(el) +
-                       " in <world> (known: robot, table, camera, user, keyboard, lighting, "
+                       " in <world> (known: robot, table, camera, user, keyboard, spot, lighting, "
                        "object)");
     }
   }

@@ -114,6 +114,13 @@ struct UserSpec {
   Eigen::Vector3d head{1.05, 0.0, 0.45};  ///< laser origin [m] base_link
   /// Where the user looks at the start [m] base_link.
   Eigen::Vector3d initial_target{0.45, 0.0, 0.0};
+  double tremor_amplitude = 0.003;  ///< head tremor bound per axis [rad] (simulated_user.h)
+};
+
+/// The fast-mode spot model (sim_world.h FastSpotParams).
+struct SpotSpec {
+  double noise = 0.002;  ///< sigma of the position noise per axis [m], >= 0
+  double dropout = 0.0;  ///< probability that a visible spot is not reported, 0..1
 };
 
 /// A whole world file.
@@ -126,6 +133,7 @@ struct WorldDescription {
   CameraSpec camera;
   RobotSpec robot;
   UserSpec user;
+  SpotSpec spot;
   Lighting lighting;
 
   /// The object with this name, or nullptr.
