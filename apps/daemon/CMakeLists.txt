@@ -3,8 +3,10 @@
 find_package(tinyxml2 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
-# Debian's cpp-httplib ships no CMake package: find the header.
-find_path(LASERBT_HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
+# Debian's cpp-httplib (libcpp-httplib-dev) ships no CMake package but a compiled library and a
+# pkg-config file whose -D flags change the classes' layout: use them, never the bare header.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LASERBT_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 add_library(laserbt_daemon
   config.h
@@ -20,7 +22,6 @@ add_library(laserbt_daemon
   control_server.cpp
 )
 add_library(laserbt::daemon ALIAS laserbt_daemon)
-target_include_directories(laserbt_daemon SYSTEM PRIVATE ${LASERBT_HTTPLIB_INCLUDE_DIR})
 target_link_libraries(laserbt_daemon
   PUBLIC
     laserbt::core
@@ -30,5 +31,6 @@ target_link_libraries(laserbt_daemon
     laserbt::build_options
     tinyxml2::tinyxml2
     nlohmann_json::nlohmann_json
+    PkgConfig::LASERBT_HTTPLIB
     Threads::Threads
 )

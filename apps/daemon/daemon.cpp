@@ -146,10 +146,12 @@ struct Daemon::Impl final : RobotContext {
     if (tree) tree->haltTree();
   }
 
-  bt::LoadOptions loadOptions() const {
+  /// The config's main_tree applies to the configured tree file only; other trees run the
+  /// tree they name themselves.
+  bt::LoadOptions loadOptions(const std::filesystem::path& file = {}) const {
     bt::LoadOptions o;
     o.include_roots = options.include_roots;
-    o.main_tree = config.main_tree;
+    if (!file.empty() && file == config.tree_file) o.main_tree = config.main_tree;
     return o;
   }
 
@@ -197,7 +199,7 @@ struct Daemon::Impl final : RobotContext {
 
   ActionResult loadFileLocked(const std::filesystem::path& file) {
     ActionResult result;
-    bt::XmlLoader loader(*registry, loadOptions());
+    bt::XmlLoader loader(*registry, loadOptions(file));
     auto next =
         buildTree([&] { return loader.validateFile(file); },
                   [&] { return loader.buildFromFile(file, clock_); }, file.string(), result);
@@ -331,7 +333,7 @@ struct Daemon::Impl final : RobotContext {
   mutable std::mutex sample_mutex;  // control loop -> status
   drivers::JointState joint_sample;
   std::optional<drivers::GripperState> gripper_sample;
-  drivers::JointState joint_scratch;  // control thread only
+  drivers::JointState joint_scratch;              // control thread only
   drivers::JointVelocityCommand command_scratch;  // control thread only
   Timestamp next_run_log{0};
 
@@ -357,7 +359,7 @@ Daemon::Daemon(DaemonConfig config, DeviceSet devices, const Clock& clock,
     d.layout_watch.path = d.config.keyboard_layout;
     d.layout_watch.remember();
   }
-  bt::XmlLoader loader(*d.registry, d.loadOptions());
+  bt::XmlLoader loader(*d.registry, d.loadOptions(d.config.tree_file));
   d.tree = std::make_unique<bt::Tree>(loader.buildFromFile(d.config.tree_file, clock));
   d.tree_watch.path = d.config.tree_file;
   d.tree_watch.remember();

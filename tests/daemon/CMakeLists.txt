@@ -1,13 +1,15 @@
 # Tests of laserbt::daemon (the runtime daemon) on the example driver plugin, and of
 # `laserbt run` through the real binary.
 find_package(nlohmann_json REQUIRED)
-find_path(LASERBT_HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
+if(NOT TARGET PkgConfig::LASERBT_HTTPLIB)  # made GLOBAL by apps/daemon
+  message(FATAL_ERROR "tests/daemon needs apps/daemon (PkgConfig::LASERBT_HTTPLIB)")
+endif()
 
 function(laserbt_daemon_test test_name)
   add_executable(daemon_${test_name} ${test_name}.cpp)
   target_link_libraries(daemon_${test_name} PRIVATE
-    laserbt::build_options laserbt::daemon nlohmann_json::nlohmann_json GTest::gtest_main)
-  target_include_directories(daemon_${test_name} SYSTEM PRIVATE ${LASERBT_HTTPLIB_INCLUDE_DIR})
+    laserbt::build_options laserbt::daemon nlohmann_json::nlohmann_json PkgConfig::LASERBT_HTTPLIB
+    GTest::gtest_main)
   target_compile_definitions(daemon_${test_name} PRIVATE
     LASERBT_EXAMPLE_PLUGIN="$<TARGET_FILE:laserbt_example_driver>"
     LASERBT_TREES_DIR="${PROJECT_SOURCE_DIR}/trees")

@@ -130,6 +130,13 @@ TEST(ConfigTest, ShippedExampleConfigParses) {
   EXPECT_EQ(c.api.port, 7411);
 }
 
+TEST(ConfigTest, ShippedLanConfigHasAToken) {
+  const DaemonConfig c = loadDaemonConfig(LASERBT_TREES_DIR "/config/example_plugin_lan.xml");
+  EXPECT_EQ(c.api.host, "0.0.0.0");
+  EXPECT_FALSE(c.api.token.empty());
+  EXPECT_TRUE(c.autostart);
+}
+
 TEST(ListenAddressTest, ParsesHostAndPort) {
   EXPECT_EQ(parseListenAddress("127.0.0.1:0").port, 0);
   EXPECT_EQ(parseListenAddress("[::1]:8080").host, "::1");

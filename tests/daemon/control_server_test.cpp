@@ -86,9 +86,9 @@ TEST_F(ControlServerTest, StatusReportsTreeNodesCameraAndArm) {
   const json s = waitStatus([](const json& j) { return j["camera"]["frames"].get<int>() > 0; });
   EXPECT_EQ(s["mode"], "idle");
   EXPECT_EQ(s["tree"]["id"], "Sleeper");
-  ASSERT_EQ(s["tree"]["nodes"].size(), 2u);
-  EXPECT_EQ(s["tree"]["nodes"][1]["path"], "Sleeper/Sleep");
-  EXPECT_EQ(s["tree"]["nodes"][1]["status"], "IDLE");
+  ASSERT_EQ(s["tree"]["nodes"].size(), 1u);  // the BehaviorTree itself is no node
+  EXPECT_EQ(s["tree"]["nodes"][0]["path"], "Sleeper/Sleep");
+  EXPECT_EQ(s["tree"]["nodes"][0]["status"], "IDLE");
   EXPECT_EQ(s["camera"]["status"], "no_spot");
   EXPECT_EQ(s["arm"]["names"].size(), 6u);
   EXPECT_EQ(s["arm"]["activity"], "idle");
@@ -101,11 +101,11 @@ TEST_F(ControlServerTest, StartStopHaltOverHttp) {
   EXPECT_EQ(post("/start")["ok"], true);
   json s = waitStatus([](const json& j) { return j["tree"]["ticks"].get<int>() > 2; });
   EXPECT_EQ(s["mode"], "running");
-  EXPECT_EQ(s["tree"]["nodes"][1]["status"], "RUNNING");
+  EXPECT_EQ(s["tree"]["nodes"][0]["status"], "RUNNING");
   EXPECT_EQ(post("/halt")["message"], "halted");
   s = get("/status");
   EXPECT_EQ(s["mode"], "idle");
-  EXPECT_EQ(s["tree"]["nodes"][1]["status"], "IDLE");
+  EXPECT_EQ(s["tree"]["nodes"][0]["status"], "IDLE");
   post("/start");
   EXPECT_EQ(post("/stop")["message"], "stopped");
   EXPECT_EQ(get("/status")["mode"], "idle");

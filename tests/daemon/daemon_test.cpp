@@ -248,6 +248,24 @@ TEST_F(DaemonTest, LoadTreeTextValidatesFirst) {
   EXPECT_TRUE(daemon_->status().tree_file.empty());  // text stops the file watching
 }
 
+TEST_F(DaemonTest, ConfigMainTreeAppliesToTheConfiguredFileOnly) {
+  tree_file_ = dir_ / "two.xml";
+  writeFile(tree_file_,
+            "<root BTCPP_format=\"4\" main_tree_to_execute=\"First\">\n"
+            "  <BehaviorTree ID=\"First\"><AlwaysSuccess/></BehaviorTree>\n"
+            "  <BehaviorTree ID=\"Second\"><Sleep msec=\"1000\"/></BehaviorTree>\n</root>\n");
+  std::string xml = configXml(tree_file_);
+  xml.replace(xml.find("\"/>", xml.find("<tree ")), 3, "\" main_tree=\"Second\"/>");
+  config_ = parseDaemonConfig(xml, "test.xml", dir_);
+  EXPECT_EQ(config_.main_tree, "Second");
+  daemon_ = std::make_unique<Daemon>(config_, DeviceSources().create(config_, clock_), clock_,
+                                     test::makeTestRegistry);
+  EXPECT_EQ(daemon_->status().tree_id, "Second");
+  // A tree sent over the API runs the tree it names itself.
+  ASSERT_TRUE(daemon_->loadTreeText(kJogTree).ok);
+  EXPECT_EQ(daemon_->status().tree_id, "Jog");
+}
+
 TEST_F(DaemonTest, LayoutReloadReportsInvalidFile) {
   const auto layout = dir_ / "layout.xml";
   writeFile(layout, "<keyboard/>\n");

@@ -1,6 +1,9 @@
 // `laserbt run` as a user runs it: the real binary started with fork/exec on a config with the
 // example plugin, probed over HTTP, stopped with SIGTERM (expect exit 0 and a stopped arm).
 
+// Before the POSIX headers: one of them defines a macro that breaks Eigen's headers.
+#include "daemon_test_support.h"
+
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -16,8 +19,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include "daemon_test_support.h"
 
 namespace laserbt::daemon {
 namespace {
@@ -85,7 +86,7 @@ class Child {
     }
     return -1;
   }
-  void terminate() { kill(pid_, SIGTERM); }
+  void signal(int sig) { kill(pid_, sig); }
   const std::string& stderrText() const { return text_; }
 
  private:
@@ -100,7 +101,8 @@ class Child {
   std::string text_;
 };
 
-TEST(RunCommandTest, SigtermStopsArmAndExitsZero) {
+/// Starts `laserbt run` on the example plugin, starts the tree over HTTP, sends `sig`.
+void expectCleanExitOn(int sig, const std::string& name) {
   const auto dir = test::testDir();
   const auto tree = dir / "tree.xml";
   test::writeFile(tree, test::treeXml("Sleeper", "    <Sleep msec=\"100000\"/>"));
@@ -121,13 +123,17 @@ TEST(RunCommandTest, SigtermStopsArmAndExitsZero) {
   ASSERT_TRUE(res);
   EXPECT_EQ(nlohmann::json::parse(res->body)["mode"], "running");
 
-  child.terminate();
+  child.signal(sig);
   EXPECT_EQ(child.waitExit(std::chrono::seconds(5)), 0) << child.stderrText();
-  EXPECT_NE(child.stderrText().find("received SIGTERM; shutting down"), std::string::npos)
+  EXPECT_NE(child.stderrText().find("received " + name + "; shutting down"), std::string::npos)
       << child.stderrText();
   EXPECT_NE(child.stderrText().find("daemon stopped; arm stopped"), std::string::npos)
       << child.stderrText();
 }
+
+TEST(RunCommandTest, SigtermStopsArmAndExitsZero) { expectCleanExitOn(SIGTERM, "SIGTERM"); }
+
+TEST(RunCommandTest, SigintStopsArmAndExitsZero) { expectCleanExitOn(SIGINT, "SIGINT"); }
 
 TEST(RunCommandTest, WithoutConfigExplainsAndFails) {
   Child child({LASERBT_BINARY, "run"});
