@@ -59,7 +59,7 @@ void NodeRegistry::registerBuilder(NodeManifest manifest, NodeBuilder builder) {
 
 void NodeRegistry::registerSimpleAction(std::string id, SimpleActionNode::Function fn,
                                         PortsList ports, std::string description) {
-  NodeManifest m{id, NodeKind::Action, std::move(ports), std::move(description), 0, 0};
+  NodeManifest m{id, NodeKind::Action, std::move(ports), std::move(description), 0, 0, {}};
   registerBuilder(std::move(m),
                   [fn = std::move(fn)](NodeConfig config) -> std::unique_ptr<TreeNode> {
                     return std::make_unique<SimpleActionNode>(std::move(config), fn);
@@ -68,7 +68,7 @@ void NodeRegistry::registerSimpleAction(std::string id, SimpleActionNode::Functi
 
 void NodeRegistry::registerSimpleCondition(std::string id, SimpleConditionNode::Function fn,
                                            PortsList ports, std::string description) {
-  NodeManifest m{id, NodeKind::Condition, std::move(ports), std::move(description), 0, 0};
+  NodeManifest m{id, NodeKind::Condition, std::move(ports), std::move(description), 0, 0, {}};
   registerBuilder(std::move(m),
                   [fn = std::move(fn)](NodeConfig config) -> std::unique_ptr<TreeNode> {
                     return std::make_unique<SimpleConditionNode>(std::move(config), fn);

@@ -29,7 +29,7 @@ struct NodeManifest {
   int max_children = 0;  ///< -1: no upper bound
   /// Extra rule checked when the tree loads (e.g. counts against the number of children):
   /// returns an error text, or empty when the element is fine.
-  std::function<std::string(const StaticNode&)> check;
+  std::function<std::string(const StaticNode&)> check = {};
   const PortInfo* findPort(std::string_view name) const;
 };
 
