@@ -1,5 +1,16 @@
 add_subdirectory(daemon)
 
+# Every node a shipped tree may use (apps/registry.h).
+add_library(laserbt_registry registry.cpp)
+add_library(laserbt::registry ALIAS laserbt_registry)
+target_link_libraries(laserbt_registry
+  PUBLIC laserbt::bt laserbt::laser_nodes
+  PRIVATE laserbt::build_options)
+
+add_subdirectory(sim)
+add_subdirectory(scenario)
+add_subdirectory(demo)
+
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
@@ -15,10 +26,12 @@ add_executable(laserbt
   bench_planning.cpp
   bench_twist.cpp
   bench_perception.cpp
+  bench_daemon.cpp
   cmd_eval_detector.cpp
   cmd_calibrate.cpp
   cmd_run.cpp
-  registry.cpp
+  cmd_demo.cpp
+  cmd_test_tree.cpp
 )
 target_link_libraries(laserbt PRIVATE
   laserbt::build_options
@@ -27,6 +40,10 @@ target_link_libraries(laserbt PRIVATE
   laserbt::sim
   laserbt::perception
   laserbt::daemon
+  laserbt::demo
+  laserbt::registry
+  laserbt::sim_session
+  laserbt::scenario
   opencv_core
   opencv_imgcodecs
   CLI11::CLI11

@@ -16,8 +16,8 @@
 #include "apps/daemon/daemon.h"
 #include "apps/daemon/devices.h"
 #include "apps/registry.h"
+#include "apps/sim/sim_session.h"
 #include "core/clock.h"
-#include "perception/keyboard_layout.h"
 
 namespace laserbt::apps {
 
@@ -28,18 +28,86 @@ struct RunOptions {
   std::string listen;
 };
 
-int runDaemon(const RunOptions& opts) {
-  if (opts.config.empty()) {
-    std::cerr << "laserbt run: error: the built-in simulated world is not available yet; pass "
-                 "--config FILE (see apps/daemon/README.md)\n";
-    return 2;
+/// The simulated world's settings from a config whose devices come from source "sim" (the
+/// camera's <param>s: world, spot_mode fast|rendered, seed).
+sim::SimSessionOptions simOptions(const daemon::DaemonConfig& config) {
+  sim::SimSessionOptions o;
+  o.tree_file = config.tree_file;
+  o.main_tree = config.main_tree;
+  o.keyboard_layout = config.keyboard_layout;
+  o.rates = config.rates;
+  o.run_log = config.run_log;
+  o.autostart = config.autostart;
+  o.log_stream = &std::cerr;
+  const auto& params = config.camera->parameters;
+  for (const auto& [key, value] : params) {
+    if (key == "world") {
+      const std::filesystem::path p(value);
+      o.world_file = p.is_absolute() ? p : config.file.parent_path() / p;
+    } else if (key == "spot_mode") {
+      if (value == "fast") {
+        o.spot_mode = drivers::sim::world::SpotMode::kFast;
+      } else if (value == "rendered") {
+        o.spot_mode = drivers::sim::world::SpotMode::kRendered;
+      } else {
+        throw daemon::ConfigError(config.file.string(), config.camera->line,
+                                  "spot_mode '" + value + "' is not fast or rendered");
+      }
+    } else if (key == "seed") {
+      o.seed = std::stoull(value);
+    } else {
+      throw daemon::ConfigError(config.file.string(), config.camera->line,
+                                "unknown sim parameter '" + key +
+                                    "' (known: world, spot_mode, seed)");
+    }
   }
-  daemon::DaemonConfig config;
+  return o;
+}
+
+int waitForStopSignal(const sigset_t& stop_signals, daemon::Daemon& d) {
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  d.logger().info(std::string("received ") + (signal_number == SIGINT ? "SIGINT" : "SIGTERM") +
+                  "; shutting down");
+  return signal_number;
+}
+
+/// The daemon on the simulated world in real time (no config, or devices from source "sim").
+int runSimulated(const std::optional<daemon::DaemonConfig>& config, const daemon::ApiConfig& api,
+                 const sigset_t& stop_signals) {
+  sim::SimSessionOptions o;
+  if (config) {
+    o = simOptions(*config);
+  } else {
+    o.log_stream = &std::cerr;
+    o.autostart = true;
+  }
+  sim::SimSession session(o);
+  session.daemon().logger().info("simulated world: " +
+                                 session.world().description().source + ", tree " +
+                                 (o.tree_file.empty() ? std::string("laser_interface.xml")
+                                                      : o.tree_file.string()));
+  session.startRealtime();
+  std::optional<daemon::ControlServer> server;
+  if (api.enabled) server.emplace(session.daemon(), api);
+  waitForStopSignal(stop_signals, session.daemon());
+  server.reset();
+  session.stopRealtime();
+  session.daemon().shutdown();
+  return 0;
+}
+
+int runDaemon(const RunOptions& opts) {
+  std::optional<daemon::DaemonConfig> config;
+  daemon::ApiConfig api;
   try {
-    config = daemon::loadDaemonConfig(opts.config);
+    if (!opts.config.empty()) {
+      config = daemon::loadDaemonConfig(opts.config);
+      api = config->api;
+    }
     if (!opts.listen.empty()) {
-      config.api = daemon::parseListenAddress(opts.listen, config.api);
-      daemon::checkApiSecurity(config.api);
+      api = daemon::parseListenAddress(opts.listen, api);
+      daemon::checkApiSecurity(api);
     }
   } catch (const std::exception& e) {
     std::cerr << "laserbt run: " << e.what() << "\n";
@@ -54,29 +122,29 @@ int runDaemon(const RunOptions& opts) {
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
+  const bool simulated = !config || (config->camera && config->camera->source == "sim");
+  if (simulated) {
+    try {
+      return runSimulated(config, api, stop_signals);
+    } catch (const std::exception& e) {
+      std::cerr << "laserbt run: error: " << e.what() << "\n";
+      return 2;
+    }
+  }
   SteadyClock clock;
   try {
-    daemon::DeviceSet devices = daemon::DeviceSources().create(config, clock);
+    daemon::DaemonConfig& cfg = *config;
+    cfg.api = api;
+    daemon::DeviceSet devices = daemon::DeviceSources().create(cfg, clock);
     daemon::DaemonOptions options;
     options.log_stream = &std::cerr;
-    options.layout_validator = [](const std::filesystem::path& file) -> std::vector<std::string> {
-      try {
-        perception::loadKeyboardLayout(file.string());
-      } catch (const std::exception& e) {
-        return {e.what()};
-      }
-      return {};
-    };
     daemon::Daemon d(
-        config, std::move(devices), clock, [](daemon::RobotContext&) { return makeRegistry(); },
+        cfg, std::move(devices), clock, [](daemon::RobotContext& context) { return makeRegistry(&context); },
         std::move(options));
     d.startThreads();
     std::optional<daemon::ControlServer> server;
-    if (config.api.enabled) server.emplace(d, config.api);
-    int signal_number = 0;
-    sigwait(&stop_signals, &signal_number);
-    d.logger().info(std::string("received ") + (signal_number == SIGINT ? "SIGINT" : "SIGTERM") +
-                    "; shutting down");
+    if (cfg.api.enabled) server.emplace(d, cfg.api);
+    waitForStopSignal(stop_signals, d);
     server.reset();
     d.shutdown();
   } catch (const std::exception& e) {
@@ -91,7 +159,9 @@ int runDaemon(const RunOptions& opts) {
 void addRunCommand(CLI::App& app, CommandResult& result) {
   auto opts = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand("run", "the runtime daemon with its HTTP/JSON control API");
-  cmd->add_option("--config", opts->config, "daemon config file (apps/daemon/README.md)");
+  cmd->add_option("--config", opts->config,
+                  "daemon config file (apps/daemon/README.md); without it: the built-in "
+                  "simulated world with trees/laser_interface.xml");
   cmd->add_option("--listen", opts->listen,
                   "control API address HOST:PORT (default 127.0.0.1:7411; port 0 = any free)");
   cmd->callback([opts, &result] { result.exit_code = runDaemon(*opts); });

@@ -23,5 +23,7 @@ void addRenderCommand(CLI::App& app, CommandResult& result);
 void addEvalDetectorCommand(CLI::App& app, CommandResult& result);
 void addCalibrateCommand(CLI::App& app, CommandResult& result);
 void addRunCommand(CLI::App& app, CommandResult& result);
+void addDemoCommand(CLI::App& app, CommandResult& result);
+void addTestTreeCommand(CLI::App& app, CommandResult& result);
 
 }  // namespace laserbt::apps

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   laserbt::apps::addEvalDetectorCommand(app, result);
   laserbt::apps::addCalibrateCommand(app, result);
   laserbt::apps::addRunCommand(app, result);
+  laserbt::apps::addDemoCommand(app, result);
+  laserbt::apps::addTestTreeCommand(app, result);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libopencv-dev libopencv-contrib-dev libpcl-dev libompl-dev libfcl-dev liboctomap-dev
   liburdfdom-dev libcpp-httplib-dev
   libxml2-utils
+  python3-matplotlib
 )
 
 missing=()

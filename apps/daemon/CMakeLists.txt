@@ -26,6 +26,9 @@ target_link_libraries(laserbt_daemon
   PUBLIC
     laserbt::core
     laserbt::bt
+    laserbt::laser_nodes
+    laserbt::motion
+    laserbt::perception
     laserbt::drivers
   PRIVATE
     laserbt::build_options

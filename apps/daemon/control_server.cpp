@@ -96,6 +96,12 @@ std::string statusToJson(const DaemonStatus& s) {
       {"errors", errors},
       {"reload", {{"ok", s.last_reload_ok}, {"diagnostics", s.last_reload_diagnostics}}},
       {"layout_version", s.layout_version},
+      {"active", s.active.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.active)},
+      {"latency_ms",
+       {{"samples", s.latency.samples},
+        {"last", s.latency.last_ms},
+        {"mean", s.latency.mean_ms},
+        {"max", s.latency.max_ms}}},
   };
   return body.dump();
 }

@@ -3,6 +3,8 @@
 #include <tinyxml2.h>
 #include <nlohmann/json.hpp>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -17,6 +19,8 @@
 
 #include "bt_nodes/tree.h"
 #include "bt_nodes/xml_loader.h"
+#include "motion/reference_scene.h"
+#include "motion/twist_controller.h"
 
 namespace laserbt::daemon {
 
@@ -68,13 +72,26 @@ struct WatchedFile {
   }
 };
 
-std::vector<std::string> checkWellFormedXml(const std::filesystem::path& file) {
-  tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(file.string().c_str()) != tinyxml2::XML_SUCCESS) {
-    return {file.string() + ":" + std::to_string(doc.ErrorLineNum()) +
-            ": error: malformed XML: " + doc.ErrorStr()};
+/// Loads a keyboard layout; on failure `problems` gets the "FILE:LINE: error: ..." line.
+std::shared_ptr<const perception::KeyboardLayout> loadLayout(const std::filesystem::path& file,
+                                                             std::vector<std::string>& problems) {
+  try {
+    return std::make_shared<const perception::KeyboardLayout>(
+        perception::loadKeyboardLayout(file.string()));
+  } catch (const std::exception& e) {
+    problems.push_back(e.what());
+    return nullptr;
   }
-  return {};
+}
+
+/// The deepest RUNNING action node: what the robot is doing now, for logs and plots.
+std::string activeAction(const bt::Tree& tree) {
+  const bt::TreeNode* found = nullptr;
+  for (const bt::TreeNode* n : tree.nodes()) {
+    if (n->kind() == bt::NodeKind::Action && n->status() == bt::NodeStatus::Running) found = n;
+  }
+  if (!found) return {};
+  return found->name().empty() ? found->registrationId() : found->name();
 }
 
 std::vector<std::string> diagnosticLines(const bt::ValidationReport& report) {
@@ -84,6 +101,13 @@ std::vector<std::string> diagnosticLines(const bt::ValidationReport& report) {
 }
 
 }  // namespace
+
+RobotSetup referenceRobotSetup() {
+  RobotSetup setup;
+  setup.boxes = motion::referenceSceneBoxes();
+  setup.named_poses["home"] = motion::referenceHomeConfiguration(setup.model);
+  return setup;
+}
 
 struct Daemon::Impl final : RobotContext {
   Impl(DaemonConfig cfg, DeviceSet dev, const Clock& c, DaemonOptions opts)
@@ -95,9 +119,20 @@ struct Daemon::Impl final : RobotContext {
     if (!devices.camera) throw std::invalid_argument("the daemon needs a camera (none given)");
     if (!devices.arm) throw std::invalid_argument("the daemon needs an arm (none given)");
     if (!options.processor) options.processor = std::make_unique<StampOnlyProcessor>();
-    if (!options.layout_validator) options.layout_validator = checkWellFormedXml;
+    if (!options.robot) options.robot = referenceRobotSetup();
     arm_info = devices.arm->info();
+    if (static_cast<int>(arm_info.joint_names.size()) != motion::kArmDof) {
+      throw std::invalid_argument("the arm '" + arm_info.name + "' has " +
+                                  std::to_string(arm_info.joint_names.size()) +
+                                  " joints; the robot model has " +
+                                  std::to_string(motion::kArmDof));
+    }
+    twist_world = makeCollisionWorld();
+    twist = std::make_unique<motion::TwistController>(robot().model, twist_world.get(),
+                                                      robot().motion.twist);
   }
+
+  const RobotSetup& robot() const { return *options.robot; }
 
   // ---- RobotContext ----
   perception::SpotObservation latestObservation() const override {
@@ -106,13 +141,94 @@ struct Daemon::Impl final : RobotContext {
   }
   void commandJointVelocity(const std::vector<double>& velocity) override {
     std::lock_guard lock(state_mutex);
+    if (!have_command || command_kind != CommandKind::kJointVelocity) noteLatencyLocked();
     command_velocity = velocity;
+    command_kind = CommandKind::kJointVelocity;
     command_stamp = clock_.now();
     have_command = true;
   }
+
+  /// A command started or stopped: how long after the acquisition of the frame that caused it
+  /// (the newest one). Each frame counts once. Caller holds state_mutex.
+  void noteLatencyLocked() {
+    perception::SpotObservation obs;
+    {
+      std::lock_guard lock(obs_mutex);
+      obs = observation;
+    }
+    if (obs.sequence == 0 || obs.sequence == latency_sequence) return;
+    latency_sequence = obs.sequence;
+    const double ms = toSeconds(clock_.now() - obs.stamp) * 1e3;
+    DaemonStatus::Latency& l = latency;
+    ++l.samples;
+    l.last_ms = ms;
+    l.mean_ms += (ms - l.mean_ms) / static_cast<double>(l.samples);
+    l.max_ms = std::max(l.max_ms, ms);
+  }
+  void commandTwist(const motion::TwistCommand& command) override {
+    std::lock_guard lock(state_mutex);
+    if (!have_command || command_kind != CommandKind::kTwist) noteLatencyLocked();
+    twist_command = command;
+    command_kind = CommandKind::kTwist;
+    command_stamp = clock_.now();
+    have_command = true;
+  }
+  /// Stops the arm here, on the caller's thread, rather than at the next control step: a node
+  /// that clears its jog and then sends a trajectory must not have the trajectory stopped by a
+  /// late stop of the jog.
   void clearCommand() override {
     std::lock_guard lock(state_mutex);
+    if (have_command) noteLatencyLocked();
     have_command = false;
+    if (commanding) {
+      commanding = false;
+      twist_active = false;
+      devices.arm->stop();
+    }
+  }
+  std::shared_ptr<const perception::KeyboardLayout> keyboardLayout() const override {
+    std::lock_guard lock(obs_mutex);
+    return layout;
+  }
+  const motion::RobotModel& robotModel() const override { return robot().model; }
+  const motion::MotionConfig& motionConfig() const override { return robot().motion; }
+  std::unique_ptr<motion::CollisionWorld> makeCollisionWorld() const override {
+    auto world = std::make_unique<motion::CollisionWorld>(robot().model, robot().motion.collision);
+    for (const motion::CollisionBox& box : robot().boxes) world->addBox(box);
+    return world;
+  }
+  std::optional<motion::JointVector> namedPose(const std::string& name) const override {
+    const auto it = robot().named_poses.find(name);
+    if (it == robot().named_poses.end()) return std::nullopt;
+    return it->second;
+  }
+  std::vector<std::string> namedPoseNames() const override {
+    std::vector<std::string> names;
+    for (const auto& [name, q] : robot().named_poses) names.push_back(name);
+    return names;
+  }
+  double speedScale() const override { return speed_scale.load(); }
+  void setSpeedScale(double scale) override {
+    if (!(scale > 0.0 && scale <= 1.0)) {
+      throw std::invalid_argument("speed scale " + std::to_string(scale) + " is not in (0, 1]");
+    }
+    speed_scale.store(scale);
+  }
+  void announceTarget(const std::optional<Eigen::Vector3d>& p_BaseTarget) override {
+    std::lock_guard lock(state_mutex);
+    target = p_BaseTarget;
+  }
+  void reportFailure(const std::string& kind, const std::string& node_path,
+                     const std::string& message) override {
+    std::lock_guard lock(state_mutex);
+    have_command = false;
+    if (commanding) {
+      commanding = false;
+      devices.arm->stop();
+    }
+    recordErrorLocked(kind, node_path, message);
+    log.error(kind + " failure in " + node_path + ": " + message);
+    if (devices.feedback) devices.feedback->beep(drivers::BeepKind::kError);
   }
   drivers::Arm& arm() override { return *devices.arm; }
   drivers::Gripper* gripper() override { return devices.gripper.get(); }
@@ -221,7 +337,12 @@ struct Daemon::Impl final : RobotContext {
     }
     if (layout_watch.changed()) {
       layout_watch.remember();
-      const auto problems = options.layout_validator(layout_watch.path);
+      std::vector<std::string> problems;
+      auto next = loadLayout(layout_watch.path, problems);
+      if (next) {
+        std::lock_guard lock(obs_mutex);
+        layout = std::move(next);
+      }
       std::lock_guard lock(state_mutex);
       if (problems.empty()) {
         ++layout_version;
@@ -253,17 +374,48 @@ struct Daemon::Impl final : RobotContext {
       line["spot"] = nullptr;
     }
     line["joints"] = {{"position", joint_sample.position}, {"velocity", joint_sample.velocity}};
+    if (joint_sample.position.size() == static_cast<std::size_t>(motion::kArmDof) &&
+        joint_sample.velocity.size() == static_cast<std::size_t>(motion::kArmDof)) {
+      const motion::JointVector q = Eigen::Map<const motion::JointVector>(joint_sample.position.data());
+      const motion::JointVector qd =
+          Eigen::Map<const motion::JointVector>(joint_sample.velocity.data());
+      Eigen::Isometry3d X_BaseTool;
+      motion::Jacobian J;
+      robot().model.toolPoseAndJacobian(q, X_BaseTool, J);
+      const Eigen::Vector3d p = X_BaseTool.translation();
+      const Eigen::Vector3d ypr = X_BaseTool.rotation().eulerAngles(2, 1, 0);
+      const Eigen::Matrix<double, 6, 1> v = J * qd;
+      line["tool"] = {{"position", {p.x(), p.y(), p.z()}},
+                      {"rpy", {ypr[2], ypr[1], ypr[0]}},
+                      {"linear_velocity", {v[0], v[1], v[2]}},
+                      {"angular_velocity", {v[3], v[4], v[5]}}};
+    } else {
+      line["tool"] = nullptr;
+    }
     if (gripper_sample) {
       line["gripper"] = {{"position", gripper_sample->position},
-                         {"effort", gripper_sample->effort}};
+                         {"effort", gripper_sample->effort},
+                         {"holding", gripper_sample->holding}};
     } else {
       line["gripper"] = nullptr;
     }
     {
       std::lock_guard lock(state_mutex);
       line["mode"] = toString(mode);
-      if (commanding) {
-        line["command"] = {{"joint_velocity", command_velocity}};
+      if (target) {
+        line["target"] = {target->x(), target->y(), target->z()};
+      } else {
+        line["target"] = nullptr;
+      }
+      line["active"] = active.empty() ? nlohmann::json(nullptr) : nlohmann::json(active);
+      if (commanding && command_kind == CommandKind::kTwist) {
+        line["command"] = {{"kind", "twist"},
+                           {"linear", {twist_command.linear.x(), twist_command.linear.y(),
+                                       twist_command.linear.z()}},
+                           {"angular", {twist_command.angular.x(), twist_command.angular.y(),
+                                        twist_command.angular.z()}}};
+      } else if (commanding) {
+        line["command"] = {{"kind", "joint_velocity"}, {"joint_velocity", command_velocity}};
       } else {
         line["command"] = nullptr;
       }
@@ -271,25 +423,70 @@ struct Daemon::Impl final : RobotContext {
     run_log << line.dump() << '\n' << std::flush;
   }
 
-  void loop(Duration period, void (Daemon::*step)(), Daemon& owner) {
+  /// Calls `step` every `period`; with `on_observation`, also as soon as the camera published a
+  /// new observation (the tree acts on a frame without waiting for its next period).
+  void loop(Duration period, const std::function<void()>& step, bool on_observation = false) {
     Timestamp next = clock_.now();
     while (!stopping.load()) {
-      (owner.*step)();
+      if (on_observation) observation_ready.store(false);
+      step();
       next += period;
       const Timestamp now = clock_.now();
       if (next + 5 * period < now) next = now;  // overrun: skip missed steps, do not burst
-      waitUntil(next);
+      waitUntil(next, on_observation ? &observation_ready : nullptr);
     }
   }
 
-  void waitUntil(Timestamp deadline) {
+  /// The camera thread: blocks in grab() on cameras that block, polls every 2 ms otherwise.
+  void cameraLoop(Daemon& owner) {
+    while (!stopping.load()) {
+      if (!owner.stepCamera(std::chrono::milliseconds(100))) {
+        waitUntil(clock_.now() + std::chrono::milliseconds(2));
+      }
+    }
+  }
+
+  void waitUntil(Timestamp deadline, const std::atomic<bool>* early = nullptr) {
     std::unique_lock lock(wake_mutex);
     while (!stopping.load()) {
+      if (early && early->load()) return;
       const Duration remaining = deadline - clock_.now();
       if (remaining <= Duration::zero()) return;
       // Capped so that a simulated clock advanced by someone else is noticed soon.
-      wake.wait_for(lock, std::min<Duration>(remaining, std::chrono::milliseconds(5)));
+      wake.wait_for(lock, std::min<Duration>(remaining, std::chrono::milliseconds(
+                                                            early ? 1 : 5)));
     }
+  }
+
+  /// One twist-controller step on the measured joints. Caller holds state_mutex.
+  void twistVelocityLocked(Timestamp now, std::vector<double>& out) {
+      Impl& d = *this;
+    if (!d.twist_active) {
+      motion::JointVector v = motion::JointVector::Zero();
+      for (int i = 0; i < motion::kArmDof && i < static_cast<int>(d.joint_scratch.velocity.size());
+           ++i) {
+        v[i] = d.joint_scratch.velocity[static_cast<std::size_t>(i)];
+      }
+      d.twist->reset(v);
+      d.twist_active = true;
+      d.twist_stamp = Timestamp{-1};
+    }
+    if (d.twist_stamp != d.command_stamp) {
+      motion::TwistCommand scaled = d.twist_command;
+      const double k = d.speed_scale.load();
+      scaled.linear *= k;
+      scaled.angular *= k;
+      scaled.stamp = d.command_stamp;
+      d.twist->setCommand(scaled);
+      d.twist_stamp = d.command_stamp;
+    }
+    motion::JointVector q = motion::JointVector::Zero();
+    for (int i = 0; i < motion::kArmDof && i < static_cast<int>(d.joint_scratch.position.size());
+         ++i) {
+      q[i] = d.joint_scratch.position[static_cast<std::size_t>(i)];
+    }
+    const motion::TwistStepResult r = d.twist->step(now, q);
+    for (int i = 0; i < motion::kArmDof; ++i) out[static_cast<std::size_t>(i)] = r.velocity[i];
   }
 
   DaemonConfig config;
@@ -312,8 +509,15 @@ struct Daemon::Impl final : RobotContext {
 
   mutable std::mutex state_mutex;  // mode, the command, faults
   DaemonMode mode = DaemonMode::kIdle;
+  enum class CommandKind { kJointVelocity, kTwist };
   bool have_command = false;
+  CommandKind command_kind = CommandKind::kJointVelocity;
   std::vector<double> command_velocity;
+  motion::TwistCommand twist_command;
+  std::optional<Eigen::Vector3d> target;
+  std::string active;  // activeAction() after the last tick
+  DaemonStatus::Latency latency;
+  std::uint64_t latency_sequence = 0;
   Timestamp command_stamp{0};
   bool commanding = false;  // the control loop is sending velocity commands to the arm
   bool halt_requested = false;
@@ -325,6 +529,7 @@ struct Daemon::Impl final : RobotContext {
 
   mutable std::mutex obs_mutex;  // camera -> everyone
   perception::SpotObservation observation;
+  std::shared_ptr<const perception::KeyboardLayout> layout;
   std::uint64_t frames = 0;
   std::optional<Timestamp> last_frame_arrival;
   bool have_sequence = false;
@@ -336,6 +541,12 @@ struct Daemon::Impl final : RobotContext {
   drivers::JointState joint_scratch;              // control thread only
   drivers::JointVelocityCommand command_scratch;  // control thread only
   Timestamp next_run_log{0};
+  std::atomic<double> speed_scale{1.0};
+  std::unique_ptr<motion::CollisionWorld> twist_world;  // control thread only
+  std::unique_ptr<motion::TwistController> twist;       // control thread only
+  bool twist_active = false;                            // under state_mutex
+  Timestamp twist_stamp{0};                             // control thread only
+  std::atomic<bool> observation_ready{false};  // camera -> tree thread: tick now
 
   std::atomic<bool> stopping{false};
   std::mutex wake_mutex;
@@ -350,7 +561,8 @@ Daemon::Daemon(DaemonConfig config, DeviceSet devices, const Clock& clock,
   Impl& d = *impl_;
   d.registry = std::make_unique<bt::NodeRegistry>(make_registry(d));
   if (!d.config.keyboard_layout.empty()) {
-    const auto problems = d.options.layout_validator(d.config.keyboard_layout);
+    std::vector<std::string> problems;
+    d.layout = loadLayout(d.config.keyboard_layout, problems);
     if (!problems.empty()) {
       std::string text = "invalid keyboard layout:";
       for (const auto& p : problems) text += "\n" + p;
@@ -381,20 +593,25 @@ Daemon::~Daemon() {
   impl_->devices.arm->stop();
 }
 
-void Daemon::stepCamera() {
+bool Daemon::stepCamera(Duration wait) {
   Impl& d = *impl_;
-  std::optional<drivers::RgbdFrame> frame = d.devices.camera->grab(Duration::zero());
-  if (!frame) return;
+  std::optional<drivers::RgbdFrame> frame = d.devices.camera->grab(wait);
+  if (!frame) return false;
   const bool is_new = !d.have_sequence || frame->sequence != d.last_sequence;
-  if (!is_new) return;  // a frozen camera repeating its last frame is not a new frame
+  if (!is_new) return false;  // a frozen camera repeating its last frame is not a new frame
   d.have_sequence = true;
   d.last_sequence = frame->sequence;
   const perception::SpotObservation obs = d.options.processor->process(*frame);
   const Timestamp arrival = d.clock_.now();
-  std::lock_guard lock(d.obs_mutex);
-  d.observation = obs;
-  d.last_frame_arrival = arrival;
-  ++d.frames;
+  {
+    std::lock_guard lock(d.obs_mutex);
+    d.observation = obs;
+    d.last_frame_arrival = arrival;
+    ++d.frames;
+  }
+  d.observation_ready.store(true);
+  d.wake.notify_all();
+  return true;
 }
 
 void Daemon::stepTree() {
@@ -414,6 +631,11 @@ void Daemon::stepTree() {
   try {
     const bt::NodeStatus result = d.tree->tickOnce();
     ++d.ticks;
+    std::string active = activeAction(*d.tree);
+    {
+      std::lock_guard lock(d.state_mutex);
+      if (active != d.active) d.active = std::move(active);
+    }
     if (bt::isCompleted(result)) {
       d.last_result = result;
       d.tree->haltTree();  // back to IDLE so a later start begins from the root
@@ -440,6 +662,7 @@ void Daemon::stepTree() {
 void Daemon::stepControl() {
   Impl& d = *impl_;
   const Timestamp now = d.clock_.now();
+  d.devices.arm->readState(d.joint_scratch);  // the twist controller needs the measured joints
   const drivers::Fault arm_fault = d.devices.arm->fault();
   std::optional<Timestamp> last_frame;
   {
@@ -465,7 +688,13 @@ void Daemon::stepControl() {
     const bool fresh = d.have_command && now - d.command_stamp <= d.config.rates.command_timeout;
     if (d.mode == DaemonMode::kRunning && fresh) {
       drivers::JointVelocityCommand& cmd = d.command_scratch;  // reuses its storage
-      cmd.velocity = d.command_velocity;
+      if (d.command_kind == Impl::CommandKind::kTwist) {
+        cmd.velocity.resize(motion::kArmDof);
+        d.twistVelocityLocked(now, cmd.velocity);
+      } else {
+        cmd.velocity = d.command_velocity;
+        d.twist_active = false;
+      }
       cmd.stamp = now;
       // The arm's own watchdog ends the motion when the tree's command would expire, even if
       // this loop stalls.
@@ -482,7 +711,9 @@ void Daemon::stepControl() {
     } else if (d.commanding) {
       d.commanding = false;
       d.have_command = false;
-      d.devices.arm->stop();
+      d.twist_active = false;
+      // Only a velocity motion is ours to stop: a trajectory sent since belongs to its node.
+      if (d.devices.arm->activity() != drivers::ArmActivity::kTrajectory) d.devices.arm->stop();
       if (d.mode == DaemonMode::kRunning) d.log.info("velocity command expired; arm stopped");
     }
     halt_tree = d.halt_requested;
@@ -496,7 +727,6 @@ void Daemon::stepControl() {
     }
     if (halt_now) d.haltTreeLocked();
   }
-  d.devices.arm->readState(d.joint_scratch);
   std::optional<drivers::GripperState> grip;
   if (d.devices.gripper) grip = d.devices.gripper->state();
   {
@@ -511,13 +741,12 @@ void Daemon::startThreads() {
   Impl& d = *impl_;
   if (!d.threads.empty()) return;
   d.stopping = false;
-  const double camera_hz = std::max(1.0, 2.0 * d.devices.camera->info().frame_rate_hz);
-  d.threads.emplace_back(
-      [&d, this, camera_hz] { d.loop(fromSeconds(1.0 / camera_hz), &Daemon::stepCamera, *this); });
-  d.threads.emplace_back(
-      [&d, this] { d.loop(fromSeconds(1.0 / d.config.rates.tree_hz), &Daemon::stepTree, *this); });
+  d.threads.emplace_back([&d, this] { d.cameraLoop(*this); });
   d.threads.emplace_back([&d, this] {
-    d.loop(fromSeconds(1.0 / d.config.rates.control_hz), &Daemon::stepControl, *this);
+    d.loop(fromSeconds(1.0 / d.config.rates.tree_hz), [this] { stepTree(); }, true);
+  });
+  d.threads.emplace_back([&d, this] {
+    d.loop(fromSeconds(1.0 / d.config.rates.control_hz), [this] { stepControl(); });
   });
   d.log.info("threads started: tree " + std::to_string(d.config.rates.tree_hz) + " Hz, control " +
              std::to_string(d.config.rates.control_hz) + " Hz");
@@ -675,6 +904,8 @@ DaemonStatus Daemon::status() const {
     s.last_reload_ok = d.last_reload_ok;
     s.last_reload_diagnostics = d.last_reload_diagnostics;
     s.layout_version = d.layout_version;
+    s.active = d.active;
+    s.latency = d.latency;
   }
   {
     std::lock_guard lock(d.obs_mutex);

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <ostream>
@@ -22,30 +23,30 @@
 #include "apps/daemon/devices.h"
 #include "apps/daemon/frame_processor.h"
 #include "apps/daemon/logger.h"
+#include "bt_nodes/laser/robot_context.h"
 #include "bt_nodes/node_registry.h"
 #include "bt_nodes/status.h"
 #include "core/clock.h"
 #include "drivers/types.h"
+#include "motion/collision_world.h"
+#include "motion/motion_config.h"
+#include "motion/robot_model.h"
 #include "perception/spot_observation.h"
 
 namespace laserbt::daemon {
 
-/// What a tree's domain nodes may use of the daemon. Thread-safe.
-class RobotContext {
- public:
-  virtual ~RobotContext() = default;
-  /// The newest observation from the camera thread (status kNoSpot, stamp 0 before any frame).
-  virtual perception::SpotObservation latestObservation() const = 0;
-  /// Sets the joint velocity the control loop sends to the arm [rad/s or m/s, arm joint order],
-  /// stamped now. It must be refreshed within RateConfig::command_timeout or the arm stops.
-  virtual void commandJointVelocity(const std::vector<double>& velocity) = 0;
-  /// Drops the velocity command; the control loop stops the arm at its next step.
-  virtual void clearCommand() = 0;
-  virtual drivers::Arm& arm() = 0;
-  virtual drivers::Gripper* gripper() = 0;    ///< null when none is configured
-  virtual drivers::Feedback* feedback() = 0;  ///< null when none is configured
-  virtual const Clock& clock() const = 0;
+/// What a tree's domain nodes may use of the daemon (bt_nodes/laser/robot_context.h).
+using RobotContext = laser::RobotContext;
+
+/// The robot as the motion layer sees it: model, tunables, static obstacles, named poses.
+struct RobotSetup {
+  motion::RobotModel model = motion::RobotModel::reference();
+  motion::MotionConfig motion;
+  std::vector<motion::CollisionBox> boxes;  ///< static obstacles [base_link]
+  std::map<std::string, motion::JointVector> named_poses;  ///< e.g. "home" [rad]
 };
+/// The reference arm on the reference table (motion/reference_scene.h), "home" its ready pose.
+RobotSetup referenceRobotSetup();
 
 enum class DaemonMode {
   kIdle,      ///< tree loaded, not ticking
@@ -91,6 +92,15 @@ struct DaemonStatus {
   bool last_reload_ok = true;
   std::vector<std::string> last_reload_diagnostics;  ///< "FILE:LINE: error: ..." lines
   std::uint64_t layout_version = 0;                  ///< increments on every accepted layout reload
+  std::string active;  ///< name (or ID) of the running action node, empty when none
+  /// Frame-to-command latency: from the acquisition stamp of the newest frame to the moment a
+  /// command started or stopped because of it (daemon clock) [ms].
+  struct Latency {
+    std::uint64_t samples = 0;
+    double last_ms = 0.0;
+    double mean_ms = 0.0;
+    double max_ms = 0.0;
+  } latency;
 };
 
 /// Outcome of a control command (start, stop, load a tree, ...).
@@ -105,11 +115,10 @@ struct DaemonOptions {
   LoggerParams logger;
   /// Folders trees may <include> from, besides the tree file's own folder.
   std::vector<std::filesystem::path> include_roots;
-  /// Checks a keyboard layout file; returns "FILE:LINE: error: ..." lines, empty when valid.
-  /// Default: the file must be well-formed XML.
-  std::function<std::vector<std::string>(const std::filesystem::path&)> layout_validator;
   /// Turns frames into observations; null: StampOnlyProcessor.
   std::unique_ptr<FrameProcessor> processor;
+  /// The robot for the motion nodes and the twist control loop; empty: referenceRobotSetup().
+  std::optional<RobotSetup> robot;
 };
 
 class Daemon {
@@ -128,8 +137,10 @@ class Daemon {
   Daemon& operator=(const Daemon&) = delete;
 
   // ---- the loops, one step each ----
-  /// Grabs the newest frame (if any), processes it, publishes the observation.
-  void stepCamera();
+  /// Grabs the newest frame (if any), processes it, publishes the observation. True when a new
+  /// observation was published (the tree thread then ticks at once, not at its next period).
+  /// `wait`: how long grab() may block for a frame.
+  bool stepCamera(Duration wait = Duration::zero());
   /// Polls the watched files (every reload_poll), then ticks the tree once when running.
   void stepTree();
   /// Supervises faults (arm, camera timeout), forwards or stops the velocity command, samples the

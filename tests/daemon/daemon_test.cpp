@@ -268,18 +268,28 @@ TEST_F(DaemonTest, ConfigMainTreeAppliesToTheConfiguredFileOnly) {
 
 TEST_F(DaemonTest, LayoutReloadReportsInvalidFile) {
   const auto layout = dir_ / "layout.xml";
-  writeFile(layout, "<keyboard/>\n");
+  const std::string one_button =
+      "<keyboard name=\"k\">\n  <pose x=\"0.45\" y=\"0.5\" z=\"0\"/>\n"
+      "  <button name=\"a\" x=\"0\" y=\"0\" width=\"0.1\" height=\"0.1\"/>\n</keyboard>\n";
+  writeFile(layout, one_button);
   make(kSleepTree, "", "", "  <keyboard_layout file=\"" + layout.string() + "\"/>\n");
-  writeFile(layout, "<keyboard>\n  <button\n</keyboard>\n", 5);
+  ASSERT_NE(daemon_->context().keyboardLayout(), nullptr);
+  EXPECT_NE(daemon_->context().keyboardLayout()->find("a"), nullptr);
+  // Well-formed XML, but a button without its centre.
+  writeFile(layout, "<keyboard name=\"k\">\n  <pose x=\"0\" y=\"0\" z=\"0\"/>\n  <button name=\"b\"/>\n</keyboard>\n", 5);
   run(600ms);
   DaemonStatus s = daemon_->status();
   EXPECT_FALSE(s.last_reload_ok);
   ASSERT_FALSE(s.last_reload_diagnostics.empty());
   EXPECT_EQ(s.last_reload_diagnostics.front().rfind(layout.string() + ":", 0), 0u);
   EXPECT_EQ(s.layout_version, 0u);
-  writeFile(layout, "<keyboard>\n  <button name=\"a\"/>\n</keyboard>\n", 10);
+  EXPECT_NE(daemon_->context().keyboardLayout()->find("a"), nullptr);  // the old one is kept
+  std::string renamed = one_button;
+  renamed.replace(renamed.find("name=\"a\""), 8, "name=\"c\"");
+  writeFile(layout, renamed, 10);
   run(600ms);
   EXPECT_EQ(daemon_->status().layout_version, 1u);
+  EXPECT_NE(daemon_->context().keyboardLayout()->find("c"), nullptr);
 }
 
 TEST_F(DaemonTest, RunLogHasOneJsonLinePerPeriod) {

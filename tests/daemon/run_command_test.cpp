@@ -135,11 +135,24 @@ TEST(RunCommandTest, SigtermStopsArmAndExitsZero) { expectCleanExitOn(SIGTERM, "
 
 TEST(RunCommandTest, SigintStopsArmAndExitsZero) { expectCleanExitOn(SIGINT, "SIGINT"); }
 
-TEST(RunCommandTest, WithoutConfigExplainsAndFails) {
-  Child child({LASERBT_BINARY, "run"});
-  EXPECT_EQ(child.waitExit(std::chrono::seconds(5)), 2);
-  EXPECT_NE(child.stderrText().find("the built-in simulated world is not available yet"),
-            std::string::npos)
+TEST(RunCommandTest, WithoutConfigRunsTheSimulatedWorldWithTheShippedTree) {
+  Child child({LASERBT_BINARY, "run", "--listen", "127.0.0.1:0"});
+  const std::string port = child.waitFor(
+      std::regex("control API listening on 127\\.0\\.0\\.1:([0-9]+)"), std::chrono::seconds(20));
+  ASSERT_FALSE(port.empty()) << child.stderrText();
+  httplib::Client client("127.0.0.1", std::stoi(port));
+  client.set_connection_timeout(1, 0);
+  client.set_read_timeout(2, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  auto res = client.Get("/status");
+  ASSERT_TRUE(res);
+  const nlohmann::json status = nlohmann::json::parse(res->body);
+  EXPECT_EQ(status["mode"], "running") << res->body;
+  EXPECT_EQ(status["tree"]["id"], "LaserInterface") << res->body;
+  EXPECT_GT(status["camera"]["frames"].get<int>(), 5) << res->body;  // 30 Hz simulated camera
+  child.signal(SIGTERM);
+  EXPECT_EQ(child.waitExit(std::chrono::seconds(5)), 0) << child.stderrText();
+  EXPECT_NE(child.stderrText().find("daemon stopped; arm stopped"), std::string::npos)
       << child.stderrText();
 }
 
