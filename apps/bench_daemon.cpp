@@ -129,9 +129,19 @@ class TimedPipeline final : public daemon::FrameProcessor {
     perception::SpotObservation obs = pipeline_.process(frame);
     const Timestamp t1 = clock_.now();
     std::lock_guard lock(mutex_);
+    if (obs.present) ++present_;
+    last_point_ = obs.point;
     process_ms_.push_back(toSeconds(t1 - t0) * 1e3);
     published_.push_back({frame.stamp, t1});
     return obs;
+  }
+  std::size_t present() const {
+    std::lock_guard lock(mutex_);
+    return present_;
+  }
+  Eigen::Vector3d lastPoint() const {
+    std::lock_guard lock(mutex_);
+    return last_point_;
   }
   std::vector<double> processMs() const {
     std::lock_guard lock(mutex_);
@@ -152,6 +162,8 @@ class TimedPipeline final : public daemon::FrameProcessor {
   mutable std::mutex mutex_;
   std::vector<double> process_ms_;
   std::vector<std::pair<Timestamp, Timestamp>> published_;
+  std::size_t present_ = 0;
+  Eigen::Vector3d last_point_ = Eigen::Vector3d::Zero();
 };
 
 /// A simulated arm on wall time that records when it was told to stop after moving.
@@ -301,8 +313,10 @@ int runLatencyBench(const BenchOptions& options) {
   std::printf("daemon latency, wall clock, %d jog cycles (spot on z_plus 1.5 s, off 0.5 s)\n",
               cycles);
   std::printf("  frame interval               %.1f ms\n", frame_interval_ms);
-  std::printf("  perception per frame         mean %.2f ms, p95 %.2f ms\n", mean(process_ms),
-              percentile(process_ms, 0.95));
+  std::printf("  perception per frame         mean %.2f ms, p95 %.2f ms; spot in %zu of %zu frames\n",
+              mean(process_ms), percentile(process_ms, 0.95), processor_ptr->present(),
+              process_ms.size());
+  for (const auto& e : status.errors) std::printf("  daemon error: %s: %s\n", e.kind.c_str(), e.message.c_str());
   std::printf("  frame -> command (daemon)    mean %.2f ms, max %.2f ms over %llu changes\n",
               status.latency.mean_ms, status.latency.max_ms,
               static_cast<unsigned long long>(status.latency.samples));

@@ -37,6 +37,7 @@ ValidationReport check(xml::Document& doc, const NodeRegistry& registry,
   ValidationReport report;
   report.main_tree = xml::validate(doc, registry, options);
   for (const auto& t : doc.trees) report.tree_ids.push_back(t.id);
+  report.files = doc.files;
   // By file (in the order files were read), then by line.
   auto file_rank = [&](const std::string& f) {
     return std::find(doc.files.begin(), doc.files.end(), f) - doc.files.begin();

@@ -38,6 +38,7 @@ struct ValidationReport {
   std::vector<Diagnostic> diagnostics;
   std::string main_tree;              ///< the tree that would run (empty when unknown)
   std::vector<std::string> tree_ids;  ///< every BehaviorTree found, includes too
+  std::vector<std::string> files;     ///< every file read, the loaded one first, then includes
   bool ok() const;                    ///< no errors (warnings allowed)
   std::string toString() const;       ///< one diagnostic per line
 };

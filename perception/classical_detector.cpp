@@ -221,51 +221,23 @@ class ClassicalDetector final : public SpotDetector {
     }
     const double contrast = peak - base;
     if (contrast < p_.seed_min_contrast) return false;
-    const double level = base + 0.5 * contrast;
 
-    // Connected blob above half the contrast, grown from the peak (4-neighbours).
-    visited_.assign(static_cast<std::size_t>(w) * h, 0);
-    stack_.clear();
-    stack_.push_back((py - y0) * w + (px - x0));
-    visited_[stack_.back()] = 1;
-    double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-    int area = 0, saturated = 0, core_n = 0, touches = 0;
-    double core_white = 0, core_red = 0;
-    while (!stack_.empty()) {
-      const int i = stack_.back();
-      stack_.pop_back();
-      const int x = x0 + i % w, y = y0 + i / w;
-      const cv::Vec3b& c = at(x, y);
-      const double v = light(c);
-      const double wgt = v - level + 1.0;
-      sw += wgt;
-      sx += wgt * x;
-      sy += wgt * y;
-      sxx += wgt * x * x;
-      syy += wgt * y * y;
-      sxy += wgt * x * y;
-      ++area;
-      if (std::min({c[0], c[1], c[2]}) >= 240) ++saturated;
-      if (v >= base + 0.8 * contrast) {
-        core_white += std::min(c[0], c[1]);
-        core_red += c[2] - std::min(c[0], c[1]);
-        ++core_n;
-      }
-      if (x == x0 || x == x1 || y == y0 || y == y1) ++touches;
-      const int nx[4] = {x - 1, x + 1, x, x};
-      const int ny[4] = {y, y, y - 1, y + 1};
-      for (int k = 0; k < 4; ++k) {
-        if (nx[k] < x0 || nx[k] > x1 || ny[k] < y0 || ny[k] > y1) continue;
-        const int j = (ny[k] - y0) * w + (nx[k] - x0);
-        if (visited_[j] != 0) continue;
-        visited_[j] = 1;
-        if (light(at(nx[k], ny[k])) >= level) {
-          stack_.push_back(j);
-        } else {
-          visited_[j] = 2;  // outside the blob, next to it
-        }
-      }
+    // Connected blob above a share of the contrast, grown from the peak (4-neighbours). Half
+    // the contrast is the FWHM region; when that region runs into the window border (a spot on
+    // white paper whose red halo saturates R, so the paper is almost as "light" as the core),
+    // the blob is re-grown at higher levels until it is the core alone.
+    constexpr double kLevels[] = {0.5, 0.75, 0.9};
+    BlobMoments b;
+    double level = 0.0, level_share = 0.0;
+    for (const double share : kLevels) {
+      level_share = share;
+      level = base + share * contrast;
+      growBlob(bgr, light, px, py, x0, y0, x1, y1, level, base + 0.8 * contrast, b);
+      if (b.touches == 0 && std::sqrt(b.area / M_PI) <= p_.max_radius_px) break;
     }
+    const double sw = b.sw, sx = b.sx, sy = b.sy, sxx = b.sxx, syy = b.syy, sxy = b.sxy;
+    const int area = b.area, saturated = b.saturated, core_n = b.core_n, touches = b.touches;
+    const double core_white = b.core_white, core_red = b.core_red;
     const double mx = sx / sw, my = sy / sw;
     const double vxx = sxx / sw - mx * mx, vyy = syy / sw - my * my, vxy = sxy / sw - mx * my;
     const double tr = vxx + vyy, det = vxx * vyy - vxy * vxy;
@@ -285,11 +257,12 @@ class ClassicalDetector final : public SpotDetector {
     f.background_white = bg_white;
     f.background_excess = bg_excess;
     f.chroma_seed = chroma;
+    f.level_share = level_share;
 
     // Ring: pixels between 1 and 3 px outside the blob's radius, not in the blob.
     const double r_in = f.radius_px + 0.5, r_out = f.radius_px + 3.0;
     double ring_excess = 0, ring_r = 0, ring_white = 0;
-    int ring_n = 0;
+    int ring_n = 0, ring_red_sat = 0;
     for (int y = std::max(y0, static_cast<int>(my - r_out));
          y <= std::min(y1, static_cast<int>(my + r_out) + 1); ++y) {
       for (int x = std::max(x0, static_cast<int>(mx - r_out));
@@ -301,6 +274,7 @@ class ClassicalDetector final : public SpotDetector {
         ring_excess += c[2] - std::max(c[0], c[1]);
         ring_r += c[2];
         ring_white += std::min(c[0], c[1]);
+        if (c[2] >= 250 && std::min(c[0], c[1]) < 250) ++ring_red_sat;
         ++ring_n;
       }
     }
@@ -308,8 +282,64 @@ class ClassicalDetector final : public SpotDetector {
       f.halo_excess = ring_excess / ring_n - bg_excess;
       f.halo_red = ring_r / ring_n - bg_r;
       f.halo_white = ring_white / ring_n - bg_white;
+      f.ring_red_saturated = static_cast<double>(ring_red_sat) / ring_n;
     }
     return true;
+  }
+
+  struct BlobMoments {
+    double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    int area = 0, saturated = 0, core_n = 0, touches = 0;
+    double core_white = 0, core_red = 0;
+  };
+
+  // Grows the 4-connected region of `light` >= `level` from (px, py) inside the window and
+  // accumulates its weighted moments. visited_: 1 in the blob, 2 next to it.
+  template <typename Light>
+  void growBlob(const cv::Mat& bgr, const Light& light, int px, int py, int x0, int y0, int x1,
+                int y1, double level, double core_level, BlobMoments& b) {
+    b = BlobMoments{};
+    const int w = x1 - x0 + 1, h = y1 - y0 + 1;
+    auto at = [&](int x, int y) -> const cv::Vec3b& { return bgr.ptr<cv::Vec3b>(y)[x]; };
+    visited_.assign(static_cast<std::size_t>(w) * h, 0);
+    stack_.clear();
+    stack_.push_back((py - y0) * w + (px - x0));
+    visited_[stack_.back()] = 1;
+    while (!stack_.empty()) {
+      const int i = stack_.back();
+      stack_.pop_back();
+      const int x = x0 + i % w, y = y0 + i / w;
+      const cv::Vec3b& c = at(x, y);
+      const double v = light(c);
+      const double wgt = v - level + 1.0;
+      b.sw += wgt;
+      b.sx += wgt * x;
+      b.sy += wgt * y;
+      b.sxx += wgt * x * x;
+      b.syy += wgt * y * y;
+      b.sxy += wgt * x * y;
+      ++b.area;
+      if (std::min({c[0], c[1], c[2]}) >= 240) ++b.saturated;
+      if (v >= core_level) {
+        b.core_white += std::min(c[0], c[1]);
+        b.core_red += c[2] - std::min(c[0], c[1]);
+        ++b.core_n;
+      }
+      if (x == x0 || x == x1 || y == y0 || y == y1) ++b.touches;
+      const int nx[4] = {x - 1, x + 1, x, x};
+      const int ny[4] = {y, y, y - 1, y + 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nx[k] < x0 || nx[k] > x1 || ny[k] < y0 || ny[k] > y1) continue;
+        const int j = (ny[k] - y0) * w + (nx[k] - x0);
+        if (visited_[j] != 0) continue;
+        visited_[j] = 1;
+        if (light(at(nx[k], ny[k])) >= level) {
+          stack_.push_back(j);
+        } else {
+          visited_[j] = 2;
+        }
+      }
+    }
   }
 
   static double median(std::vector<int>& v) {

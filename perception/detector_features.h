@@ -32,6 +32,8 @@ struct SpotFeatures {
   double background_white = 0.0;    ///< local background min(G, B)
   double background_excess = 0.0;   ///< local background R - max(G, B)
   bool chroma_seed = false;         ///< measured on red chroma instead of brightness
+  double level_share = 0.5;         ///< share of the contrast the blob was grown at (0.5..0.9)
+  double ring_red_saturated = 0.0;  ///< share of ring pixels with R saturated, G or B not
   double confidence = 0.0;
 };
 
@@ -54,7 +56,10 @@ inline std::array<double, kClassicalFeatureCount> featureVector(const SpotFeatur
           f.touches_border,
           f.saturated * f.halo_excess / 50.0,
           f.chroma_seed ? 1.0 : 0.0,
-          f.chroma_seed ? f.contrast / 100.0 : 0.0};
+          f.chroma_seed ? f.contrast / 100.0 : 0.0,
+          f.level_share,
+          f.ring_red_saturated,
+          f.ring_red_saturated * f.saturated};
 }
 
 /// Features of the last detect() call of a classical detector (all scored seeds, best first);

@@ -41,7 +41,7 @@ class SpotDetector {
 };
 
 /// Number of features the classical detector scores (see perception/DETECTOR.md).
-inline constexpr std::size_t kClassicalFeatureCount = 18;
+inline constexpr std::size_t kClassicalFeatureCount = 21;
 
 /// One stump of the classical detector's confidence model: adds `below` when feature
 /// `feature` is below `threshold`, `above` otherwise (log-odds units).

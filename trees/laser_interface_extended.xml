@@ -67,7 +67,7 @@
         <StopArm />
       </OnButton>
       <OnButton name="go_home" button="go_home" mode="step" dwell="1.0">
-        <GoToPose name="home" />
+        <GoToPose pose="home" />
       </OnButton>
       <OnButton name="hold" button="hold" mode="step" dwell="1.0">
         <SubTree ID="HoldForCutting" release_button="release" grasp_offset="0;0;-0.03"

@@ -313,14 +313,30 @@ struct Daemon::Impl final : RobotContext {
     return nullptr;
   }
 
+  /// Watches the tree file and every file it includes (as read by the last validation).
+  void watchTreeFiles(const std::filesystem::path& file, const std::vector<std::string>& read) {
+    tree_watch.path = file;
+    tree_watch.remember();  // an invalid file is not retried until it changes again
+    include_watches.clear();
+    for (const std::string& f : read) {
+      if (f == file.lexically_normal().string() || !std::filesystem::exists(f)) continue;
+      include_watches.push_back(WatchedFile{f});
+      include_watches.back().remember();
+    }
+  }
+
   ActionResult loadFileLocked(const std::filesystem::path& file) {
     ActionResult result;
     bt::XmlLoader loader(*registry, loadOptions(file));
-    auto next =
-        buildTree([&] { return loader.validateFile(file); },
-                  [&] { return loader.buildFromFile(file, clock_); }, file.string(), result);
-    tree_watch.path = file;
-    tree_watch.remember();  // an invalid file is not retried until it changes again
+    std::vector<std::string> read;
+    auto next = buildTree(
+        [&] {
+          bt::ValidationReport report = loader.validateFile(file);
+          read = report.files;
+          return report;
+        },
+        [&] { return loader.buildFromFile(file, clock_); }, file.string(), result);
+    watchTreeFiles(file, read);
     if (!next) return result;
     swapTreeLocked(std::move(next), file.string());
     result.message = "tree '" + tree->mainTreeId() + "' loaded";
@@ -331,8 +347,15 @@ struct Daemon::Impl final : RobotContext {
     const Timestamp now = clock_.now();
     if (now < next_poll) return;
     next_poll = now + config.rates.reload_poll;
+    const auto include_changed =
+        std::find_if(include_watches.begin(), include_watches.end(),
+                     [](const WatchedFile& w) { return w.changed(); });
     if (tree_watch.changed()) {
       log.info("tree file " + tree_watch.path.string() + " changed; reloading");
+      loadFileLocked(tree_watch.path);
+    } else if (include_changed != include_watches.end()) {
+      log.info("included file " + include_changed->path.string() + " changed; reloading " +
+               tree_watch.path.string());
       loadFileLocked(tree_watch.path);
     }
     if (layout_watch.changed()) {
@@ -502,6 +525,7 @@ struct Daemon::Impl final : RobotContext {
   mutable std::mutex tree_mutex;  // the tree and the watched files
   std::unique_ptr<bt::Tree> tree;
   WatchedFile tree_watch;
+  std::vector<WatchedFile> include_watches;  // files the tree file includes
   WatchedFile layout_watch;
   Timestamp next_poll{0};
   std::uint64_t ticks = 0;
@@ -573,8 +597,7 @@ Daemon::Daemon(DaemonConfig config, DeviceSet devices, const Clock& clock,
   }
   bt::XmlLoader loader(*d.registry, d.loadOptions(d.config.tree_file));
   d.tree = std::make_unique<bt::Tree>(loader.buildFromFile(d.config.tree_file, clock));
-  d.tree_watch.path = d.config.tree_file;
-  d.tree_watch.remember();
+  d.watchTreeFiles(d.config.tree_file, loader.validateFile(d.config.tree_file).files);
   d.next_poll = clock.now() + d.config.rates.reload_poll;
   if (!d.config.run_log.empty()) {
     d.run_log.open(d.config.run_log, std::ios::app);
@@ -879,6 +902,7 @@ ActionResult Daemon::loadTreeText(const std::string& xml, const std::string& nam
   std::lock_guard tree_lock(d.tree_mutex);
   d.swapTreeLocked(std::move(next), name);
   d.tree_watch = WatchedFile{};
+  d.include_watches.clear();
   result.message = "tree '" + d.tree->mainTreeId() + "' loaded";
   return result;
 }

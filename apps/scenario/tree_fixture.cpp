@@ -10,6 +10,7 @@
 #include "apps/daemon/daemon.h"
 #include "apps/scenario/world_queries.h"
 #include "apps/sim/sim_session.h"
+#include "perception/keyboard_layout.h"
 
 namespace laserbt::apps::scenario {
 namespace {
@@ -52,6 +53,9 @@ struct TreeFixture::Impl {
   std::set<std::string> ran;
   std::map<std::string, Mark> marks;
   std::vector<Measurement> measurements;
+  /// The layout the tree sees: button centres come from it (a caregiver's new button may lie
+  /// beyond the sheet the world prints; the spot then lands on the table where it is).
+  perception::KeyboardLayout layout;
 
   // ---- observation of the world after every control period ----
   void monitor() {
@@ -135,7 +139,11 @@ struct TreeFixture::Impl {
         return objectTop(w.objects(), i) + t.offset;
       }
       case TargetRef::Kind::kButton:
-        return w.description().buttonCenter(t.name) + t.offset;
+        if (!layout.find(t.name)) {
+          throw std::invalid_argument("no button '" + t.name + "' on the keyboard '" +
+                                      layout.name + "'");
+        }
+        return layout.buttonCenterInBase(t.name) + t.offset;
       case TargetRef::Kind::kPoint:
         break;
     }
@@ -167,10 +175,7 @@ struct TreeFixture::Impl {
     }
     switch (s.type) {
       case Type::kPoint: {
-        world::UserTarget target =
-            s.target.kind == TargetRef::Kind::kButton && s.target.offset.isZero()
-                ? world::UserTarget::onButton(s.target.name)
-                : world::UserTarget::toward(resolve(s.target));
+        const world::UserTarget target = world::UserTarget::toward(resolve(s.target));
         turnAndRest(target, s.duration_s);
         const world::LaserHit hit = w.laserHit();
         out.message = hit.spot() ? "spot at (" + fmt(hit.point.x()) + ", " + fmt(hit.point.y()) +
@@ -401,7 +406,16 @@ TreeFixture::TreeFixture(FixtureOptions options) : impl_(std::make_unique<Impl>(
   so.world_file = d.options.world;
   so.tree_file = d.options.tree;
   so.main_tree = d.options.main_tree;
-  so.keyboard_layout = d.options.layout;
+  // No layout given: the one the world prints (as scenario files do), else the paper keyboard.
+  std::filesystem::path layout = d.options.layout;
+  if (layout.empty()) {
+    const std::filesystem::path world_file =
+        d.options.world.empty() ? sim::shippedTreesDirectory() / "worlds/reference_world.xml"
+                                : d.options.world;
+    layout = world::loadWorldFile(world_file.string()).keyboard.layout_path;
+  }
+  if (layout.empty()) layout = sim::shippedTreesDirectory() / "keyboards/paper_keyboard.xml";
+  so.keyboard_layout = layout;
   so.seed = d.options.seed;
   so.run_log = d.options.run_log;
   so.log_stream = d.options.daemon_log;
@@ -409,6 +423,7 @@ TreeFixture::TreeFixture(FixtureOptions options) : impl_(std::make_unique<Impl>(
   Impl* self = impl_.get();
   so.on_step = [self] { self->monitor(); };
   d.session = std::make_unique<sim::SimSession>(std::move(so));
+  d.layout = perception::loadKeyboardLayout(layout.string());
   d.nodes = d.session->daemon().status().nodes;
   d.start = d.session->now();
   d.step_start = d.start;

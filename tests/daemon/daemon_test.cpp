@@ -232,6 +232,41 @@ TEST_F(DaemonTest, HotReloadKeepsOldTreeOnInvalidFileAndSwapsValidOne) {
   expectArmStopsWithin(200ms);  // the old tree's motion was stopped at the swap
 }
 
+TEST_F(DaemonTest, HotReloadFollowsIncludedFiles) {
+  const auto included = dir_ / "sub.xml";
+  writeFile(included, "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Sub\">\n"
+                      "    <Sleep msec=\"100000\"/>\n  </BehaviorTree>\n</root>\n");
+  make("<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n"
+       "  <include path=\"sub.xml\"/>\n"
+       "  <BehaviorTree ID=\"Main\">\n    <SubTree ID=\"Sub\"/>\n  </BehaviorTree>\n</root>\n");
+  ASSERT_TRUE(daemon_->start().ok);
+  run(100ms);
+  ASSERT_NE(node(daemon_->status(), "Main/Sub/Sleep"), nullptr);
+
+  // An invalid include is reported with its own file and line; the running tree is kept.
+  writeFile(included, "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Sub\">\n"
+                      "    <NoSuchNode/>\n  </BehaviorTree>\n</root>\n", 5);
+  run(600ms);
+  DaemonStatus s = daemon_->status();
+  EXPECT_FALSE(s.last_reload_ok);
+  ASSERT_FALSE(s.last_reload_diagnostics.empty());
+  EXPECT_NE(s.last_reload_diagnostics.front().find("sub.xml:3: error:"), std::string::npos)
+      << s.last_reload_diagnostics.front();
+  EXPECT_NE(node(s, "Main/Sub/Sleep"), nullptr);
+  EXPECT_EQ(s.mode, DaemonMode::kRunning);
+
+  // A valid change of the include alone replaces the tree.
+  writeFile(included, "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Sub\">\n"
+                      "    <KeepRunningUntilFailure>\n      <AlwaysSuccess/>\n    </KeepRunningUntilFailure>\n"
+                      "  </BehaviorTree>\n</root>\n", 10);
+  run(600ms);
+  s = daemon_->status();
+  EXPECT_TRUE(s.last_reload_ok);
+  EXPECT_EQ(node(s, "Main/Sub/Sleep"), nullptr);
+  EXPECT_NE(node(s, "Main/Sub/KeepRunningUntilFailure"), nullptr);
+  EXPECT_NE(allLog().find("included file"), std::string::npos);
+}
+
 TEST_F(DaemonTest, LoadTreeTextValidatesFirst) {
   make(kSleepTree);
   const ActionResult bad = daemon_->loadTreeText(

@@ -156,6 +156,21 @@ TEST(RunCommandTest, WithoutConfigRunsTheSimulatedWorldWithTheShippedTree) {
       << child.stderrText();
 }
 
+TEST(RunCommandTest, SimConfigWithAnUnknownParameterNamesIt) {
+  const auto dir = test::testDir();
+  const auto config = dir / "sim.xml";
+  test::writeFile(config, "<laserbt_daemon version=\"1\">\n  <devices>\n"
+                          "    <camera source=\"sim\">\n      <param key=\"colour\" value=\"red\"/>\n"
+                          "    </camera>\n    <arm source=\"sim\"/>\n  </devices>\n"
+                          "  <tree file=\"" LASERBT_TREES_DIR "/laser_interface.xml\"/>\n"
+                          "</laserbt_daemon>\n");
+  Child child({LASERBT_BINARY, "run", "--config", config.string(), "--listen", "127.0.0.1:0"});
+  EXPECT_EQ(child.waitExit(std::chrono::seconds(10)), 2);
+  EXPECT_NE(child.stderrText().find(config.string() + ":3: error: unknown sim parameter 'colour'"),
+            std::string::npos)
+      << child.stderrText();
+}
+
 TEST(RunCommandTest, NonLoopbackListenWithoutTokenIsRefused) {
   const auto dir = test::testDir();
   const auto tree = dir / "tree.xml";

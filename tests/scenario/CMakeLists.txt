@@ -15,7 +15,7 @@ laserbt_scenario_test(scenario_file_test)
 laserbt_scenario_test(junit_test)
 laserbt_scenario_test(tree_fixture_test)
 laserbt_scenario_test(scenario_suite_test)
-# readme_examples_test: added with trees/README.md
+laserbt_scenario_test(readme_examples_test)
 
 if(TARGET laserbt)
   laserbt_scenario_test(test_tree_command_test)

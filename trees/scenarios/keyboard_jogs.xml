@@ -9,7 +9,8 @@
      World: the caregiver bench, whose keyboard carries the paper's ten buttons too. On the
      reference bench the bottle (0.32, 0.22, 0.225 m tall) hides part of the paper keyboard's
      x_minus button from the camera, so a hold there stops whenever the tremor moves the spot
-     behind it - the right behaviour for a spot the camera cannot see, but not a jog test. -->
+     behind it - the right behaviour for a spot the camera cannot see, but not a jog test
+     (see trees/worlds/caregiver_world.xml). -->
 <scenario name="keyboard_jogs" tree="../laser_interface.xml" world="../worlds/caregiver_world.xml"
           seed="5" timeout="120">
   <description>Every paper jog button, held, then left.</description>
@@ -22,9 +23,7 @@
   <point button="x_plus" for="2.0"/>
   <look_away/>
   <expect_moved since="x1" direction="1 0 0" min="0.02" max="0.045"/>
-  <!-- Then from the near side of the table: reached low and close to the base, the arm's
-       elbow stands high between the camera and the keyboard's first row (x_plus, x_minus),
-       so those are tested above, from home. -->
+  <!-- Then from the near side of the table, low. -->
   <point point="0.30 -0.32 0.0" for="3.6"/>
   <look_away/>
   <expect_near point="0.30 -0.32 0.0" axes="xy" tolerance="0.03" settled="true" within="15"/>

@@ -3,8 +3,8 @@
      caregiver keyboard (../keyboards/caregiver_keyboard.xml) and a round loaf of bread that the
      beak gripper (0.08 m opening) can hold for cutting: 0.072 m across. The bottle, the ball and
      the glass stand elsewhere than on the reference bench so that neither the user nor the
-     camera (at y = -0.9, looking across the table) sees any keyboard button behind an object:
-     the reference bench's bottle hides parts of the keyboard from the camera. Used by the
+     camera sees any keyboard button behind an object (the reference bench's bottle and glass
+     hide parts of its keyboard from its camera), and the camera stands higher. Used by the
      scenarios of trees/laser_interface_extended.xml. Schema: drivers/sim/world/README.md. -->
 <world name="caregiver">
   <!-- No initial_joints: the arm starts where the daemon puts it (motion's
@@ -12,8 +12,11 @@
   <robot x="0" y="0" z="0" yaw="0" urdf="../../motion/models/assistive_arm.urdf"/>
   <table x_min="0.0" x_max="0.8" y_min="-0.6" y_max="0.6" top_z="0.0" thickness="0.03"
          floor_below="0.75" material="wood"/>
-  <!-- D435-like on a pole beside the table, aimed at the workspace centre. -->
-  <camera x="0.4" y="-0.9" z="0.9" look_at="0.45 0.0 0.0"
+  <!-- D435-like, high on a pole at the keyboard's side of the table, looking across the
+       keyboard to the workspace: the keyboard lies between the camera and the arm, so the arm
+       never hides a button press (from the reference bench's pole at y = -0.9 the arm stands
+       in front of the keyboard whenever it reaches across the table). -->
+  <camera x="0.45" y="0.95" z="1.3" look_at="0.45 0.1 0.0"
           width="640" height="480" fx="615" fy="615" cx="320" cy="240" rate_hz="30"/>
   <!-- Seated at the far edge, head 0.45 m above the table top, facing -x. -->
   <user head="1.05 0.0 0.45" look_at="0.45 0.0 0.0" tremor="0.003"/>
