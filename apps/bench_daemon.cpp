@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -397,6 +398,8 @@ int runSoakBench(const BenchOptions& options) {
   double rss_warm = 0.0, rss_max = 0.0;
   std::uint64_t restarts = 0;
   std::vector<double> samples;
+  std::map<std::string, int> actions;  // action node -> times it started (sampled every 0.1 s)
+  std::string last_active;
   while (session.now() - start < total) {
     if (session.now() >= next_turn) {
       session.world().user().turnTo(randomTarget(rng, buttons), session.now());
@@ -404,6 +407,10 @@ int runSoakBench(const BenchOptions& options) {
     }
     session.advance(std::chrono::milliseconds(100));
     const daemon::DaemonStatus st = session.daemon().status();
+    if (st.active != last_active) {
+      if (!st.active.empty()) ++actions[st.active];
+      last_active = st.active;
+    }
     if (st.mode != daemon::DaemonMode::kRunning) {  // a fault or the tree ended: go on
       session.daemon().reset();
       session.daemon().start();
@@ -432,6 +439,9 @@ int runSoakBench(const BenchOptions& options) {
               static_cast<unsigned long long>(st.ticks),
               static_cast<unsigned long long>(st.frames),
               static_cast<unsigned long long>(restarts));
+  std::printf("  actions started:");
+  for (const auto& [name, n] : actions) std::printf(" %s %d", name.c_str(), n);
+  std::printf("\n  errors reported: %zu (last 20 kept)\n", st.errors.size());
   std::printf("  resident memory after warm-up %.1f MB, max %.1f MB, end %.1f MB: growth %.2f MB "
               "(limit 5 MB)\n",
               rss_warm, rss_max, rss_end, growth);
@@ -441,7 +451,8 @@ int runSoakBench(const BenchOptions& options) {
                         {"ticks", st.ticks},        {"frames", st.frames},
                         {"restarts", restarts},     {"rss_after_warmup_mb", rss_warm},
                         {"rss_max_mb", rss_max},    {"rss_end_mb", rss_end},
-                        {"rss_growth_mb", growth},  {"rss_samples_mb", samples}};
+                        {"rss_growth_mb", growth},  {"rss_samples_mb", samples},
+                        {"actions", actions}};
     std::cout << j.dump() << "\n";
   }
   return growth <= 5.0 ? 0 : 1;

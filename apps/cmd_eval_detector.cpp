@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -83,6 +84,53 @@ bool readLabels(const std::filesystem::path& path, std::vector<Label>& labels, s
   return true;
 }
 
+// Optional conditions.csv of rendered sets (image, surface, ..., placement, ...): per-image
+// condition names used to break recall and false positives down. Empty when absent or unusable.
+std::map<std::string, std::pair<std::string, std::string>> readConditions(
+    const std::filesystem::path& path) {
+  std::map<std::string, std::pair<std::string, std::string>> out;
+  std::ifstream in(path);
+  std::string line;
+  if (!in || !std::getline(in, line)) return out;
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    for (std::string h; std::getline(ss, h, ',');) header.push_back(h);
+  }
+  const auto col = [&](const std::string& name) {
+    return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const int surface = col("surface"), placement = col("placement");
+  if (surface >= static_cast<int>(header.size()) || placement >= static_cast<int>(header.size())) {
+    return out;
+  }
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (cells.size() != header.size()) continue;
+    out[cells[0]] = {cells[surface], cells[placement]};
+  }
+  return out;
+}
+
+struct Tally {
+  int with_spot = 0, correct = 0, without_spot = 0, false_positives = 0;
+};
+
+nlohmann::json toJson(const std::map<std::string, Tally>& tallies) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, t] : tallies) {
+    nlohmann::json j;
+    j["frames_with_spot"] = t.with_spot;
+    j["recall"] = t.with_spot > 0 ? static_cast<double>(t.correct) / t.with_spot : 0.0;
+    j["frames_without_spot"] = t.without_spot;
+    j["false_positives"] = t.false_positives;
+    out[name] = j;
+  }
+  return out;
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -104,6 +152,8 @@ int evalDetector(const std::string& dataset, const std::string& detector_name, b
     std::cerr << error << "\n";
     return 2;
   }
+  const auto conditions = readConditions(std::filesystem::path(dataset) / "conditions.csv");
+  std::map<std::string, Tally> by_surface, by_placement;
   SteadyClock clock;  // benchmark timing in an app: the one allowed use of wall time
   int with_spot = 0, without_spot = 0, correct = 0, reported = 0, false_positives = 0;
   std::vector<double> errors;
@@ -125,19 +175,32 @@ int evalDetector(const std::string& dataset, const std::string& detector_name, b
     detect_time += clock.now() - t0;
     const bool report = !candidates.empty() && candidates.front().confidence >= kGate;
     reported += report ? 1 : 0;
+    Tally frame;
     if (l.visible) {
       ++with_spot;
+      frame.with_spot = 1;
       if (report) {
         const double e =
             std::hypot(candidates.front().pixel.x() - l.x, candidates.front().pixel.y() - l.y);
         if (e <= kCorrectPx) {
           ++correct;
+          frame.correct = 1;
           errors.push_back(e);
         }
       }
     } else {
       ++without_spot;
+      frame.without_spot = 1;
       if (report) ++false_positives;
+      frame.false_positives = report ? 1 : 0;
+    }
+    if (const auto it = conditions.find(l.image); it != conditions.end()) {
+      for (auto* t : {&by_surface[it->second.first], &by_placement[it->second.second]}) {
+        t->with_spot += frame.with_spot;
+        t->correct += frame.correct;
+        t->without_spot += frame.without_spot;
+        t->false_positives += frame.false_positives;
+      }
     }
   }
   const int frames = with_spot + without_spot;
@@ -153,6 +216,11 @@ int evalDetector(const std::string& dataset, const std::string& detector_name, b
   out["median_px_error"] = percentile(errors, 0.5);
   out["p95_px_error"] = percentile(errors, 0.95);
   out["ms_per_frame"] = frames > 0 ? toSeconds(detect_time) * 1000.0 / frames : 0.0;
+  if (!conditions.empty()) {
+    // Rendered sets carry their conditions: where the misses and false positives are.
+    out["by_surface"] = toJson(by_surface);
+    out["by_placement"] = toJson(by_placement);
+  }
   std::cout << "eval-detector " << detector->name() << " on " << dataset << ": " << frames
             << " frames (" << with_spot << " with a spot)\n"
             << "  recall " << out["recall"].get<double>() << ", precision "

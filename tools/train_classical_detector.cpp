@@ -1,0 +1,192 @@
+// Fits the classical spot detector's confidence model (boosted decision stumps on the logistic
+// loss) on rendered tuning sets and writes perception/classical_detector_model.cpp.
+// Method and the tuning seeds: perception/DETECTOR.md ("Tuning and evaluation").
+//
+// Usage: train_classical_detector OUT.cpp DATASET_DIR...
+// Every candidate the detector measures (confidence gate off) is a sample: positive within
+// 2.5 px of a visible label, ignored from 2.5 to 8 px, negative otherwise.
+// Build (after building laserbt_perception and laserbt_drivers):
+//   g++ -std=c++20 -O2 -I. -isystem /usr/include/eigen3 -isystem /usr/include/opencv4 \
+//     tools/train_classical_detector.cpp -o build-d/bin/train_classical_detector \
+//     build-d/lib/liblaserbt_perception.a build-d/lib/liblaserbt_drivers.a \
+//     $(pkg-config --libs opencv4) -ltinyxml2
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "perception/detector_features.h"
+#include "perception/spot_detector.h"
+
+namespace {
+
+using laserbt::perception::kClassicalFeatureCount;
+using Features = std::array<double, kClassicalFeatureCount>;
+
+struct Sample {
+  Features x;
+  double y;  // 1 spot, 0 not
+};
+
+constexpr int kBins = 64;
+constexpr int kRounds = 400;
+constexpr double kShrinkage = 0.25;
+constexpr double kLambda = 1.0;  // L2 on leaf values (Newton step regulariser)
+
+bool collect(const std::filesystem::path& dir, std::vector<Sample>& samples) {
+  std::ifstream labels(dir / "labels.csv");
+  if (!labels) {
+    std::cerr << "cannot open " << (dir / "labels.csv") << "\n";
+    return false;
+  }
+  laserbt::perception::ClassicalDetectorParams params;
+  params.min_confidence = 0.0;
+  params.max_candidates = 1000;
+  auto detector = laserbt::perception::makeClassicalDetector(params);
+  std::vector<laserbt::perception::SpotCandidate> candidates;
+  std::vector<laserbt::perception::SpotFeatures> features;
+  laserbt::drivers::ColorImage image;
+  std::string line;
+  std::getline(labels, line);
+  int frames = 0, pos = 0;
+  while (std::getline(labels, line)) {
+    std::stringstream ss(line);
+    std::string name, xs, ys, vs;
+    std::getline(ss, name, ',');
+    std::getline(ss, xs, ',');
+    std::getline(ss, ys, ',');
+    std::getline(ss, vs, ',');
+    const bool visible = vs == "1";
+    const double lx = visible ? std::stod(xs) : 0.0, ly = visible ? std::stod(ys) : 0.0;
+    const cv::Mat bgr = cv::imread((dir / name).string(), cv::IMREAD_COLOR);
+    if (bgr.empty()) {
+      std::cerr << "cannot read " << (dir / name) << "\n";
+      return false;
+    }
+    image.width = bgr.cols;
+    image.height = bgr.rows;
+    image.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
+    detector->detect(image, candidates);
+    laserbt::perception::lastClassicalFeatures(*detector, features);
+    for (const auto& f : features) {
+      if (f.radius_px < params.min_radius_px || f.radius_px > params.max_radius_px) continue;
+      const double e = visible ? std::hypot(f.pixel.x() - lx, f.pixel.y() - ly) : 1e9;
+      if (e > 2.5 && e <= 8.0) continue;
+      samples.push_back({laserbt::perception::featureVector(f), e <= 2.5 ? 1.0 : 0.0});
+      pos += e <= 2.5 ? 1 : 0;
+    }
+    ++frames;
+  }
+  std::cerr << dir.string() << ": " << frames << " frames, " << pos << " positive samples\n";
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::cerr << "usage: train_classical_detector OUT.cpp DATASET_DIR...\n";
+    return 2;
+  }
+  std::vector<Sample> samples;
+  for (int i = 2; i < argc; ++i) {
+    if (!collect(argv[i], samples)) return 1;
+  }
+  const std::size_t n = samples.size();
+  double npos = 0;
+  for (const Sample& s : samples) npos += s.y;
+  std::cerr << n << " samples, " << npos << " positive\n";
+
+  // Quantile thresholds per feature, and every sample's bin.
+  std::vector<std::array<double, kBins - 1>> cuts(kClassicalFeatureCount);
+  std::vector<std::vector<std::uint8_t>> bin(kClassicalFeatureCount, std::vector<std::uint8_t>(n));
+  std::vector<double> column(n);
+  for (std::size_t f = 0; f < kClassicalFeatureCount; ++f) {
+    for (std::size_t i = 0; i < n; ++i) column[i] = samples[i].x[f];
+    std::vector<double> sorted = column;
+    std::sort(sorted.begin(), sorted.end());
+    for (int b = 0; b < kBins - 1; ++b) {
+      const double a = sorted[(b + 1) * (n - 1) / kBins];
+      const double c = sorted[std::min(n - 1, (b + 1) * (n - 1) / kBins + 1)];
+      cuts[f][b] = 0.5 * (a + c);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      bin[f][i] = static_cast<std::uint8_t>(
+          std::upper_bound(cuts[f].begin(), cuts[f].end(), column[i]) - cuts[f].begin());
+    }
+  }
+
+  const double bias = std::log((npos + 1.0) / (n - npos + 1.0));
+  std::vector<double> z(n, bias), g(n), h(n);
+  std::vector<laserbt::perception::ScoreStump> stumps;
+  for (int round = 0; round < kRounds; ++round) {
+    double G = 0, H = 0, loss = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double p = 1.0 / (1.0 + std::exp(-z[i]));
+      g[i] = p - samples[i].y;
+      h[i] = std::max(p * (1.0 - p), 1e-6);
+      G += g[i];
+      H += h[i];
+      loss -= samples[i].y > 0.5 ? std::log(std::max(p, 1e-12)) : std::log(std::max(1 - p, 1e-12));
+    }
+    double best_gain = -1;
+    int best_f = 0, best_b = 0;
+    double best_gl = 0, best_hl = 0;
+    for (std::size_t f = 0; f < kClassicalFeatureCount; ++f) {
+      std::array<double, kBins> gs{}, hs{};
+      for (std::size_t i = 0; i < n; ++i) {
+        gs[bin[f][i]] += g[i];
+        hs[bin[f][i]] += h[i];
+      }
+      double gl = 0, hl = 0;
+      for (int b = 0; b < kBins - 1; ++b) {
+        gl += gs[b];
+        hl += hs[b];
+        const double gr = G - gl, hr = H - hl;
+        const double gain = gl * gl / (hl + kLambda) + gr * gr / (hr + kLambda);
+        if (gain > best_gain) {
+          best_gain = gain;
+          best_f = static_cast<int>(f);
+          best_b = b;
+          best_gl = gl;
+          best_hl = hl;
+        }
+      }
+    }
+    const double below = -kShrinkage * best_gl / (best_hl + kLambda);
+    const double above = -kShrinkage * (G - best_gl) / (H - best_hl + kLambda);
+    stumps.push_back({best_f, cuts[best_f][best_b], below, above});
+    for (std::size_t i = 0; i < n; ++i) z[i] += bin[best_f][i] <= best_b ? below : above;
+    if (round % 50 == 0) std::cerr << "round " << round << " loss " << loss / n << "\n";
+  }
+
+  std::ofstream out(argv[1]);
+  out << "// The classical detector's confidence model: boosted decision stumps fitted offline on "
+         "the\n// features of rendered tuning sets by tools/train_classical_detector.cpp (seeds "
+         "and\n// procedure: perception/DETECTOR.md). Generated data, regenerate rather than edit "
+         "by hand.\n\n#include <vector>\n\n#include \"perception/spot_detector.h\"\n\n"
+         "namespace laserbt::perception {\n\nnamespace {\n\n// feature, threshold, below, above\n"
+         "constexpr ScoreStump kStumps[] = {\n";
+  char buf[160];
+  for (const auto& s : stumps) {
+    std::snprintf(buf, sizeof(buf), "    {%d, %.9g, %.6g, %.6g},\n", s.feature, s.threshold,
+                  s.below, s.above);
+    out << buf;
+  }
+  std::snprintf(buf, sizeof(buf), "%.9g", bias);
+  out << "};\n\n}  // namespace\n\ndouble defaultClassicalModelBias() { return " << buf
+      << "; }\n\nstd::vector<ScoreStump> defaultClassicalModel() {\n"
+         "  return std::vector<ScoreStump>(std::begin(kStumps), std::end(kStumps));\n}\n\n"
+         "}  // namespace laserbt::perception\n";
+  std::cerr << "wrote " << stumps.size() << " stumps to " << argv[1] << "\n";
+  return out ? 0 : 1;
+}
