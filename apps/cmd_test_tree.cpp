@@ -81,7 +81,8 @@ nlohmann::json toJson(const sc::ScenarioResult& r) {
                           {"end_s", toSeconds(s.end)}});
   }
   j["measurements"] = nlohmann::json::object();
-  for (const auto& m : r.measurements) j["measurements"][m.name] = {{"value", m.value}, {"unit", m.unit}};
+  for (const auto& m : r.measurements)
+    j["measurements"][m.name] = {{"value", m.value}, {"unit", m.unit}};
   return j;
 }
 
@@ -94,18 +95,18 @@ int runTestTree(const TestTreeOptions& o) {
     run.seed = o.seed;
     if (o.daemon_log) run.daemon_log = &std::cerr;
     if (!o.run_log.empty()) {
-      run.run_log = o.files.size() == 1 ? std::filesystem::path(o.run_log)
-                                        : std::filesystem::path(o.run_log + "." +
-                                                                std::to_string(results.size() +
-                                                                               invalid.size()));
+      run.run_log = o.files.size() == 1
+                        ? std::filesystem::path(o.run_log)
+                        : std::filesystem::path(o.run_log + "." +
+                                                std::to_string(results.size() + invalid.size()));
     }
     run.callbacks.step_finished = [](const sc::StepOutcome& s) {
       std::cout << sc::formatStep(s) << "\n" << std::flush;
     };
     try {
       sc::ScenarioResult r = sc::runScenarioFile(file, run);
-      std::cout << (r.passed ? "PASS " : "FAIL ") << r.name << ": " << r.steps.size()
-                << " steps, " << fixed(toSeconds(r.simulated), 1) << " s simulated in "
+      std::cout << (r.passed ? "PASS " : "FAIL ") << r.name << ": " << r.steps.size() << " steps, "
+                << fixed(toSeconds(r.simulated), 1) << " s simulated in "
                 << fixed(r.wall_seconds, 2) << " s\n";
       printMeasurements(r, std::cout);
       results.push_back(std::move(r));
@@ -136,7 +137,8 @@ int runTestTree(const TestTreeOptions& o) {
     j["scenarios"] = nlohmann::json::array();
     for (const auto& r : results) j["scenarios"].push_back(toJson(r));
     j["invalid"] = nlohmann::json::array();
-    for (const auto& e : invalid) j["invalid"].push_back({{"file", e.file.string()}, {"error", e.message}});
+    for (const auto& e : invalid)
+      j["invalid"].push_back({{"file", e.file.string()}, {"error", e.message}});
     std::cout << j.dump() << "\n";
   }
   return code;

@@ -1,6 +1,6 @@
 # perception: spot detection, pixel to point, smoothing, dwell, keyboard layouts, cloud filters,
 # occupancy map, ArUco calibration. OpenCV, PCL and OctoMap stay private to this target.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d aruco)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d aruco dnn)
 find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 find_package(octomap REQUIRED)
 find_package(tinyxml2 REQUIRED)
@@ -14,6 +14,7 @@ add_library(laserbt_perception
   dwell_tracker.cpp
   hsv_baseline_detector.cpp
   keyboard_layout.cpp
+  learned_detector.cpp
   occupancy_map.cpp
   pixel_to_point.cpp
   spot_detector.cpp
@@ -35,4 +36,5 @@ target_link_libraries(laserbt_perception
     tinyxml2::tinyxml2
 )
 target_include_directories(laserbt_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
-target_compile_definitions(laserbt_perception PRIVATE ${PCL_DEFINITIONS})
+target_compile_definitions(laserbt_perception PRIVATE ${PCL_DEFINITIONS}
+  LASERBT_PERCEPTION_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")

@@ -37,6 +37,10 @@ class ClassicalDetector final : public SpotDetector {
                                     std::to_string(kClassicalFeatureCount - 1));
       }
     }
+    if (p.max_seeds < 1) {
+      throw std::invalid_argument("ClassicalDetector: max_seeds must be >= 1, got " +
+                                  std::to_string(p.max_seeds));
+    }
     if (p.max_candidates < 1) {
       throw std::invalid_argument("ClassicalDetector: max_candidates must be >= 1, got " +
                                   std::to_string(p.max_candidates));
@@ -66,15 +70,28 @@ class ClassicalDetector final : public SpotDetector {
     std::sort(features_.begin(), features_.end(), [](const SpotFeatures& a, const SpotFeatures& b) {
       return a.confidence > b.confidence;
     });
-    // Two seeds of one spot (core and a halo lobe) give near-identical candidates: keep the best.
+    // Two seeds of one spot (core and a halo lobe) give near-identical candidates: keep the
+    // best confidence. When the best came from the red-chroma map (a lobe of the halo, off
+    // centre on printed paper) and a brightness blob of the same spot was also measured, the
+    // brightness blob's centroid is the beam centre: report that position.
+    from_chroma_.clear();
     for (const SpotFeatures& f : features_) {
       bool duplicate = false;
-      for (const SpotCandidate& c : candidates) {
-        if ((c.pixel - f.pixel).norm() < std::max(3.0, c.radius_px)) duplicate = true;
+      for (std::size_t i = 0; i < candidates.size(); ++i) {
+        SpotCandidate& c = candidates[i];
+        if ((c.pixel - f.pixel).norm() >= std::max({3.0, c.radius_px, f.radius_px})) continue;
+        duplicate = true;
+        if (from_chroma_[i] && !f.chroma_seed) {
+          c.pixel = f.pixel;
+          c.radius_px = f.radius_px;
+          from_chroma_[i] = false;
+        }
+        break;
       }
       if (duplicate) continue;
+      if (static_cast<int>(candidates.size()) >= p_.max_candidates) continue;
       candidates.push_back({f.pixel, f.confidence, f.radius_px});
-      if (static_cast<int>(candidates.size()) >= p_.max_candidates) break;
+      from_chroma_.push_back(f.chroma_seed);
     }
     return DetectStatus::kOk;
   }
@@ -82,6 +99,11 @@ class ClassicalDetector final : public SpotDetector {
   const std::vector<SpotFeatures>& features() const { return features_; }
 
  private:
+  // Seed ranking (see findSeeds): bonus for a red-clipped pixel nearby, and the base strength
+  // of a small saturated region, below a typical spot's bright + red response.
+  static constexpr std::uint8_t kRedSaturatedBonus = 80;
+  static constexpr double kSaturatedSeedStrength = 160.0;
+
   struct Seed {
     cv::Point2d center;   // full-resolution pixel
     double strength;      // top-hat peak [8-bit levels]
@@ -96,22 +118,39 @@ class ClassicalDetector final : public SpotDetector {
     cv::resize(bgr, half_, cv::Size(bgr.cols / 2, bgr.rows / 2), 0, 0, cv::INTER_AREA);
     light_.create(half_.size(), CV_8U);
     chroma_.create(half_.size(), CV_8U);
+    red_saturated_.create(half_.size(), CV_8U);
     for (int y = 0; y < half_.rows; ++y) {
       const cv::Vec3b* c = half_.ptr<cv::Vec3b>(y);
       std::uint8_t* v = light_.ptr<std::uint8_t>(y);
       std::uint8_t* e = chroma_.ptr<std::uint8_t>(y);
+      std::uint8_t* rs = red_saturated_.ptr<std::uint8_t>(y);
       for (int x = 0; x < half_.cols; ++x) {
-        v[x] = static_cast<std::uint8_t>((2 * c[x][2] + std::min(c[x][0], c[x][1])) / 3);
+        const int white = std::min(c[x][0], c[x][1]);
+        v[x] = static_cast<std::uint8_t>((2 * c[x][2] + white) / 3);
         e[x] = static_cast<std::uint8_t>(std::max(0, c[x][2] - std::max(c[x][0], c[x][1])));
+        // Red clipped while green and blue are not: the edge of an over-exposed laser core
+        // (on white paper too, where the core itself is white). Highlights and white LEDs
+        // clip all channels together.
+        rs[x] = c[x][2] >= 248 && white + 6 <= c[x][2] ? kRedSaturatedBonus : 0;
       }
     }
     const int k = p_.background_window_px;
     if (kernel_.rows != k) kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));
     cv::morphologyEx(light_, tophat_, cv::MORPH_TOPHAT, kernel_, cv::Point(-1, -1), 1,
                      cv::BORDER_REPLICATE);
+    cv::morphologyEx(chroma_, chroma_tophat_, cv::MORPH_TOPHAT, kernel_, cv::Point(-1, -1), 1,
+                     cv::BORDER_REPLICATE);
+    cv::dilate(tophat_, dilated_, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+    cv::dilate(chroma_tophat_, chroma_max_, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+    // A spot is small, bright AND has a small red halo, textures and highlights rarely both:
+    // seeds are ranked by their own top-hat plus the other map's top-hat nearby (5x5 at half
+    // resolution, the halo reach), so the cap on seeds keeps the spot on busy images.
+    cv::dilate(chroma_max_, chroma_near_, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+    cv::dilate(red_saturated_, red_saturated_near_, kernel_, cv::Point(-1, -1), 1,
+               cv::BORDER_REPLICATE);
+    cv::add(chroma_near_, red_saturated_near_, chroma_near_);  // saturating 8-bit sum
     // Seeds 1: local maxima (3x3) of the top-hat. Maxima, not connected regions: on a busy
     // texture the thresholded top-hat merges into large regions that would hide a spot.
-    cv::dilate(tophat_, dilated_, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
     const int min_light = p_.seed_min_red;
     const int min_contrast = p_.seed_min_contrast;
     mask_.create(light_.size(), CV_8U);
@@ -120,6 +159,7 @@ class ClassicalDetector final : public SpotDetector {
       const std::uint8_t* t = tophat_.ptr<std::uint8_t>(y);
       const std::uint8_t* d = dilated_.ptr<std::uint8_t>(y);
       const std::uint8_t* t_up = tophat_.ptr<std::uint8_t>(std::max(0, y - 1));
+      const std::uint8_t* red = chroma_near_.ptr<std::uint8_t>(y);
       const cv::Vec3b* c = half_.ptr<cv::Vec3b>(y);
       std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
       for (int x = 0; x < light_.cols; ++x) {
@@ -127,24 +167,22 @@ class ClassicalDetector final : public SpotDetector {
         if (t[x] < min_contrast || t[x] != d[x] || v[x] < min_light) continue;
         // One seed per plateau: skip when the left or upper neighbour is the same maximum.
         if ((x > 0 && t[x - 1] == t[x]) || (y > 0 && t_up[x] == t[x])) continue;
-        seeds_.push_back({cv::Point2d(x * 2.0 + 0.5, y * 2.0 + 0.5), t[x] + v[x] / 8.0});
+        seeds_.push_back({cv::Point2d(x * 2.0 + 0.5, y * 2.0 + 0.5), t[x] + v[x] / 8.0 + red[x]});
       }
     }
     // Seeds 3: local maxima of the red-chroma top-hat. On white paper in bright light the
     // core cannot get brighter; the spot shows as a small red tint only.
-    cv::morphologyEx(chroma_, chroma_tophat_, cv::MORPH_TOPHAT, kernel_, cv::Point(-1, -1), 1,
-                     cv::BORDER_REPLICATE);
-    cv::dilate(chroma_tophat_, dilated_, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
     const int min_chroma = p_.seed_min_chroma;
     for (int y = 0; y < chroma_.rows; ++y) {
       const std::uint8_t* t = chroma_tophat_.ptr<std::uint8_t>(y);
-      const std::uint8_t* d = dilated_.ptr<std::uint8_t>(y);
+      const std::uint8_t* d = chroma_max_.ptr<std::uint8_t>(y);
       const std::uint8_t* t_up = chroma_tophat_.ptr<std::uint8_t>(std::max(0, y - 1));
+      const std::uint8_t* bright = dilated_.ptr<std::uint8_t>(y);
       for (int x = 0; x < chroma_.cols; ++x) {
         if (t[x] < min_chroma || t[x] != d[x]) continue;
         if ((x > 0 && t[x - 1] == t[x]) || (y > 0 && t_up[x] == t[x])) continue;
-        seeds_.push_back(
-            {cv::Point2d(x * 2.0 + 0.5, y * 2.0 + 0.5), static_cast<double>(t[x]), true});
+        seeds_.push_back({cv::Point2d(x * 2.0 + 0.5, y * 2.0 + 0.5),
+                          static_cast<double>(t[x]) + bright[x], true});
       }
     }
     // Seeds 2: small saturated regions. Next to a bright area the top-hat of a saturated core
@@ -153,12 +191,16 @@ class ClassicalDetector final : public SpotDetector {
     const int n = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
     for (int i = 1; i < n; ++i) {
       if (stats_.at<int>(i, cv::CC_STAT_AREA) > max_area_half) continue;
+      const int hx = static_cast<int>(centroids_.at<double>(i, 0) + 0.5);
+      const int hy = static_cast<int>(centroids_.at<double>(i, 1) + 0.5);
       seeds_.push_back({cv::Point2d(centroids_.at<double>(i, 0) * 2.0 + 0.5,
                                     centroids_.at<double>(i, 1) * 2.0 + 0.5),
-                        255.0});
+                        kSaturatedSeedStrength +
+                            chroma_near_.at<std::uint8_t>(std::min(hy, chroma_near_.rows - 1),
+                                                          std::min(hx, chroma_near_.cols - 1))});
     }
     // Bounded work on busy images: the strongest top-hat responses first.
-    constexpr std::size_t kMaxSeeds = 48;
+    const auto kMaxSeeds = static_cast<std::size_t>(p_.max_seeds);
     if (seeds_.size() > kMaxSeeds) {
       std::partial_sort(seeds_.begin(), seeds_.begin() + kMaxSeeds, seeds_.end(),
                         [](const Seed& a, const Seed& b) { return a.strength > b.strength; });
@@ -358,11 +400,12 @@ class ClassicalDetector final : public SpotDetector {
   }
 
   ClassicalDetectorParams p_;
-  cv::Mat half_, light_, chroma_, tophat_, chroma_tophat_, dilated_, kernel_, mask_, labels_,
-      stats_, centroids_;
+  cv::Mat half_, light_, chroma_, tophat_, chroma_tophat_, dilated_, chroma_max_, chroma_near_,
+      red_saturated_, red_saturated_near_, kernel_, mask_, labels_, stats_, centroids_;
   std::vector<Seed> seeds_;
   std::vector<int> border_r_, border_white_, border_excess_, stack_;
   std::vector<std::uint8_t> visited_;
+  std::vector<bool> from_chroma_;
   std::vector<SpotFeatures> features_;
 };
 

@@ -2,13 +2,20 @@
 
 #include <stdexcept>
 
+#include "perception/learned_detector.h"
+
 namespace laserbt::perception {
 
 std::unique_ptr<SpotDetector> makeSpotDetector(const std::string& name) {
   if (name == "classical") return makeClassicalDetector();
   if (name == "hsv_baseline") return makeHsvBaselineDetector();
+  if (name == "learned") return makeLearnedDetector();
+  if (name == "combined") return makeLearnedDetector({.add_classical_candidates = true});
+  if (name.rfind("learned:", 0) == 0) return makeLearnedDetector({.model_path = name.substr(8)});
+  if (name.rfind("yolov5:", 0) == 0) return makeYoloV5Detector({.model_path = name.substr(7)});
   throw std::invalid_argument("unknown spot detector '" + name +
-                              "'; known: classical, hsv_baseline");
+                              "'; known: classical, hsv_baseline, learned, learned:PATH, "
+                              "combined, yolov5:PATH");
 }
 
 }  // namespace laserbt::perception

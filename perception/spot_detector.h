@@ -66,6 +66,7 @@ struct ClassicalDetectorParams {
   double min_radius_px = 0.8;    ///< smallest accepted blob radius [px]
   double max_radius_px = 14.0;   ///< largest accepted blob radius [px]
   double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
+  int max_seeds = 48;            ///< at most this many seeds (strongest first) are measured
   int max_candidates = 8;        ///< at most this many candidates are returned
   /// Confidence model: boosted decision stumps over the feature vector (DETECTOR.md lists
   /// the features), confidence = 1 / (1 + exp(-(bias + sum of stump outputs))). The default
@@ -86,8 +87,12 @@ std::unique_ptr<SpotDetector> makeClassicalDetector(const ClassicalDetectorParam
 /// The plain HSV-threshold + largest-contour baseline (for benchmarks; not robust).
 std::unique_ptr<SpotDetector> makeHsvBaselineDetector(const HsvBaselineParams& params = {});
 
-/// Detector by name: "classical" or "hsv_baseline" (default parameters).
-/// Throws std::invalid_argument naming the unknown detector and the known ones.
+/// Detector by name (default parameters): "classical", "hsv_baseline", "learned" (the checked-in
+/// crop network), "learned:PATH" (another crop-network ONNX file), "combined" (the network also
+/// verifying the classical candidates) or "yolov5:PATH" (a YOLOv5-layout ONNX file, 640x640
+/// letterboxed); see perception/learned_detector.h. Throws std::invalid_argument naming the
+/// unknown detector and the known ones, or a model file that is missing, corrupt or of the
+/// wrong layout.
 std::unique_ptr<SpotDetector> makeSpotDetector(const std::string& name);
 
 }  // namespace laserbt::perception

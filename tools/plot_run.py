@@ -245,10 +245,28 @@ def plot(cols, out_png, svg=False, title=None):
     written = [out_png]
     if svg:
         out_svg = os.path.splitext(out_png)[0] + ".svg"
-        fig.savefig(out_svg)
+        # No date and fixed element ids: the same run log gives the same file.
+        matplotlib.rcParams["svg.hashsalt"] = "laserbt"
+        fig.savefig(out_svg, metadata={"Date": None})
         written.append(out_svg)
     plt.close(fig)
     return written
+
+
+def split_job(spec):
+    """'RUN_LOG=OUT.png' -> (RUN_LOG, OUT.png); a bare RUN_LOG -> (RUN_LOG, RUN_LOG with .png).
+
+    The split is at the first '=' whose left part is an existing file, so paths holding '='
+    work; when no left part exists, at the first '=' (the missing log is then reported).
+    """
+    cuts = [i for i, c in enumerate(spec) if c == "="]
+    if os.path.isfile(spec) or not cuts:
+        return spec, os.path.splitext(spec)[0] + ".png"
+    for i in cuts:
+        if os.path.isfile(spec[:i]) and spec[i + 1:]:
+            return spec[:i], spec[i + 1:]
+    log, out = spec[:cuts[0]], spec[cuts[0] + 1:]
+    return log, out or os.path.splitext(log)[0] + ".png"
 
 
 def main(argv):
@@ -260,12 +278,7 @@ def main(argv):
     parser.add_argument("--svg", action="store_true", help="also write an SVG beside each PNG")
     parser.add_argument("--title", help="figure title (default: the run log's name)")
     args = parser.parse_args(argv)
-    jobs = []
-    for spec in args.run_logs:
-        log, sep, out = spec.partition("=")
-        if not sep or not out:
-            out = os.path.splitext(log)[0] + ".png"
-        jobs.append((log, out))
+    jobs = [split_job(spec) for spec in args.run_logs]
     if args.out:
         if len(jobs) != 1:
             parser.error("-o/--out needs exactly one run log (use RUN_LOG=OUT.png for several)")

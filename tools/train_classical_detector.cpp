@@ -2,14 +2,13 @@
 // loss) on rendered tuning sets and writes perception/classical_detector_model.cpp.
 // Method and the tuning seeds: perception/DETECTOR.md ("Tuning and evaluation").
 //
-// Usage: train_classical_detector OUT.cpp DATASET_DIR...
+// Usage: train_classical_detector OUT.cpp DATASET_DIR... [--calibrate FPR DATASET_DIR...]
+// With --calibrate, the bias is then shifted (the ranking of candidates does not change) so
+// that on the calibration folders (not the training ones) at most the share FPR of the images
+// without a spot has a best candidate at or above the pipeline's gate, 0.55.
 // Every candidate the detector measures (confidence gate off) is a sample: positive within
 // 2.5 px of a visible label, ignored from 2.5 to 8 px, negative otherwise.
-// Build (after building laserbt_perception and laserbt_drivers):
-//   g++ -std=c++20 -O2 -I. -isystem /usr/include/eigen3 -isystem /usr/include/opencv4 \
-//     tools/train_classical_detector.cpp -o build-d/bin/train_classical_detector \
-//     build-d/lib/liblaserbt_perception.a build-d/lib/liblaserbt_drivers.a \
-//     $(pkg-config --libs opencv4) -ltinyxml2
+// Build and run: the commands are in perception/DETECTOR.md ("Tuning and evaluation").
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -19,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -34,15 +34,17 @@ using Features = std::array<double, kClassicalFeatureCount>;
 
 struct Sample {
   Features x;
-  double y;  // 1 spot, 0 not
+  double y;   // 1 spot, 0 not
+  int frame;  // index of the image among the no-spot images of the folders (-1: has a spot)
 };
 
+constexpr double kPositivePx = 2.5;  // a candidate this close to the label is the spot
 constexpr int kBins = 64;
 constexpr int kRounds = 400;
 constexpr double kShrinkage = 0.25;
 constexpr double kLambda = 1.0;  // L2 on leaf values (Newton step regulariser)
 
-bool collect(const std::filesystem::path& dir, std::vector<Sample>& samples) {
+bool collect(const std::filesystem::path& dir, std::vector<Sample>& samples, int& no_spot) {
   std::ifstream labels(dir / "labels.csv");
   if (!labels) {
     std::cerr << "cannot open " << (dir / "labels.csv") << "\n";
@@ -80,11 +82,13 @@ bool collect(const std::filesystem::path& dir, std::vector<Sample>& samples) {
     for (const auto& f : features) {
       if (f.radius_px < params.min_radius_px || f.radius_px > params.max_radius_px) continue;
       const double e = visible ? std::hypot(f.pixel.x() - lx, f.pixel.y() - ly) : 1e9;
-      if (e > 2.5 && e <= 8.0) continue;
-      samples.push_back({laserbt::perception::featureVector(f), e <= 2.5 ? 1.0 : 0.0});
-      pos += e <= 2.5 ? 1 : 0;
+      if (e > kPositivePx && e <= 8.0) continue;
+      samples.push_back({laserbt::perception::featureVector(f), e <= kPositivePx ? 1.0 : 0.0,
+                         visible ? -1 : no_spot});
+      pos += e <= kPositivePx ? 1 : 0;
     }
     ++frames;
+    if (!visible) ++no_spot;
   }
   std::cerr << dir.string() << ": " << frames << " frames, " << pos << " positive samples\n";
   return true;
@@ -97,9 +101,17 @@ int main(int argc, char** argv) {
     std::cerr << "usage: train_classical_detector OUT.cpp DATASET_DIR...\n";
     return 2;
   }
-  std::vector<Sample> samples;
+  std::vector<Sample> samples, calibration;
+  int no_spot = 0, calibration_no_spot = 0;
+  double target_fpr = -1.0;
   for (int i = 2; i < argc; ++i) {
-    if (!collect(argv[i], samples)) return 1;
+    if (std::string(argv[i]) == "--calibrate" && i + 1 < argc) {
+      target_fpr = std::stod(argv[++i]);
+      continue;
+    }
+    const bool ok = target_fpr < 0.0 ? collect(argv[i], samples, no_spot)
+                                     : collect(argv[i], calibration, calibration_no_spot);
+    if (!ok) return 1;
   }
   const std::size_t n = samples.size();
   double npos = 0;
@@ -169,6 +181,26 @@ int main(int argc, char** argv) {
     if (round % 50 == 0) std::cerr << "round " << round << " loss " << loss / n << "\n";
   }
 
+  double bias_out = bias;
+  if (target_fpr >= 0.0 && calibration_no_spot > 0) {
+    // Best score per calibration image without a spot; the gate must lie above all but the
+    // allowed share of them.
+    std::vector<double> best(calibration_no_spot, -1e9);
+    for (const Sample& s : calibration) {
+      if (s.frame < 0) continue;
+      double zs = bias;
+      for (const auto& st : stumps) zs += s.x[st.feature] < st.threshold ? st.below : st.above;
+      best[s.frame] = std::max(best[s.frame], zs);
+    }
+    std::sort(best.begin(), best.end(), std::greater<>());
+    const auto allowed = static_cast<std::size_t>(std::floor(target_fpr * calibration_no_spot));
+    const double z_gate = allowed < best.size() ? best[allowed] + 1e-3 : -1e9;
+    const double logit_gate = std::log(0.55 / 0.45);
+    bias_out = bias + std::min(0.0, logit_gate - z_gate);  // only ever stricter
+    std::cerr << "calibration: " << calibration_no_spot << " images without a spot, gate score "
+              << z_gate << ", bias " << bias << " -> " << bias_out << "\n";
+  }
+
   std::ofstream out(argv[1]);
   out << "// The classical detector's confidence model: boosted decision stumps fitted offline on "
          "the\n// features of rendered tuning sets by tools/train_classical_detector.cpp (seeds "
@@ -182,7 +214,7 @@ int main(int argc, char** argv) {
                   s.below, s.above);
     out << buf;
   }
-  std::snprintf(buf, sizeof(buf), "%.9g", bias);
+  std::snprintf(buf, sizeof(buf), "%.9g", bias_out);
   out << "};\n\n}  // namespace\n\ndouble defaultClassicalModelBias() { return " << buf
       << "; }\n\nstd::vector<ScoreStump> defaultClassicalModel() {\n"
          "  return std::vector<ScoreStump>(std::begin(kStumps), std::end(kStumps));\n}\n\n"

@@ -47,6 +47,18 @@ cv::Mat view(const drivers::ColorImage& image, std::size_t index) {
   return cv::Mat(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.bgr.data()));
 }
 
+/// `text` cut to fit `width` pixels at `scale`, ending in ".." when cut.
+std::string fitted(const std::string& text, int width, double scale) {
+  auto fits = [&](const std::string& t) {
+    int baseline = 0;
+    return cv::getTextSize(t, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline).width <= width;
+  };
+  if (fits(text)) return text;
+  std::string cut = text;
+  while (!cut.empty() && !fits(cut + "..")) cut.pop_back();
+  return cut + "..";
+}
+
 }  // namespace
 
 std::string detectionSummary(const StripTile& tile, double match_radius) {
@@ -99,8 +111,8 @@ void writeCameraStrip(const std::vector<StripTile>& tiles, const std::filesystem
       cv::Mat band = strip(cv::Rect(x0, y0 + frame_h, params.tile_width, params.caption_height));
       band.setTo(cv::Scalar(20, 20, 20));
       const double scale = 0.38;
-      cv::putText(band, tile.caption, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, scale,
-                  cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
+      cv::putText(band, fitted(tile.caption, params.tile_width - 8, scale), cv::Point(4, 14),
+                  cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
       cv::putText(band, detectionSummary(tile, params.match_radius), cv::Point(4, 29),
                   cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(160, 230, 160), 1, cv::LINE_AA);
     }

@@ -90,10 +90,9 @@ std::vector<std::size_t> spread(const std::vector<std::size_t>& items, int count
 /// the laser somewhere or looks away (the moments a viewer wants to see).
 class StripRecorder {
  public:
-  /// `camera` is made from the first world's camera when null, and kept for later tasks.
-  StripRecorder(std::string task, const scenario::Scenario& scenario,
-                std::unique_ptr<CameraSnapshotter>& camera, std::uint64_t seed)
-      : task_(std::move(task)), scenario_(scenario), camera_(camera), seed_(seed) {}
+  /// Frames are rendered through the camera of the task's own world, with noise from `seed`.
+  StripRecorder(std::string task, const scenario::Scenario& scenario, std::uint64_t seed)
+      : task_(std::move(task)), scenario_(scenario), seed_(seed) {}
 
   void stepFinished(const scenario::StepOutcome& step) {
     if (step.index >= scenario_.steps.size()) return;
@@ -131,8 +130,8 @@ class StripRecorder {
  private:
   std::string task_;
   const scenario::Scenario& scenario_;
-  std::unique_ptr<CameraSnapshotter>& camera_;
   std::uint64_t seed_;
+  std::unique_ptr<CameraSnapshotter> camera_;  // made at the first frame, from the world
   std::optional<std::string> pending_;
   std::vector<StripTile> tiles_;
 };
@@ -175,8 +174,8 @@ ReachingFigures reachingFrom(const scenario::ScenarioResult& result) {
   return figures;
 }
 
-std::vector<StripTile> runTask(const DemoTask& task, const DemoOptions& options,
-                               std::unique_ptr<CameraSnapshotter>& camera, TaskOutcome& outcome) {
+std::vector<StripTile> runTask(const DemoTask& task, std::uint64_t camera_seed,
+                               const DemoOptions& options, TaskOutcome& outcome) {
   outcome.name = task.name;
   outcome.scenario = task.scenario;
   outcome.run_log = options.out_dir / (task.name + "_run.jsonl");
@@ -191,7 +190,7 @@ std::vector<StripTile> runTask(const DemoTask& task, const DemoOptions& options,
     say(options.progress, outcome.error);
     return {};
   }
-  StripRecorder recorder(task.name, parsed, camera, options.camera_seed);
+  StripRecorder recorder(task.name, parsed, camera_seed);
   scenario::RunOptions run;
   run.run_log = outcome.run_log;
   run.callbacks.step_finished = [&](const scenario::StepOutcome& step) {
@@ -367,10 +366,10 @@ DemoResult runDemo(const DemoOptions& options) {
 
   DemoResult result;
   std::vector<StripTile> tiles;
-  std::unique_ptr<CameraSnapshotter> camera;
-  for (const DemoTask& task : options.tasks) {
+  for (std::size_t i = 0; i < options.tasks.size(); ++i) {
     TaskOutcome outcome;
-    std::vector<StripTile> task_tiles = runTask(task, options, camera, outcome);
+    std::vector<StripTile> task_tiles =
+        runTask(options.tasks[i], options.camera_seed + i, options, outcome);
     for (StripTile& tile : task_tiles) tiles.push_back(std::move(tile));
     result.tasks.push_back(std::move(outcome));
   }

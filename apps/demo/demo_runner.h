@@ -36,7 +36,7 @@ struct DemoOptions {
   std::filesystem::path plot_tool = defaultPlotTool();  ///< empty: no plots (a failure)
   bool svg = true;                                      ///< also write SVG plots
   int strip_frames_per_task = 4;     ///< camera frames of each task in the strip, > 0
-  std::uint64_t camera_seed = 7;     ///< camera noise of the strip's frames
+  std::uint64_t camera_seed = 7;     ///< camera noise of the strip's frames (task i: seed + i)
   std::ostream* progress = nullptr;  ///< progress lines as the demo goes (null: quiet)
 
   /// bread: trees/scenarios/cut_bread.xml, bottle: trees/scenarios/bottle.xml (the first

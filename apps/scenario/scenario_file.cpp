@@ -39,7 +39,7 @@ const std::vector<ElementSpec>& elementSpecs() {
       {"expect_near",
        Type::kExpectNear,
        {"object", "point", "offset", "tolerance", "within", "axes", "settled", "since", "measure"}},
-      {"expect_gripper", Type::kExpectGripper, {"state", "object", "within"}},
+      {"expect_gripper", Type::kExpectGripper, {"state", "object", "max_opening", "within"}},
       {"expect_inside", Type::kExpectInside, {"object", "container", "within"}},
       {"expect_still", Type::kExpectStill, {"for", "settle", "tolerance", "angle_tolerance"}},
       {"expect_moved", Type::kExpectMoved, {"since", "direction", "min", "max", "within"}},
@@ -54,8 +54,8 @@ const std::vector<ElementSpec>& elementSpecs() {
   return specs;
 }
 
-const char* const kRootAttributes[] = {"name", "tree", "main_tree", "world", "layout", "seed",
-                                       "timeout"};
+const char* const kRootAttributes[] = {"name",   "tree", "main_tree", "world",
+                                       "layout", "seed", "timeout"};
 
 std::string fmt(double v) {
   std::ostringstream s;
@@ -72,14 +72,13 @@ std::string joinNames(const std::vector<std::string>& names) {
 /// Collects the issues of one file and reads typed attributes.
 class Parser {
  public:
-  Parser(std::string file, fs::path base_dir) : file_(std::move(file)), base_(std::move(base_dir)) {}
+  Parser(std::string file, fs::path base_dir)
+      : file_(std::move(file)), base_(std::move(base_dir)) {}
 
   void issue(int line, const std::string& message) { issues_.push_back({file_, line, message}); }
   std::vector<ScenarioIssue>& issues() { return issues_; }
 
-  const char* text(const tinyxml2::XMLElement& e, const char* name) {
-    return e.Attribute(name);
-  }
+  const char* text(const tinyxml2::XMLElement& e, const char* name) { return e.Attribute(name); }
 
   std::optional<double> number(const tinyxml2::XMLElement& e, const char* name) {
     const char* t = e.Attribute(name);
@@ -162,10 +161,9 @@ class Parser {
       for (const char* n : allowed) known = known || std::string(n) == a->Name();
       if (!known) {
         std::vector<std::string> names(allowed.begin(), allowed.end());
-        issue(e.GetLineNum(), std::string("unknown attribute '") + a->Name() + "' on <" +
-                                  e.Name() + ">" +
-                                  (names.empty() ? " (it takes none)"
-                                                 : "; allowed: " + joinNames(names)));
+        issue(e.GetLineNum(),
+              std::string("unknown attribute '") + a->Name() + "' on <" + e.Name() + ">" +
+                  (names.empty() ? " (it takes none)" : "; allowed: " + joinNames(names)));
       }
     }
   }
@@ -190,8 +188,7 @@ struct Context {
   std::set<std::string> marks;
 };
 
-void checkObject(Parser& p, const Context& c, int line, const std::string& name,
-                 const char* what) {
+void checkObject(Parser& p, const Context& c, int line, const std::string& name, const char* what) {
   if (!c.world || c.world->find(name)) return;
   std::vector<std::string> names;
   for (const auto& o : c.world->objects) names.push_back(o.name);
@@ -212,8 +209,8 @@ void checkMark(Parser& p, const Context& c, const tinyxml2::XMLElement& e, std::
   const char* since = e.Attribute("since");
   if (!since) {
     if (required) {
-      p.issue(e.GetLineNum(), std::string("<") + e.Name() +
-                                  "> needs the attribute 'since' (a <mark> set earlier)");
+      p.issue(e.GetLineNum(),
+              std::string("<") + e.Name() + "> needs the attribute 'since' (a <mark> set earlier)");
     }
     return;
   }
@@ -248,7 +245,8 @@ std::optional<TargetRef> readTarget(Parser& p, const Context& c, const tinyxml2:
     t.kind = TargetRef::Kind::kPoint;
     if (auto v = p.vector3(e, "point")) t.point = *v;
   }
-  const std::string options = allow_button ? "'object', 'button' or 'point'" : "'object' or 'point'";
+  const std::string options =
+      allow_button ? "'object', 'button' or 'point'" : "'object' or 'point'";
   if (given != 1) {
     p.issue(e.GetLineNum(), std::string("<") + e.Name() + "> needs exactly one of " + options +
                                 (given == 0 ? "" : " (several given)"));
@@ -316,6 +314,7 @@ void readStep(Parser& p, Context& c, const tinyxml2::XMLElement& e, const Elemen
           p.issue(line, "attribute 'object' of <expect_gripper> needs state=\"holding\"");
         }
       }
+      if (auto v = p.duration(e, "max_opening", true)) s.max_opening = *v;
       within();
       break;
     case Type::kExpectInside:
@@ -341,8 +340,8 @@ void readStep(Parser& p, Context& c, const tinyxml2::XMLElement& e, const Elemen
       if (auto v = p.duration(e, "tolerance", true)) s.tolerance_m = *v;
       if (auto v = p.duration(e, "angle_tolerance", true)) s.angle_tolerance_rad = *v;
       if (s.settle_s >= s.duration_s && s.duration_s > 0) {
-        p.issue(line, "<expect_still> settle (" + fmt(s.settle_s) + " s) must be shorter than for (" +
-                          fmt(s.duration_s) + " s)");
+        p.issue(line, "<expect_still> settle (" + fmt(s.settle_s) +
+                          " s) must be shorter than for (" + fmt(s.duration_s) + " s)");
       }
       break;
     case Type::kExpectMoved:
@@ -493,8 +492,8 @@ Scenario parseDocument(Parser& p, const tinyxml2::XMLDocument& doc) {
     if (!spec) {
       std::vector<std::string> names;
       for (const auto& es : elementSpecs()) names.push_back(es.name);
-      p.issue(e->GetLineNum(), "unknown element <" + name + ">; expected one of: description, " +
-                                   joinNames(names));
+      p.issue(e->GetLineNum(),
+              "unknown element <" + name + ">; expected one of: description, " + joinNames(names));
       continue;
     }
     readStep(p, c, *e, *spec, s);
@@ -594,9 +593,10 @@ std::string ScenarioStep::describe() const {
       return "mark '" + name + "'";
     case Type::kExpectNear:
       return "expect tool within " + fmt(tolerance_m) + " m" + (planar ? " (xy)" : "") + " of " +
-             target.describe() + (settled ? ", at rest," : "") + within_text;
+             target.describe() + (settled ? " at rest" : "") + within_text;
     case Type::kExpectGripper:
-      return "expect gripper " + state + (object.empty() ? "" : " " + object) + within_text;
+      return "expect gripper " + state + (object.empty() ? "" : " " + object) +
+             (max_opening ? " at most " + fmt(*max_opening) + " m open" : "") + within_text;
     case Type::kExpectInside:
       return "expect " + object + " inside " + container + within_text;
     case Type::kExpectStill:
@@ -606,7 +606,8 @@ std::string ScenarioStep::describe() const {
       return "expect tool moved along (" + fmt(direction.x()) + ", " + fmt(direction.y()) + ", " +
              fmt(direction.z()) + ") since '" + since + "'" + range + " m" + within_text;
     case Type::kExpectTurned:
-      return "expect " + (object.empty() ? std::string("tool turned in yaw") : object + " turned about z") +
+      return "expect " +
+             (object.empty() ? std::string("tool turned in yaw") : object + " turned about z") +
              " since '" + since + "'" + range + " rad" + within_text;
     case Type::kExpectRan:
       return "expect node " + node + " ran";

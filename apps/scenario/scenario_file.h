@@ -42,10 +42,10 @@ class ScenarioFileError : public std::runtime_error {
 struct TargetRef {
   enum class Kind { kObject, kButton, kPoint };
   Kind kind = Kind::kPoint;
-  std::string name;                            ///< object or button name
-  Eigen::Vector3d point{0, 0, 0};              ///< kPoint [m, base_link]
-  Eigen::Vector3d offset{0, 0, 0};             ///< added to the reference point [m, base_link]
-  std::string describe() const;                ///< "bread", "button close_gripper", "(0.5, 0.1, 0)"
+  std::string name;                 ///< object or button name
+  Eigen::Vector3d point{0, 0, 0};   ///< kPoint [m, base_link]
+  Eigen::Vector3d offset{0, 0, 0};  ///< added to the reference point [m, base_link]
+  std::string describe() const;     ///< "bread", "button close_gripper", "(0.5, 0.1, 0)"
 };
 
 /// One element of the script. Which fields matter depends on `type` (see the README).
@@ -61,8 +61,8 @@ struct ScenarioStep {
     kDaemon,          ///< <daemon command="start|stop|halt|reset"/>
     kMark,            ///< <mark name/>
     // expectations
-    kExpectNear,      ///< <expect_near object|point offset tolerance within axes settled since measure>
-    kExpectGripper,   ///< <expect_gripper state object within>
+    kExpectNear,  ///< <expect_near object|point offset tolerance within axes settled since measure>
+    kExpectGripper,   ///< <expect_gripper state object max_opening within>
     kExpectInside,    ///< <expect_inside object container within>
     kExpectStill,     ///< <expect_still for settle tolerance angle_tolerance>
     kExpectMoved,     ///< <expect_moved since direction min max within>
@@ -76,26 +76,27 @@ struct ScenarioStep {
   };
   Type type = Type::kWait;
   int line = 0;
-  TargetRef target;             ///< kPoint, kExpectNear
-  double duration_s = 0.0;      ///< `for` [s]: rest after the turn / wait / still
-  double within_s = 0.0;        ///< `within` [s]: 0 = must hold at once
-  double tolerance_m = 0.02;    ///< kExpectNear [m]; kExpectStill translation bound [m]
+  TargetRef target;                   ///< kPoint, kExpectNear
+  double duration_s = 0.0;            ///< `for` [s]: rest after the turn / wait / still
+  double within_s = 0.0;              ///< `within` [s]: 0 = must hold at once
+  double tolerance_m = 0.02;          ///< kExpectNear [m]; kExpectStill translation bound [m]
   double angle_tolerance_rad = 0.01;  ///< kExpectStill rotation bound [rad]
-  double settle_s = 0.0;        ///< kExpectStill: time allowed to come to rest first [s]
-  bool planar = false;          ///< kExpectNear axes="xy": horizontal distance only
-  bool settled = false;         ///< kExpectNear: the arm must also be at rest
-  bool visible = true;          ///< kExpectSpot
-  std::string name;             ///< kMark name; kExpectNear measure name
-  std::string since;            ///< mark the step measures from (empty: the step's start)
-  std::string object;           ///< kExpectGripper holding; kExpectInside; kExpectTurned (else the tool)
-  std::string container;        ///< kExpectInside
-  std::string state;            ///< kExpectGripper: open|closed|holding; kExpectMode mode
-  std::string node;             ///< kExpectRan / kExpectNeverRan: path, name or ID
-  std::string kind;             ///< kExpectError / kExpectNoError kind ("" = any)
-  std::string contains;         ///< kExpectError: text the message must contain
-  std::string command;          ///< kDaemon
-  Eigen::Vector3d direction{0, 0, 1};     ///< kExpectMoved, unit [base_link]
-  std::optional<double> min, max;         ///< kExpectMoved [m] / kExpectTurned [rad]
+  double settle_s = 0.0;              ///< kExpectStill: time allowed to come to rest first [s]
+  bool planar = false;                ///< kExpectNear axes="xy": horizontal distance only
+  bool settled = false;               ///< kExpectNear: the arm must also be at rest
+  bool visible = true;                ///< kExpectSpot
+  std::string name;                   ///< kMark name; kExpectNear measure name
+  std::string since;                  ///< mark the step measures from (empty: the step's start)
+  std::string object;     ///< kExpectGripper holding; kExpectInside; kExpectTurned (else the tool)
+  std::string container;  ///< kExpectInside
+  std::string state;      ///< kExpectGripper: open|closed|holding; kExpectMode mode
+  std::string node;       ///< kExpectRan / kExpectNeverRan: path, name or ID
+  std::string kind;       ///< kExpectError / kExpectNoError kind ("" = any)
+  std::string contains;   ///< kExpectError: text the message must contain
+  std::string command;    ///< kDaemon
+  Eigen::Vector3d direction{0, 0, 1};  ///< kExpectMoved, unit [base_link]
+  std::optional<double> min, max;      ///< kExpectMoved [m] / kExpectTurned [rad]
+  std::optional<double> max_opening;   ///< kExpectGripper: jaws at most this open [m]
 
   bool isExpectation() const { return type >= Type::kExpectNear; }
   /// Human text, e.g. "point at bread for 3.5 s", "expect tool within 0.020 m of bread".
@@ -106,13 +107,13 @@ struct ScenarioStep {
 struct Scenario {
   std::string name;
   std::string description;
-  std::filesystem::path file;             ///< the scenario file (empty when parsed from text)
-  std::filesystem::path tree;             ///< required
-  std::string main_tree;                  ///< "" = the tree file's main tree
-  std::filesystem::path world;            ///< "" = trees/worlds/reference_world.xml
-  std::filesystem::path layout;           ///< "" = the world's layout, else the paper keyboard
+  std::filesystem::path file;    ///< the scenario file (empty when parsed from text)
+  std::filesystem::path tree;    ///< required
+  std::string main_tree;         ///< "" = the tree file's main tree
+  std::filesystem::path world;   ///< "" = trees/worlds/reference_world.xml
+  std::filesystem::path layout;  ///< "" = the world's layout, else the paper keyboard
   std::uint64_t seed = 1;
-  double timeout_s = 600.0;               ///< bound on the whole run [s, simulated]
+  double timeout_s = 600.0;  ///< bound on the whole run [s, simulated]
   std::vector<ScenarioStep> steps;
 };
 

@@ -41,10 +41,10 @@ struct StepOutcome {
 
 /// A figure a scenario measured (e.g. the reaching task: time to complete, final error).
 struct Measurement {
-  std::string name;   ///< e.g. "target_1.time"
-  double value = 0;   ///< in `unit`
-  std::string unit;   ///< "s", "m", "mm", "rad", ...
-  int line = 0;       ///< the <measure>/<report> element's line
+  std::string name;  ///< e.g. "target_1.time"
+  double value = 0;  ///< in `unit`
+  std::string unit;  ///< "s", "m", "mm", "rad", ...
+  int line = 0;      ///< the <measure>/<report> element's line
 };
 
 /// The outcome of one scenario.
@@ -54,7 +54,7 @@ struct ScenarioResult {
   bool passed = false;         ///< every step passed, and the final checks
   std::vector<StepOutcome> steps;
   std::vector<Measurement> measurements;
-  Duration simulated{0};  ///< simulated time the scenario took [ns]
+  Duration simulated{0};    ///< simulated time the scenario took [ns]
   double wall_seconds = 0;  ///< wall time it took [s] (reporting only; never used in logic)
 };
 
@@ -72,8 +72,8 @@ struct ScenarioCallbacks {
 /// Options of one run. Defaults: the scenario's own seed, no run log, keep going after a failed
 /// step (every step is reported).
 struct RunOptions {
-  std::filesystem::path run_log;      ///< JSON-lines run log of the session; empty: none
-  std::optional<std::uint64_t> seed;  ///< overrides the scenario's seed
+  std::filesystem::path run_log;       ///< JSON-lines run log of the session; empty: none
+  std::optional<std::uint64_t> seed;   ///< overrides the scenario's seed
   bool stop_at_first_failure = false;  ///< true: the remaining steps are not run (not reported)
   std::ostream* daemon_log = nullptr;  ///< the daemon's log lines also go here (null: none)
   ScenarioCallbacks callbacks;

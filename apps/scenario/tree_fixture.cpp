@@ -28,7 +28,7 @@ std::string fmt(double v, int precision = 3) {
 struct Mark {
   Timestamp time{0};
   Eigen::Isometry3d X_BaseTool = Eigen::Isometry3d::Identity();
-  double yaw = 0.0;  ///< accumulated tool yaw [rad]
+  double yaw = 0.0;                ///< accumulated tool yaw [rad]
   std::vector<double> object_yaw;  ///< accumulated yaw of each object about base z [rad]
 };
 
@@ -69,7 +69,8 @@ struct TreeFixture::Impl {
     object_pose.resize(objects.size(), Eigen::Isometry3d::Identity());
     if (object_yaw.size() != objects.size()) {
       object_yaw.assign(objects.size(), 0.0);
-      for (std::size_t i = 0; i < objects.size(); ++i) object_pose[i] = objects.pose(static_cast<int>(i));
+      for (std::size_t i = 0; i < objects.size(); ++i)
+        object_pose[i] = objects.pose(static_cast<int>(i));
     }
     for (std::size_t i = 0; i < objects.size(); ++i) {
       const Eigen::Isometry3d X = objects.pose(static_cast<int>(i));
@@ -140,8 +141,8 @@ struct TreeFixture::Impl {
       }
       case TargetRef::Kind::kButton:
         if (!layout.find(t.name)) {
-          throw std::invalid_argument("no button '" + t.name + "' on the keyboard '" +
-                                      layout.name + "'");
+          throw std::invalid_argument("no button '" + t.name + "' on the keyboard '" + layout.name +
+                                      "'");
         }
         return layout.buttonCenterInBase(t.name) + t.offset;
       case TargetRef::Kind::kPoint:
@@ -259,10 +260,10 @@ struct TreeFixture::Impl {
         }
         const auto r = ranMatching(s.node);
         out.passed = (s.type == Type::kExpectRan) == !r.empty();
-        out.message = r.empty() ? "no node matching '" + s.node + "' has run"
-                                : "ran: " + r.front() +
-                                      (r.size() > 1 ? " (+" + std::to_string(r.size() - 1) + " more)"
-                                                    : "");
+        out.message =
+            r.empty() ? "no node matching '" + s.node + "' has run"
+                      : "ran: " + r.front() +
+                            (r.size() > 1 ? " (+" + std::to_string(r.size() - 1) + " more)" : "");
         return;
       }
       case Type::kExpectError:
@@ -325,6 +326,7 @@ struct TreeFixture::Impl {
     auto holds = [&] {
       g = w.gripper().state();
       held = w.objects().held();
+      if (s.max_opening && g.position > *s.max_opening) return false;
       if (s.state == "open") return !g.holding && g.position >= 0.9 * max_opening;
       if (s.state == "closed") return g.holding || g.position <= 0.1 * max_opening;
       return g.holding && (s.object.empty() || held == w.objects().find(s.object));

@@ -33,8 +33,8 @@ struct FixtureOptions {
   std::filesystem::path layout;  ///< empty: the world's layout, else the paper keyboard
   std::string main_tree;         ///< empty: the tree file's main tree
   std::uint64_t seed = 1;
-  double timeout_s = 600.0;      ///< simulated time after which every step fails [s]
-  std::filesystem::path run_log;  ///< JSON-lines run log; empty: none
+  double timeout_s = 600.0;            ///< simulated time after which every step fails [s]
+  std::filesystem::path run_log;       ///< JSON-lines run log; empty: none
   std::ostream* daemon_log = nullptr;  ///< the daemon's log lines also go here (null: none)
   /// After every control period.
   std::function<void(sim::SimSession&)> control_step;

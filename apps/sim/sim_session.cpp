@@ -222,15 +222,20 @@ SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>
   d.options = std::move(options);
   const std::filesystem::path world_file = orDefault(d.options.world_file, "worlds/reference_world.xml");
   const std::filesystem::path tree_file = orDefault(d.options.tree_file, "laser_interface.xml");
-  const std::filesystem::path layout_file =
-      orDefault(d.options.keyboard_layout, "keyboards/paper_keyboard.xml");
+  world::WorldDescription description = world::loadWorldFile(world_file.string());
+  // The world's own keyboard layout unless one is given, so the nodes and the simulated user
+  // agree on where the buttons are.
+  std::filesystem::path layout_file = d.options.keyboard_layout;
+  if (layout_file.empty() && !description.keyboard.layout_path.empty()) {
+    layout_file = description.keyboard.layout_path;
+  }
+  if (layout_file.empty()) layout_file = shippedTreesDirectory() / "keyboards/paper_keyboard.xml";
   if (!(d.options.rates.control_hz > 0.0) || !(d.options.rates.tree_hz > 0.0)) {
     throw std::invalid_argument("control_hz and tree_hz must be positive");
   }
   d.control_period = fromSeconds(1.0 / d.options.rates.control_hz);
   d.tree_period = fromSeconds(1.0 / d.options.rates.tree_hz);
 
-  world::WorldDescription description = world::loadWorldFile(world_file.string());
   world::SimWorldParams params = world::paramsFromWorld(description);
   params.mode = d.options.spot_mode;
   params.seed = d.options.seed;
@@ -318,7 +323,7 @@ const motion::RobotModel& SimSession::robotModel() const { return impl_->model; 
 
 void SimSession::startRealtime() {
   Impl& d = *impl_;
-  if (d.realtime.joinable()) return;
+  if (d.realtime.joinable()) throw std::logic_error("SimSession::startRealtime: already running");
   d.realtime_stop = false;
   // The world steps in 1 ms slices of simulated time; the daemon's own threads read its clock.
   const Duration slice = std::chrono::milliseconds(1);

@@ -31,7 +31,8 @@ struct SimSessionOptions {
   /// Tree file; empty: trees/laser_interface.xml.
   std::filesystem::path tree_file;
   std::string main_tree;  ///< overrides the file's main_tree_to_execute
-  /// Keyboard layout; empty: trees/keyboards/paper_keyboard.xml.
+  /// Keyboard layout; empty: the world file's keyboard layout, else
+  /// trees/keyboards/paper_keyboard.xml.
   std::filesystem::path keyboard_layout;
   drivers::sim::world::SpotMode spot_mode = drivers::sim::world::SpotMode::kFast;
   std::uint64_t seed = 1;
@@ -65,7 +66,8 @@ class SimSession {
 
   /// Runs on wall time instead: a thread steps the world in real time and the daemon runs its
   /// own threads on the world clock (their waits are wall waits, so only real time keeps their
-  /// rates). Until stopRealtime(), advance() must not be called.
+  /// rates). Until stopRealtime(), advance() must not be called. Throws std::logic_error when
+  /// already running in real time.
   void startRealtime();
   void stopRealtime();
 

@@ -80,4 +80,13 @@ TEST(DemoCommand, UnwritableOutputFolderIsAnError) {
       << run.output;
 }
 
+TEST(DemoCommand, TaskOptionNeedsNameAndScenario) {
+  const CommandRun run = laserbt("demo --no-reaching --task look_around.xml");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("laserbt: error: demo: --task takes NAME=SCENARIO, got "
+                            "'look_around.xml'"),
+            std::string::npos)
+      << run.output;
+}
+
 }  // namespace

@@ -105,10 +105,36 @@ TEST(DemoRunner, MissingPythonFailsButWritesEverythingElse) {
   EXPECT_NE(progress.str().find("demo: FAILED"), std::string::npos);
 }
 
+TEST(DemoRunner, MissingMatplotlibFailsButWritesEverythingElse) {
+  std::ostringstream progress;
+  DemoOptions o = quickOptions("nomatplotlib", progress);
+  // The system python without its site packages: the standard library but no matplotlib.
+  o.python = o.out_dir / "python_without_site";
+  fs::create_directories(o.out_dir);
+  {
+    std::ofstream script(o.python);
+    script << "#!/bin/sh\nexec /usr/bin/python3 -S \"$@\"\n";
+  }
+  fs::permissions(o.python, fs::perms::owner_all);
+  const DemoResult r = runDemo(o);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(r.tasks[0].passed);
+  EXPECT_FALSE(r.plots_ok);
+  EXPECT_EQ(r.plot_error, "matplotlib is missing for " + o.python.string() +
+                              ": plots not written (Debian: apt-get install python3-matplotlib)");
+  EXPECT_NE(progress.str().find("plot_run.py: error: matplotlib is not installed"),
+            std::string::npos)
+      << progress.str();
+  EXPECT_TRUE(fs::exists(r.tasks[0].run_log));
+  EXPECT_TRUE(fs::exists(o.out_dir / "camera_strip.png"));
+  EXPECT_TRUE(fs::exists(o.out_dir / "summary.json"));
+}
+
 TEST(DemoRunner, AFailedStepFailsTheDemo) {
   std::ostringstream progress;
   DemoOptions o = quickOptions("fail", progress);
   o.tasks = {{"fails", kData / "fails.xml"}};
+  o.python = kNoPython;
   const DemoResult r = runDemo(o);
   EXPECT_FALSE(r.ok());
   ASSERT_EQ(r.tasks.size(), 1u);
@@ -116,7 +142,7 @@ TEST(DemoRunner, AFailedStepFailsTheDemo) {
   ASSERT_EQ(r.tasks[0].failed_steps.size(), 1u);
   EXPECT_NE(r.tasks[0].failed_steps[0].find("bread"), std::string::npos)
       << r.tasks[0].failed_steps[0];
-  EXPECT_TRUE(r.plots_ok) << r.plot_error;  // a failed run is still plotted
+  EXPECT_TRUE(fs::exists(r.tasks[0].run_log));  // a failed run still leaves its log
   EXPECT_NE(progress.str().find("FAIL fails ("), std::string::npos) << progress.str();
 }
 

@@ -93,7 +93,7 @@ TEST(PlotRun, DrawsASyntheticRunLogToPngAndSvg) {
 
 TEST(PlotRun, SeveralRunLogsInOneCallWithNamedOutputs) {
   std::mt19937 rng(7);
-  const fs::path dir = scratchDir("several");
+  const fs::path dir = scratchDir("several=paths");  // an "=" in the path too
   writeLines(dir / "a.jsonl", {record(0.0, rng, "", true), record(0.1, rng, "Grip", true)});
   writeLines(dir / "b.jsonl", {record(0.0, rng, "Stop", false)});
   const ToolRun run =

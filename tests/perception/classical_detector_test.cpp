@@ -4,6 +4,7 @@
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
+#include "drivers/sim/reference_scene.h"
 #include "perception/spot_detector.h"
 #include "synthetic_images.h"
 
@@ -18,9 +19,8 @@ double bestConfidence(SpotDetector& d, const drivers::ColorImage& img) {
   return c.empty() ? 0.0 : c.front().confidence;
 }
 
-// DISABLED: the learned confidence model scores these drawn (Gaussian) spots below the gate;
-// they are out of the distribution of the rendered tuning sets.
-TEST(ClassicalDetector, DISABLED_FindsTheSpotOnPlainSurfacesWithSubpixelAccuracy) {
+// Drawn spots (saturated Gaussian core in a red halo) on plain grey, black, orange and olive.
+TEST(ClassicalDetector, FindsTheSpotOnPlainSurfacesWithSubpixelAccuracy) {
   auto d = makeClassicalDetector();
   struct Bg {
     std::uint8_t b, g, r;
@@ -74,8 +74,7 @@ TEST(ClassicalDetector, PrefersTheSpotOverDistractorsInTheSameImage) {
   EXPECT_NEAR(c[0].pixel.y(), 300.0, 1.0);
 }
 
-// DISABLED: same cause as above.
-TEST(ClassicalDetector, DISABLED_SpotAtTheImageBorderIsFound) {
+TEST(ClassicalDetector, SpotAtTheImageBorderIsFound) {
   auto d = makeClassicalDetector();
   auto img = uniformImage(640, 480, 120, 120, 120);
   drawLaserSpot(img, 3.0, 240.0);
@@ -94,6 +93,56 @@ TEST(ClassicalDetector, RejectsBadParameters) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "ClassicalDetector: background_window_px must be odd and >= 3, got 4");
   }
+  ClassicalDetectorParams q;
+  q.max_seeds = 0;
+  try {
+    makeClassicalDetector(q);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "ClassicalDetector: max_seeds must be >= 1, got 0");
+  }
+}
+
+// Regression: at the default laser power a spot on the white paper keyboard (the z_plus
+// button centre of trees/keyboards/paper_keyboard.xml, about 1.6 m from the camera) saturates
+// the core white and the red halo only clips R; the half-maximum blob used to grow over the
+// whole paper and the spot got no candidate. A spot on the wooden table must still be found.
+TEST(ClassicalDetector, FindsRenderedSpotsOnThePaperKeyboardAndOnTheTable) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  const Scene scene = makeReferenceScene();
+  auto d = makeClassicalDetector();
+  for (const Eigen::Vector3d& point :
+       {Eigen::Vector3d(0.450, 0.448, 0.0), Eigen::Vector3d(0.45, 0.05, 0.0)}) {
+    std::mt19937_64 rng(5);
+    LaserSpot spot;
+    spot.point = point;
+    const RenderedFrame f = renderer.render(scene, spot, rng);
+    ASSERT_TRUE(f.spot.visible) << point.transpose();
+    std::vector<SpotCandidate> c;
+    ASSERT_EQ(d->detect(f.frame.color, c), DetectStatus::kOk);
+    ASSERT_FALSE(c.empty()) << point.transpose();
+    EXPECT_NEAR(c[0].pixel.x(), f.spot.x, 1.5) << point.transpose();
+    EXPECT_NEAR(c[0].pixel.y(), f.spot.y, 1.5) << point.transpose();
+    EXPECT_GE(c[0].confidence, 0.55) << point.transpose();
+  }
+}
+
+// A beam from the user's head towards (0.5, -0.2, 0) is blocked by the reference box at
+// (0.55, -0.2): the renderer draws no spot although that table point is in view. Nothing may
+// be reported there (no invented spot).
+TEST(ClassicalDetector, BlockedBeamGivesNoSpotAtTheAimedPoint) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  const Scene scene = makeReferenceScene();
+  std::mt19937_64 rng(5);
+  LaserSpot spot;
+  spot.point = Eigen::Vector3d(0.5, -0.2, 0.0);
+  const RenderedFrame f = renderer.render(scene, spot, rng);
+  auto d = makeClassicalDetector();
+  std::vector<SpotCandidate> c;
+  ASSERT_EQ(d->detect(f.frame.color, c), DetectStatus::kOk);
+  EXPECT_TRUE(c.empty() || c[0].confidence < 0.55) << c[0].pixel.transpose();
 }
 
 // Rendered hard frames: a small regression set (the >= 2000-frame held-out evaluation is

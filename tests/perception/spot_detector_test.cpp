@@ -17,7 +17,9 @@ TEST(SpotDetector, FactoryKnowsTheDetectorsByName) {
     makeSpotDetector("magic");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "unknown spot detector 'magic'; known: classical, hsv_baseline");
+    EXPECT_STREQ(e.what(),
+                 "unknown spot detector 'magic'; known: classical, hsv_baseline, learned, "
+                 "learned:PATH, combined, yolov5:PATH");
   }
 }
 

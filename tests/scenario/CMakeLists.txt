@@ -6,8 +6,7 @@ function(laserbt_scenario_test name)
   target_link_libraries(scenario_${name} PRIVATE
     laserbt::build_options laserbt::scenario laserbt::registry laserbt::bt GTest::gtest_main)
   target_compile_definitions(scenario_${name} PRIVATE
-    LASERBT_TREES_DIR="${PROJECT_SOURCE_DIR}/trees"
-    LASERBT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    LASERBT_TREES_DIR="${PROJECT_SOURCE_DIR}/trees")
   gtest_discover_tests(scenario_${name} TEST_PREFIX "scenario." DISCOVERY_TIMEOUT 60)
 endfunction()
 

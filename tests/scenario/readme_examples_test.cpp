@@ -4,6 +4,7 @@
 // text and the files the guide's commands name are checked too.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -64,6 +65,7 @@ class ReadmeExamples : public ::testing::Test {
   void SetUp() override {
     root_ = fs::temp_directory_path() / ("laserbt_readme_" + std::to_string(::getpid()));
     fs::remove_all(root_);
+    fs::create_directories(root_);
     fs::copy(kTrees, root_ / "trees", fs::copy_options::recursive);
     blocks_ = blocksOf(readText(kTrees / "README.md"));
     for (const Block& b : blocks_) {
@@ -119,8 +121,7 @@ TEST_F(ReadmeExamples, TheQuotedErrorIsWhatValidateSays) {
   const bt::NodeRegistry registry = makeRegistry();
   const bt::ValidationReport r = bt::XmlLoader(registry).validateFile(f);
   ASSERT_FALSE(r.ok());
-  const std::string quoted =
-      ":10: error: 'OnButton' has no port 'dwel'; did you mean 'dwell'?";
+  const std::string quoted = ":10: error: 'OnButton' has no port 'dwel'; did you mean 'dwell'?";
   EXPECT_NE(r.toString().find(quoted), std::string::npos) << r.toString();
   // The guide quotes it too (wrapped over two lines).
   const std::string readme = readText(kTrees / "README.md");

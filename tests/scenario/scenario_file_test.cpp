@@ -56,7 +56,7 @@ TEST(ScenarioFile, ParsesEveryStepKind) {
   <unfreeze_camera/>
   <daemon command="reset"/>
   <expect_near object="bread" tolerance="0.03" within="15" axes="xy" settled="true" since="m" measure="b"/>
-  <expect_gripper state="holding" object="bread" within="4"/>
+  <expect_gripper state="holding" object="bread" max_opening="0.05" within="4"/>
   <expect_inside object="wooden_block" container="container"/>
   <expect_still for="3" settle="0.5"/>
   <expect_moved since="m" direction="0 0 2" min="0.01" max="0.1"/>
@@ -66,7 +66,8 @@ TEST(ScenarioFile, ParsesEveryStepKind) {
   <expect_error kind="planning" contains="reach" within="2"/>
   <expect_no_error kind="camera"/>
   <expect_mode mode="faulted" within="1"/>
-)", " seed=\"42\" timeout=\"90\""));
+)",
+                                " seed=\"42\" timeout=\"90\""));
   EXPECT_EQ(s.name, "t");
   EXPECT_EQ(s.description, "all of them");
   EXPECT_EQ(s.seed, 42u);
@@ -81,20 +82,21 @@ TEST(ScenarioFile, ParsesEveryStepKind) {
   EXPECT_EQ(s.steps[1].target.kind, TargetRef::Kind::kObject);
   EXPECT_DOUBLE_EQ(s.steps[1].target.offset.z(), 0.01);
   EXPECT_DOUBLE_EQ(s.steps[1].duration_s, 3.5);
-  EXPECT_EQ(s.steps[1].line, 4);
+  EXPECT_EQ(s.steps[1].line, 5);
   EXPECT_EQ(s.steps[2].describe(), "point at button close_gripper for 1.2 s");
   EXPECT_DOUBLE_EQ(s.steps[3].target.point.y(), 0.1);
-  const ScenarioStep& near = s.steps[11];
+  const ScenarioStep& near = s.steps[10];
   EXPECT_EQ(near.type, T::kExpectNear);
   EXPECT_TRUE(near.planar);
   EXPECT_TRUE(near.settled);
   EXPECT_EQ(near.since, "m");
   EXPECT_EQ(near.name, "b");
-  EXPECT_EQ(near.describe(), "expect tool within 0.03 m (xy) of bread, at rest, within 15 s");
-  EXPECT_EQ(s.steps[14].describe(), "expect no motion for 3 s (after 0.5 s to stop)");
-  EXPECT_DOUBLE_EQ(s.steps[14].tolerance_m, 0.002);
-  EXPECT_DOUBLE_EQ(s.steps[15].direction.z(), 1.0);  // normalised
-  EXPECT_EQ(s.steps[16].object, "bottle");
+  EXPECT_EQ(near.describe(), "expect tool within 0.03 m (xy) of bread at rest within 15 s");
+  EXPECT_EQ(s.steps[11].describe(), "expect gripper holding bread at most 0.05 m open within 4 s");
+  EXPECT_EQ(s.steps[13].describe(), "expect no motion for 3 s (after 0.5 s to stop)");
+  EXPECT_DOUBLE_EQ(s.steps[13].tolerance_m, 0.002);
+  EXPECT_DOUBLE_EQ(s.steps[14].direction.z(), 1.0);  // normalised
+  EXPECT_EQ(s.steps[15].object, "bottle");
   EXPECT_EQ(s.steps[20].state, "faulted");
   EXPECT_TRUE(s.steps[20].isExpectation());
   EXPECT_FALSE(s.steps[9].isExpectation());
@@ -129,33 +131,38 @@ TEST(ScenarioFile, ReportsMissingFiles) {
 
 TEST(ScenarioFile, ReportsUnknownElementsAndAttributes) {
   const auto issues = issuesOf(wrap("<point object=\"bread\" fro=\"3\"/>\n<jump/>\n"));
-  EXPECT_TRUE(contains(issues, "2: unknown attribute 'fro' on <point>; allowed: object, button, "
-                               "point, offset, for"));
+  EXPECT_TRUE(contains(issues,
+                       "2: unknown attribute 'fro' on <point>; allowed: object, button, "
+                       "point, offset, for"));
   EXPECT_TRUE(contains(issues, "3: unknown element <jump>; expected one of: description, point,"));
 }
 
 TEST(ScenarioFile, ReportsBadNumbersAndVectors) {
-  const auto issues = issuesOf(wrap(
-      "<wait for=\"soon\"/>\n<point point=\"1 2\"/>\n<look_away for=\"-1\"/>\n"
-      "<expect_near point=\"0 0 0\" tolerance=\"0\"/>\n",
-      " seed=\"-3\""));
+  const auto issues =
+      issuesOf(wrap("<wait for=\"soon\"/>\n<point point=\"1 2\"/>\n<look_away for=\"-1\"/>\n"
+                    "<expect_near point=\"0 0 0\" tolerance=\"0\"/>\n",
+                    " seed=\"-3\""));
   EXPECT_TRUE(contains(issues, "2: attribute 'for' of <wait> is not a number: 'soon'"));
-  EXPECT_TRUE(contains(issues, "3: attribute 'point' of <point> must be three numbers 'x y z', "
-                               "got '1 2'"));
+  EXPECT_TRUE(contains(issues,
+                       "3: attribute 'point' of <point> must be three numbers 'x y z', "
+                       "got '1 2'"));
   EXPECT_TRUE(contains(issues, "4: attribute 'for' of <look_away> must be >= 0"));
   EXPECT_TRUE(contains(issues, "5: attribute 'tolerance' of <expect_near> must be > 0"));
-  EXPECT_TRUE(contains(issues, "1: attribute 'seed' of <scenario> must be a non-negative "
-                               "integer, got '-3'"));
+  EXPECT_TRUE(contains(issues,
+                       "1: attribute 'seed' of <scenario> must be a non-negative "
+                       "integer, got '-3'"));
 }
 
 TEST(ScenarioFile, ChecksObjectsAndButtonsAgainstTheWorld) {
-  const auto issues = issuesOf(wrap(
-      "<point object=\"toast\"/>\n<point button=\"warp_drive\"/>\n"
-      "<expect_inside object=\"soft_ball\" container=\"bucket\"/>\n"));
-  EXPECT_TRUE(contains(issues, "2: object 'toast' is not in the world 'reference'; its objects: "
-                               "bread, bottle, wooden_block, container, soft_ball, small_glass"));
-  EXPECT_TRUE(contains(issues, "3: button 'warp_drive' is not on the keyboard 'paper_keyboard'; "
-                               "its buttons: x_plus, x_minus,"));
+  const auto issues =
+      issuesOf(wrap("<point object=\"toast\"/>\n<point button=\"warp_drive\"/>\n"
+                    "<expect_inside object=\"soft_ball\" container=\"bucket\"/>\n"));
+  EXPECT_TRUE(contains(issues,
+                       "2: object 'toast' is not in the world 'reference'; its objects: "
+                       "bread, bottle, wooden_block, container, soft_ball, small_glass"));
+  EXPECT_TRUE(contains(issues,
+                       "3: button 'warp_drive' is not on the keyboard 'paper_keyboard'; "
+                       "its buttons: x_plus, x_minus,"));
   EXPECT_TRUE(contains(issues, "4: container 'bucket' is not in the world 'reference'"));
 }
 
@@ -172,7 +179,8 @@ TEST(ScenarioFile, ReportsWorldErrorsWithTheWorldFilesLine) {
   const fs::path dir = fs::temp_directory_path() / "laserbt_scenario_file_test";
   fs::create_directories(dir);
   std::ofstream(dir / "bad_world.xml") << "<world name=\"w\">\n  <tabel/>\n</world>\n";
-  std::ofstream(dir / "s.xml") << "<scenario name=\"t\" tree=\"" << (kTrees / "laser_interface.xml").string()
+  std::ofstream(dir / "s.xml") << "<scenario name=\"t\" tree=\""
+                               << (kTrees / "laser_interface.xml").string()
                                << "\" world=\"bad_world.xml\">\n<wait for=\"1\"/>\n</scenario>\n";
   const auto issues = validateScenarioFile(dir / "s.xml");
   ASSERT_FALSE(issues.empty());
@@ -182,13 +190,14 @@ TEST(ScenarioFile, ReportsWorldErrorsWithTheWorldFilesLine) {
 }
 
 TEST(ScenarioFile, ChecksMarksAndRanges) {
-  const auto issues = issuesOf(wrap(
-      "<expect_moved since=\"later\" direction=\"0 0 1\" min=\"0.2\" max=\"0.1\"/>\n"
-      "<mark name=\"later\"/>\n<expect_turned since=\"later\"/>\n"
-      "<expect_moved since=\"later\" direction=\"0 0 0\" min=\"0\"/>\n"
-      "<expect_still for=\"1\" settle=\"2\"/>\n"));
-  EXPECT_TRUE(contains(issues, "2: <expect_moved> uses the mark 'later', which no earlier "
-                               "<mark name=\"later\"/> sets"));
+  const auto issues =
+      issuesOf(wrap("<expect_moved since=\"later\" direction=\"0 0 1\" min=\"0.2\" max=\"0.1\"/>\n"
+                    "<mark name=\"later\"/>\n<expect_turned since=\"later\"/>\n"
+                    "<expect_moved since=\"later\" direction=\"0 0 0\" min=\"0\"/>\n"
+                    "<expect_still for=\"1\" settle=\"2\"/>\n"));
+  EXPECT_TRUE(contains(issues,
+                       "2: <expect_moved> uses the mark 'later', which no earlier "
+                       "<mark name=\"later\"/> sets"));
   EXPECT_TRUE(contains(issues, "2: <expect_moved> min (0.2) is above max (0.1)"));
   EXPECT_TRUE(contains(issues, "4: <expect_turned> needs 'min', 'max' or both"));
   EXPECT_TRUE(contains(issues, "5: attribute 'direction' of <expect_moved> must not be zero"));
@@ -196,16 +205,21 @@ TEST(ScenarioFile, ChecksMarksAndRanges) {
 }
 
 TEST(ScenarioFile, ChecksChoices) {
-  const auto issues = issuesOf(wrap(
-      "<expect_gripper state=\"ajar\"/>\n<daemon/>\n<expect_mode mode=\"asleep\"/>\n"
-      "<point object=\"bread\" button=\"x_plus\"/>\n<expect_gripper state=\"open\" object=\"bread\"/>\n"));
-  EXPECT_TRUE(contains(issues, "2: attribute 'state' of <expect_gripper> is 'ajar'; expected one "
-                               "of: open, closed, holding"));
-  EXPECT_TRUE(contains(issues, "3: <daemon> needs the attribute 'command' (start, stop, halt, reset)"));
+  const auto issues =
+      issuesOf(wrap("<expect_gripper state=\"ajar\"/>\n<daemon/>\n<expect_mode mode=\"asleep\"/>\n"
+                    "<point object=\"bread\" button=\"x_plus\"/>\n<expect_gripper state=\"open\" "
+                    "object=\"bread\"/>\n"));
+  EXPECT_TRUE(contains(issues,
+                       "2: attribute 'state' of <expect_gripper> is 'ajar'; expected one "
+                       "of: open, closed, holding"));
+  EXPECT_TRUE(
+      contains(issues, "3: <daemon> needs the attribute 'command' (start, stop, halt, reset)"));
   EXPECT_TRUE(contains(issues, "4: attribute 'mode' of <expect_mode> is 'asleep'"));
-  EXPECT_TRUE(contains(issues, "5: <point> needs exactly one of 'object', 'button' or 'point' "
-                               "(several given)"));
-  EXPECT_TRUE(contains(issues, "6: attribute 'object' of <expect_gripper> needs state=\"holding\""));
+  EXPECT_TRUE(contains(issues,
+                       "5: <point> needs exactly one of 'object', 'button' or 'point' "
+                       "(several given)"));
+  EXPECT_TRUE(
+      contains(issues, "6: attribute 'object' of <expect_gripper> needs state=\"holding\""));
 }
 
 TEST(ScenarioFile, ReportsEveryIssueAsFileLineError) {

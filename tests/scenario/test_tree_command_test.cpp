@@ -14,14 +14,14 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path kTrees = LASERBT_TREES_DIR;
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out;  // stdout and stderr
 };
 
-Run run(const std::string& args) {
+CliRun runCli(const std::string& args) {
   const std::string cmd = std::string(LASERBT_BINARY) + " " + args + " 2>&1";
-  Run r;
+  CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf;
@@ -49,7 +49,7 @@ TEST(TestTreeCommand, PassingScenarioExitsZeroAndPrintsEveryStep) {
                                                "  <expect_never_ran node=\"PlanAndGo\"/>\n"
                                                "</scenario>\n");
   const fs::path junit = f.parent_path() / "pass_junit.xml";
-  const Run r = run("test-tree " + f.string() + " --junit " + junit.string());
+  const CliRun r = runCli("test-tree " + f.string() + " --junit " + junit.string());
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("  ok   "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("look away for 1 s"), std::string::npos) << r.out;
@@ -68,7 +68,7 @@ TEST(TestTreeCommand, FailingExpectationExitsOneWithJson) {
   const fs::path f = writeTemp("fail.xml", scenarioHeader() +
                                                "  <expect_gripper state=\"holding\"/>\n"
                                                "</scenario>\n");
-  const Run r = run("test-tree " + f.string() + " --json");
+  const CliRun r = runCli("test-tree " + f.string() + " --json");
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("  FAIL "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("FAIL probe"), std::string::npos) << r.out;
@@ -80,7 +80,7 @@ TEST(TestTreeCommand, InvalidScenarioExitsTwoWithFileLine) {
   const fs::path f = writeTemp("invalid.xml", scenarioHeader() +
                                                   "  <point object=\"toast\" for=\"1\"/>\n"
                                                   "</scenario>\n");
-  const Run r = run("test-tree " + f.string());
+  const CliRun r = runCli("test-tree " + f.string());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find(f.string() + ":2: error: object 'toast' is not in the world 'reference'"),
             std::string::npos)
@@ -92,7 +92,7 @@ TEST(TestTreeCommand, UnknownNodeNameIsASetupError) {
   const fs::path f = writeTemp("node.xml", scenarioHeader() +
                                                "  <expect_never_ran node=\"PlanAndGoo\"/>\n"
                                                "</scenario>\n");
-  const Run r = run("test-tree " + f.string());
+  const CliRun r = runCli("test-tree " + f.string());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find(f.string() + ":2: error: no node of the tree matches 'PlanAndGoo'"),
             std::string::npos)
@@ -101,24 +101,27 @@ TEST(TestTreeCommand, UnknownNodeNameIsASetupError) {
 
 TEST(ValidateCommand, DispatchesOnTheRootElement) {
   const fs::path bad_layout = writeTemp(
-      "layout.xml", "<keyboard name=\"k\">\n  <pose x=\"0\"/>\n  <button x=\"0\" y=\"0\"/>\n</keyboard>\n");
+      "layout.xml",
+      "<keyboard name=\"k\">\n  <pose x=\"0\"/>\n  <button x=\"0\" y=\"0\"/>\n</keyboard>\n");
   const fs::path bad_scenario =
       writeTemp("scenario.xml", scenarioHeader() + "  <wait/>\n</scenario>\n");
   const fs::path other = writeTemp("other.xml", "<?xml version=\"1.0\"?>\n<robot/>\n");
-  const Run ok = run("validate " + (kTrees / "keyboards/caregiver_keyboard.xml").string() + " " +
-                     (kTrees / "scenarios/reaching.xml").string() + " " +
-                     (kTrees / "worlds/caregiver_world.xml").string());
+  const CliRun ok = runCli("validate " + (kTrees / "keyboards/caregiver_keyboard.xml").string() +
+                           " " + (kTrees / "scenarios/reaching.xml").string() + " " +
+                           (kTrees / "worlds/caregiver_world.xml").string());
   EXPECT_EQ(ok.code, 0) << ok.out;
   EXPECT_NE(ok.out.find("ok (keyboard 'caregiver_keyboard', 21 buttons)"), std::string::npos)
       << ok.out;
   EXPECT_NE(ok.out.find("ok (scenario 'reaching'"), std::string::npos) << ok.out;
-  const Run bad = run("validate " + bad_layout.string() + " " + bad_scenario.string() + " " +
-                      other.string());
+  const CliRun bad = runCli("validate " + bad_layout.string() + " " + bad_scenario.string() + " " +
+                            other.string());
   EXPECT_EQ(bad.code, 1) << bad.out;
-  EXPECT_NE(bad.out.find(bad_layout.string() + ":3: error:"), std::string::npos) << bad.out;
-  EXPECT_NE(bad.out.find(bad_scenario.string() +
-                         ":2: error: <wait> needs the attribute 'for' (seconds)"),
+  EXPECT_NE(bad.out.find(bad_layout.string() + ":2: error: <pose> needs attribute 'y'"),
             std::string::npos)
+      << bad.out;
+  EXPECT_NE(
+      bad.out.find(bad_scenario.string() + ":2: error: <wait> needs the attribute 'for' (seconds)"),
+      std::string::npos)
       << bad.out;
   EXPECT_NE(bad.out.find(other.string() + ":2: error: unknown root element <robot>; expected "
                                           "<root> (a tree), <keyboard> (a layout), <scenario> "

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include "motion/robot_model.h"
 
@@ -134,6 +135,94 @@ TEST(SimSessionTest, BadOptionsAreRefusedWithTheFileName) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("no_such_world.xml"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace laserbt::apps::sim
+
+namespace laserbt::apps::sim {
+namespace {
+
+TEST(SimSessionTest, JogStopsWithinOneControlPeriodOfTheSpotLeavingTheButton) {
+  SimSessionOptions o;  // the shipped laser interface tree and paper keyboard
+  o.seed = 3;
+  SimSession s(o);
+  s.world().user().turnTo(world::UserTarget::onButton("z_plus"), s.now());
+  const double z0 = s.world().armGeometry().X_BaseTool.translation().z();
+  ASSERT_TRUE(s.advanceUntil([&] { return s.daemon().status().active == "TwistJog"; }, 5s));
+  s.advance(1s);
+  const double z1 = s.world().armGeometry().X_BaseTool.translation().z();
+  EXPECT_GT(z1 - z0, 0.015);  // 0.025 m/s for about a second
+  EXPECT_EQ(s.daemon().status().arm_activity, "velocity");
+
+  // Look at the table: the first observation off the button must stop the arm in its period.
+  s.world().user().turnTo(world::UserTarget::toward({0.5, -0.2, 0.0}), s.now());
+  const auto layout = s.daemon().context().keyboardLayout();
+  ASSERT_NE(layout, nullptr);
+  bool left = false;
+  std::string activity_then;
+  for (int i = 0; i < 1000 && !left; ++i) {
+    s.advance(s.controlPeriod());
+    const daemon::DaemonStatus st = s.daemon().status();
+    const auto button = st.observation.present ? layout->buttonAt(st.observation.point)
+                                               : std::optional<std::string>{};
+    if (button != std::optional<std::string>("z_plus")) {
+      left = true;
+      activity_then = std::string(drivers::toString(s.world().arm().activity()));
+    }
+  }
+  ASSERT_TRUE(left);
+  EXPECT_TRUE(activity_then == "stopping" || activity_then == "idle") << activity_then;
+}
+
+TEST(SimSessionTest, PlanningFailureIsReportedWithTheNodePathAndTheDaemonStaysUp) {
+  const auto tree = std::filesystem::temp_directory_path() / "laserbt_sim_unreachable.xml";
+  {
+    std::ofstream out(tree);
+    out << "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n"
+           "  <BehaviorTree ID=\"Main\">\n"
+           "    <KeepRunningUntilFailure>\n      <ForceSuccess>\n"
+           "        <PlanAndGo name=\"far_away\" target=\"1.6;0;0.2\"/>\n"
+           "      </ForceSuccess>\n    </KeepRunningUntilFailure>\n"
+           "  </BehaviorTree>\n</root>\n";
+  }
+  SimSessionOptions o;
+  o.tree_file = tree;
+  SimSession s(o);
+  s.advance(200ms);
+  const daemon::DaemonStatus st = s.daemon().status();
+  EXPECT_EQ(st.mode, daemon::DaemonMode::kRunning);
+  ASSERT_FALSE(st.errors.empty());
+  EXPECT_EQ(st.errors.back().kind, "planning");
+  EXPECT_EQ(st.errors.back().node, "Main/KeepRunningUntilFailure/ForceSuccess/far_away");
+  EXPECT_NE(st.arm_activity, "trajectory");
+  std::filesystem::remove(tree);
+}
+
+}  // namespace
+}  // namespace laserbt::apps::sim
+
+namespace laserbt::apps::sim {
+namespace {
+
+// The daemon's own threads on the world clock while another thread steps the world (what
+// `laserbt run` does); run under ThreadSanitizer as well.
+TEST(SimSessionTest, RealTimeRunsTheLoopsOnTheirThreads) {
+  SimSessionOptions o;
+  o.seed = 4;
+  SimSession s(o);
+  s.world().user().turnTo(world::UserTarget::onButton("z_plus"), s.now());
+  s.startRealtime();
+  EXPECT_THROW(s.startRealtime(), std::logic_error);
+  EXPECT_THROW(s.advance(10ms), std::logic_error);
+  std::this_thread::sleep_for(1500ms);
+  const daemon::DaemonStatus st = s.daemon().status();
+  s.stopRealtime();
+  EXPECT_EQ(st.mode, daemon::DaemonMode::kRunning);
+  EXPECT_GT(st.frames, 20u);  // 30 Hz for 1.5 s, with slack for a loaded machine
+  EXPECT_GT(st.ticks, 20u);
+  EXPECT_GT(toSeconds(s.now()), 1.0);
+  s.advance(10ms);  // lockstep again once stopped
 }
 
 }  // namespace

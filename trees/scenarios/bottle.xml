@@ -17,7 +17,8 @@
   <look_away/>
   <expect_moved since="down" direction="0 0 -1" min="0.03" max="0.042"/>
   <point button="close_gripper" for="1.2"/>
-  <expect_gripper state="holding" object="bottle" within="4"/>
+  <!-- By the cap (0.032 m), not the body (0.07 m). -->
+  <expect_gripper state="holding" object="bottle" max_opening="0.04" within="4"/>
   <!-- Bring it closer: to 0.7, 0, 0.25, upright. -->
   <point button="bring_closer" for="1.2"/>
   <look_away/>

@@ -15,7 +15,7 @@
   <mark name="start"/>
   <point button="unscrew" for="1.2"/>
   <look_away/>
-  <expect_gripper state="holding" object="bottle" within="5"/>
+  <expect_gripper state="holding" object="bottle" max_opening="0.04" within="5"/>
   <expect_ran node="turn_cap"/>
   <!-- One full turn of the cap, anticlockwise seen from above; the wrist ends where it began. -->
   <expect_turned since="start" object="bottle" min="6.0" within="80"/>

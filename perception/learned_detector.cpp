@@ -1,0 +1,438 @@
+#include "perception/learned_detector.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/dnn.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#ifndef LASERBT_PERCEPTION_MODELS_DIR
+#error "LASERBT_PERCEPTION_MODELS_DIR must be defined by perception/CMakeLists.txt"
+#endif
+
+namespace laserbt::perception {
+
+namespace {
+
+std::string shapeOf(const cv::Mat& m) {
+  std::ostringstream s;
+  s << "[";
+  for (int i = 0; i < m.dims; ++i) s << (i ? ", " : "") << m.size[i];
+  s << "]";
+  return s.str();
+}
+
+// Reads an ONNX file; missing and unparsable files are setup mistakes.
+cv::dnn::Net loadOnnx(const std::string& what, const std::string& path) {
+  if (path.empty()) throw std::invalid_argument(what + ": no model file given");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw std::invalid_argument(what + ": model file '" + path + "' does not exist");
+  }
+  cv::dnn::Net net;
+  try {
+    net = cv::dnn::readNetFromONNX(path);
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument(what + ": model file '" + path +
+                                "' is not a readable ONNX model (OpenCV: " + e.msg + ")");
+  }
+  if (net.empty()) {
+    throw std::invalid_argument(what + ": model file '" + path + "' holds no network");
+  }
+  net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  return net;
+}
+
+struct Proposal {
+  int x = 0, y = 0;  // half-resolution pixel
+};
+
+// ---------------------------------------------------------------------------------------------
+// "learned" / "combined": proposals + crop network. proposeSpots() mirrors propose() in
+// tools/train_learned_detector.py; keep them identical.
+class LearnedDetector final : public SpotDetector {
+ public:
+  explicit LearnedDetector(const LearnedDetectorParams& params) : p_(params) {
+    validate();
+    net_ = loadOnnx("learned detector", p_.model_path);
+    checkLayout();
+    if (p_.add_classical_candidates) classical_ = makeClassicalDetector(p_.classical);
+  }
+
+  std::string name() const override { return p_.add_classical_candidates ? "combined" : "learned"; }
+
+  DetectStatus detect(const drivers::ColorImage& image,
+                      std::vector<SpotCandidate>& candidates) override {
+    candidates.clear();
+    if (image.width <= 0 || image.height <= 0 ||
+        image.bgr.size() != 3u * static_cast<std::size_t>(image.width) * image.height) {
+      return DetectStatus::kInvalidImage;
+    }
+    centres_.clear();
+    if (classical_) {
+      classical_->detect(image, classical_candidates_);
+      for (const SpotCandidate& c : classical_candidates_) {
+        addCentre(static_cast<int>(std::lround(c.pixel.x())),
+                  static_cast<int>(std::lround(c.pixel.y())), c.confidence);
+      }
+    }
+    if (image.width >= 2 && image.height >= 2) proposeSpots(image);
+    if (centres_.empty()) return DetectStatus::kOk;
+    runNetwork(image);
+    refine(candidates);
+    return DetectStatus::kOk;
+  }
+
+ private:
+  void validate() const {
+    const auto bad = [](const std::string& what) {
+      throw std::invalid_argument("learned detector: " + what);
+    };
+    if (p_.crop_px < 4 || p_.crop_px % 2 != 0) {
+      bad("crop_px must be even and >= 4, got " + std::to_string(p_.crop_px));
+    }
+    if (p_.background_window_px < 3 || p_.background_window_px % 2 == 0) {
+      bad("background_window_px must be odd and >= 3, got " +
+          std::to_string(p_.background_window_px));
+    }
+    if (p_.chroma_proposals < 0 || p_.brightness_proposals < 0 || p_.suppress_radius_px < 0 ||
+        p_.max_candidates < 1) {
+      bad("chroma_proposals, brightness_proposals, suppress_radius_px must be >= 0 and "
+          "max_candidates >= 1");
+    }
+  }
+
+  // A forward pass on two blank crops must give [2, 3]: (logit, dx, dy) per crop.
+  void checkLayout() {
+    const int sizes[] = {2, 3, p_.crop_px, p_.crop_px};
+    cv::Mat probe(4, sizes, CV_32F, cv::Scalar(0.5));
+    const std::string expected = "expected input [N, 3, " + std::to_string(p_.crop_px) + ", " +
+                                 std::to_string(p_.crop_px) +
+                                 "] and output [N, 3] (spot logit, dx, dy)";
+    cv::Mat out;
+    try {
+      net_.setInput(probe);
+      out = net_.forward();
+    } catch (const cv::Exception& e) {
+      throw std::invalid_argument("learned detector: model file '" + p_.model_path +
+                                  "' does not have the crop-network layout: " + expected +
+                                  "; running it on a [2, 3, " + std::to_string(p_.crop_px) + ", " +
+                                  std::to_string(p_.crop_px) + "] input failed (OpenCV: " + e.msg +
+                                  ")");
+    }
+    if (out.dims != 2 || out.size[0] != 2 || out.size[1] != 3) {
+      throw std::invalid_argument("learned detector: model file '" + p_.model_path +
+                                  "' does not have the crop-network layout: " + expected +
+                                  ", found output " + shapeOf(out) + " for N = 2");
+    }
+  }
+
+  // `prior` is the classical confidence of a classical candidate, negative for a proposal.
+  void addCentre(int cx, int cy, double prior = -1.0) {
+    for (const Centre& c : centres_) {
+      if (std::abs(c.x - cx) <= 2 * p_.suppress_radius_px &&
+          std::abs(c.y - cy) <= 2 * p_.suppress_radius_px) {
+        return;
+      }
+    }
+    centres_.push_back({cx, cy, prior});
+  }
+
+  // Appends up to `count` 3x3 local maxima of the uint8 map `score`, strongest first (ties in
+  // row-major order: a stable bucket sort by value), away from the proposals already taken.
+  void takeMaxima(const cv::Mat& score, int count, std::vector<Proposal>& taken) {
+    cv::dilate(score, dilated_, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    for (auto& bucket : buckets_) bucket.clear();
+    const int min_score = std::clamp(static_cast<int>(std::ceil(p_.min_proposal_score)), 0, 255);
+    for (int y = 0; y < score.rows; ++y) {
+      const std::uint8_t* s = score.ptr<std::uint8_t>(y);
+      const std::uint8_t* d = dilated_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < score.cols; ++x) {
+        if (s[x] >= d[x] && s[x] >= min_score) buckets_[s[x]].push_back({x, y});
+      }
+    }
+    int n = 0;
+    for (int value = 255; value >= min_score && n < count; --value) {
+      for (const Proposal& m : buckets_[static_cast<std::size_t>(value)]) {
+        if (n >= count) break;
+        const bool near = std::any_of(taken.begin(), taken.end(), [&](const Proposal& t) {
+          return std::abs(m.x - t.x) <= p_.suppress_radius_px &&
+                 std::abs(m.y - t.y) <= p_.suppress_radius_px;
+        });
+        if (near) continue;
+        taken.push_back(m);
+        ++n;
+      }
+    }
+  }
+
+  // Maps in uint8 with saturation, exactly as propose() in the training tool.
+  void proposeSpots(const drivers::ColorImage& image) {
+    const cv::Mat bgr(image.height, image.width, CV_8UC3,
+                      const_cast<std::uint8_t*>(image.bgr.data()));
+    cv::resize(bgr, half_, cv::Size(image.width / 2, image.height / 2), 0, 0, cv::INTER_AREA);
+    cv::split(half_, channels_);
+    const cv::Mat& b = channels_[0];
+    const cv::Mat& g = channels_[1];
+    const cv::Mat& r = channels_[2];
+    cv::min(g, b, tmp_);
+    cv::addWeighted(r, 2.0 / 3.0, tmp_, 1.0 / 3.0, 0.0, v_);
+    cv::max(g, b, tmp_);
+    cv::subtract(r, tmp_, c_);
+    const cv::Mat k = cv::getStructuringElement(
+        cv::MORPH_RECT, cv::Size(p_.background_window_px, p_.background_window_px));
+    proposals_.clear();
+    cv::morphologyEx(c_, score_, cv::MORPH_TOPHAT, k);
+    takeMaxima(score_, p_.chroma_proposals, proposals_);
+    cv::morphologyEx(v_, score_, cv::MORPH_TOPHAT, k);
+    takeMaxima(score_, p_.brightness_proposals, proposals_);
+    for (const Proposal& q : proposals_) addCentre(2 * q.x + 1, 2 * q.y + 1);
+  }
+
+  void runNetwork(const drivers::ColorImage& image) {
+    const int n = static_cast<int>(centres_.size());
+    const int s = p_.crop_px;
+    const int sizes[] = {n, 3, s, s};
+    blob_.create(4, sizes, CV_32F);
+    float* dst = blob_.ptr<float>();
+    const std::size_t plane = static_cast<std::size_t>(s) * s;
+    for (int i = 0; i < n; ++i) {
+      const int cx = centres_[static_cast<std::size_t>(i)].x;
+      const int cy = centres_[static_cast<std::size_t>(i)].y;
+      float* crop = dst + static_cast<std::size_t>(i) * 3 * plane;
+      for (int j = 0; j < s; ++j) {
+        const int y = std::clamp(cy - s / 2 + j, 0, image.height - 1);
+        const std::uint8_t* row = image.bgr.data() + static_cast<std::size_t>(y) * image.width * 3;
+        for (int i2 = 0; i2 < s; ++i2) {
+          const int x = std::clamp(cx - s / 2 + i2, 0, image.width - 1);
+          const std::uint8_t* px = row + static_cast<std::size_t>(x) * 3;
+          const std::size_t o = static_cast<std::size_t>(j) * s + i2;
+          crop[o] = px[0] * (1.0f / 255.0f);
+          crop[plane + o] = px[1] * (1.0f / 255.0f);
+          crop[2 * plane + o] = px[2] * (1.0f / 255.0f);
+        }
+      }
+    }
+    net_.setInput(blob_);
+    out_ = net_.forward();
+  }
+
+  void refine(std::vector<SpotCandidate>& candidates) {
+    refined_.clear();
+    for (int i = 0; i < out_.size[0]; ++i) {
+      const float* o = out_.ptr<float>(i);
+      const Centre& centre = centres_[static_cast<std::size_t>(i)];
+      double confidence = 1.0 / (1.0 + std::exp(-static_cast<double>(o[0])));
+      // Combined: a classical candidate must convince both models (geometric mean).
+      if (centre.prior >= 0.0) confidence = std::sqrt(confidence * centre.prior);
+      if (confidence < p_.min_confidence) continue;
+      SpotCandidate c;
+      c.pixel = Eigen::Vector2d(centre.x + o[1], centre.y + o[2]);
+      c.confidence = confidence;
+      refined_.push_back(c);
+    }
+    std::stable_sort(
+        refined_.begin(), refined_.end(),
+        [](const SpotCandidate& a, const SpotCandidate& b) { return a.confidence > b.confidence; });
+    const double r2 = p_.merge_radius_px * p_.merge_radius_px;
+    for (const SpotCandidate& c : refined_) {
+      if (static_cast<int>(candidates.size()) >= p_.max_candidates) break;
+      const bool dup = std::any_of(candidates.begin(), candidates.end(), [&](const auto& k) {
+        return (k.pixel - c.pixel).squaredNorm() <= r2;
+      });
+      if (!dup) candidates.push_back(c);
+    }
+  }
+
+  LearnedDetectorParams p_;
+  cv::dnn::Net net_;
+  std::unique_ptr<SpotDetector> classical_;
+  std::vector<SpotCandidate> classical_candidates_, refined_;
+  struct Centre {
+    int x = 0, y = 0;     // full-resolution crop centre [px]
+    double prior = -1.0;  // classical confidence, or negative for a proposal
+  };
+  std::vector<Centre> centres_;
+  std::vector<Proposal> proposals_;
+  std::array<std::vector<Proposal>, 256> buckets_;  // local maxima by score value
+  cv::Mat half_, v_, c_, tmp_, score_, dilated_, blob_, out_;
+  std::vector<cv::Mat> channels_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// "yolov5:PATH".
+class YoloV5Detector final : public SpotDetector {
+ public:
+  explicit YoloV5Detector(const YoloV5DetectorParams& params) : p_(params) {
+    if (p_.input_width <= 0 || p_.input_height <= 0 || p_.max_candidates < 1 ||
+        !(p_.nms_iou_threshold > 0.0 && p_.nms_iou_threshold <= 1.0)) {
+      throw std::invalid_argument(
+          "yolov5 detector: input size must be positive (got " + std::to_string(p_.input_width) +
+          "x" + std::to_string(p_.input_height) + "), max_candidates >= 1 (got " +
+          std::to_string(p_.max_candidates) + ") and nms_iou_threshold in (0, 1] (got " +
+          std::to_string(p_.nms_iou_threshold) + ")");
+    }
+    net_ = loadOnnx("yolov5 detector", p_.model_path);
+    checkLayout();
+  }
+
+  std::string name() const override { return "yolov5:" + p_.model_path; }
+
+  DetectStatus detect(const drivers::ColorImage& image,
+                      std::vector<SpotCandidate>& candidates) override {
+    candidates.clear();
+    if (image.width <= 0 || image.height <= 0 ||
+        image.bgr.size() != 3u * static_cast<std::size_t>(image.width) * image.height) {
+      return DetectStatus::kInvalidImage;
+    }
+    const LetterboxGeometry g =
+        computeLetterbox(image.width, image.height, p_.input_width, p_.input_height, p_.letterbox);
+    const cv::Mat bgr(image.height, image.width, CV_8UC3,
+                      const_cast<std::uint8_t*>(image.bgr.data()));
+    input_.create(p_.input_height, p_.input_width, CV_8UC3);
+    input_.setTo(cv::Scalar(114, 114, 114));
+    cv::resize(bgr, resized_, cv::Size(g.resized_width, g.resized_height), 0, 0, cv::INTER_LINEAR);
+    resized_.copyTo(input_(cv::Rect(g.pad_left, g.pad_top, g.resized_width, g.resized_height)));
+    cv::dnn::blobFromImage(input_, blob_, 1.0 / 255.0, cv::Size(), cv::Scalar(), p_.swap_rb, false,
+                           CV_32F);
+    net_.setInput(blob_);
+    const cv::Mat out = net_.forward();
+    decode(out, g, candidates);
+    return DetectStatus::kOk;
+  }
+
+ private:
+  void checkLayout() {
+    const std::string expected = "expected input [1, 3, " + std::to_string(p_.input_height) + ", " +
+                                 std::to_string(p_.input_width) +
+                                 "] and output [1, boxes, 5 + classes] (cx, cy, w, h, "
+                                 "objectness, class scores)";
+    const int sizes[] = {1, 3, p_.input_height, p_.input_width};
+    cv::Mat probe(4, sizes, CV_32F, cv::Scalar(114.0 / 255.0));
+    cv::Mat out;
+    try {
+      net_.setInput(probe);
+      out = net_.forward();
+    } catch (const cv::Exception& e) {
+      throw std::invalid_argument("yolov5 detector: model file '" + p_.model_path +
+                                  "' does not have the YOLOv5 layout: " + expected +
+                                  "; running it on that input failed (OpenCV: " + e.msg + ")");
+    }
+    if (out.dims != 3 || out.size[0] != 1 || out.size[2] < 6) {
+      throw std::invalid_argument("yolov5 detector: model file '" + p_.model_path +
+                                  "' does not have the YOLOv5 layout: " + expected +
+                                  ", found output " + shapeOf(out));
+    }
+    classes_ = out.size[2] - 5;
+    if (p_.class_id >= classes_) {
+      throw std::invalid_argument("yolov5 detector: class_id " + std::to_string(p_.class_id) +
+                                  " but model file '" + p_.model_path + "' has " +
+                                  std::to_string(classes_) + " classes");
+    }
+  }
+
+  void decode(const cv::Mat& out, const LetterboxGeometry& g,
+              std::vector<SpotCandidate>& candidates) {
+    boxes_.clear();
+    scores_.clear();
+    const int rows = out.size[1], cols = out.size[2];
+    const float* data = out.ptr<float>();
+    for (int i = 0; i < rows; ++i) {
+      const float* r = data + static_cast<std::size_t>(i) * cols;
+      const float objectness = r[4];
+      if (objectness < p_.confidence_threshold) continue;
+      float cls = 0.0f;
+      if (p_.class_id >= 0) {
+        cls = r[5 + p_.class_id];
+      } else {
+        cls = *std::max_element(r + 5, r + cols);
+      }
+      const float confidence = objectness * cls;
+      if (confidence < p_.confidence_threshold) continue;
+      boxes_.emplace_back(r[0] - 0.5 * r[2], r[1] - 0.5 * r[3], r[2], r[3]);
+      scores_.push_back(confidence);
+    }
+    keep_.clear();
+    cv::dnn::NMSBoxes(boxes_, scores_, static_cast<float>(p_.confidence_threshold),
+                      static_cast<float>(p_.nms_iou_threshold), keep_);
+    std::stable_sort(keep_.begin(), keep_.end(), [&](int a, int b) {
+      return scores_[static_cast<std::size_t>(a)] > scores_[static_cast<std::size_t>(b)];
+    });
+    for (const int k : keep_) {
+      if (static_cast<int>(candidates.size()) >= p_.max_candidates) break;
+      const cv::Rect2d& b = boxes_[static_cast<std::size_t>(k)];
+      SpotCandidate c;
+      c.pixel = g.toImage(Eigen::Vector2d(b.x + 0.5 * b.width, b.y + 0.5 * b.height));
+      c.confidence = scores_[static_cast<std::size_t>(k)];
+      c.radius_px = 0.25 * (b.width / g.scale_x + b.height / g.scale_y);
+      candidates.push_back(c);
+    }
+  }
+
+  YoloV5DetectorParams p_;
+  cv::dnn::Net net_;
+  int classes_ = 0;
+  cv::Mat input_, resized_, blob_;
+  std::vector<cv::Rect2d> boxes_;
+  std::vector<float> scores_;
+  std::vector<int> keep_;
+};
+
+}  // namespace
+
+std::string defaultLearnedModelPath() {
+  return std::string(LASERBT_PERCEPTION_MODELS_DIR) + "/spot_crop_cnn.onnx";
+}
+
+Eigen::Vector2d LetterboxGeometry::toImage(const Eigen::Vector2d& input) const {
+  return {(input.x() - pad_left) / scale_x - 0.5, (input.y() - pad_top) / scale_y - 0.5};
+}
+
+Eigen::Vector2d LetterboxGeometry::toInput(const Eigen::Vector2d& image_pixel) const {
+  return {(image_pixel.x() + 0.5) * scale_x + pad_left,
+          (image_pixel.y() + 0.5) * scale_y + pad_top};
+}
+
+LetterboxGeometry computeLetterbox(int image_width, int image_height, int input_width,
+                                   int input_height, bool keep_aspect) {
+  if (image_width <= 0 || image_height <= 0 || input_width <= 0 || input_height <= 0) {
+    throw std::invalid_argument("computeLetterbox: sizes must be positive, got image " +
+                                std::to_string(image_width) + "x" + std::to_string(image_height) +
+                                ", input " + std::to_string(input_width) + "x" +
+                                std::to_string(input_height));
+  }
+  LetterboxGeometry g;
+  if (!keep_aspect) {
+    g.resized_width = input_width;
+    g.resized_height = input_height;
+  } else {
+    // YOLOv5: one scale for both axes, the scaled image centred, padding split evenly.
+    const double r = std::min(static_cast<double>(input_width) / image_width,
+                              static_cast<double>(input_height) / image_height);
+    g.resized_width = std::clamp(static_cast<int>(std::lround(image_width * r)), 1, input_width);
+    g.resized_height = std::clamp(static_cast<int>(std::lround(image_height * r)), 1, input_height);
+    g.pad_left = (input_width - g.resized_width) / 2;
+    g.pad_top = (input_height - g.resized_height) / 2;
+  }
+  g.scale_x = static_cast<double>(g.resized_width) / image_width;
+  g.scale_y = static_cast<double>(g.resized_height) / image_height;
+  return g;
+}
+
+std::unique_ptr<SpotDetector> makeLearnedDetector(const LearnedDetectorParams& params) {
+  return std::make_unique<LearnedDetector>(params);
+}
+
+std::unique_ptr<SpotDetector> makeYoloV5Detector(const YoloV5DetectorParams& params) {
+  return std::make_unique<YoloV5Detector>(params);
+}
+
+}  // namespace laserbt::perception

@@ -1,0 +1,87 @@
+#pragma once
+// Learned spot detectors run with OpenCV DNN on ONNX models (perception/models/README.md):
+//  - "learned": bright or red local maxima proposed at half resolution, each verified by a small
+//    CNN on a 24x24 full-resolution crop that outputs a spot logit and a sub-pixel offset;
+//  - "combined": the same network, also fed the classical detector's candidates;
+//  - "yolov5:PATH": a YOLOv5-layout detection model (e.g. the reference's weights exported to
+//    ONNX): letterboxed input, rows (cx, cy, w, h, objectness, class scores...), threshold, NMS.
+// Models are loaded and checked at construction: a missing, corrupt or wrong-layout file throws
+// std::invalid_argument naming the file and what was expected vs found, never at the first frame.
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+
+#include "perception/spot_detector.h"
+
+namespace laserbt::perception {
+
+/// The checked-in crop network: perception/models/spot_crop_cnn.onnx (absolute path).
+std::string defaultLearnedModelPath();
+
+/// Parameters of the "learned" / "combined" detectors. The proposal fields must match the
+/// training tool (tools/train_learned_detector.py, class ProposalParams) for the shipped model.
+struct LearnedDetectorParams {
+  std::string model_path = defaultLearnedModelPath();  ///< ONNX file, crop-network layout
+  /// Crop side [px]; the network's input is [N, 3, crop, crop] BGR in 0..1, crop centred at an
+  /// integer pixel (cx, cy) covering x in [cx - crop/2, cx + crop/2 - 1] (edges replicated).
+  int crop_px = 24;
+  int background_window_px = 5;     ///< top-hat (opening) square side at half resolution [px], odd
+  double min_proposal_score = 2.0;  ///< smallest top-hat value of a proposal [0..255 units]
+  int chroma_proposals = 16;     ///< strongest maxima of the top-hat of the red excess R - max(G,B)
+  int brightness_proposals = 8;  ///< then of the top-hat of v = (2 R + min(G, B)) / 3
+  int suppress_radius_px = 3;    ///< proposals closer than this (half res, Chebyshev) merge [px]
+  double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
+  double merge_radius_px = 3.0;  ///< refined candidates closer than this merge [px]
+  int max_candidates = 8;        ///< at most this many candidates are returned
+  /// Also verify the classical detector's candidates (the "combined" detector); their
+  /// confidence is the geometric mean of the network's and the classical one.
+  bool add_classical_candidates = false;
+  ClassicalDetectorParams classical;  ///< used when combined
+};
+
+/// Parameters of a YOLOv5-layout detector.
+struct YoloV5DetectorParams {
+  std::string model_path;  ///< ONNX file; output [1, boxes, 5 + classes] (required)
+  int input_width = 640;   ///< network input width [px]
+  int input_height = 640;  ///< network input height [px]
+  /// true: scale keeping the aspect ratio and pad with grey 114 (YOLOv5's letterbox);
+  /// false: stretch the image to the input size.
+  bool letterbox = true;
+  bool swap_rb = true;                 ///< feed RGB (YOLOv5 convention) instead of BGR
+  double confidence_threshold = 0.25;  ///< objectness x class score at least this, 0..1
+  double nms_iou_threshold = 0.45;     ///< boxes overlapping a better one above this IoU drop
+  int class_id = -1;                   ///< class that means "spot"; -1: the best class of a box
+  int max_candidates = 8;              ///< at most this many candidates are returned
+};
+
+/// Where an image of image_width x image_height lands in a network input (all in pixels).
+struct LetterboxGeometry {
+  double scale_x = 1.0;    ///< input px per image px along x
+  double scale_y = 1.0;    ///< input px per image px along y (== scale_x when letterboxed)
+  int pad_left = 0;        ///< grey columns left of the image in the input [px]
+  int pad_top = 0;         ///< grey rows above the image in the input [px]
+  int resized_width = 0;   ///< width of the scaled image inside the input [px]
+  int resized_height = 0;  ///< height of the scaled image inside the input [px]
+  /// Input coordinates (continuous, pixel i covers [i, i+1), as YOLOv5 boxes) to an image pixel
+  /// (pixel centres at integers, as SpotCandidate::pixel).
+  Eigen::Vector2d toImage(const Eigen::Vector2d& input) const;
+  /// Inverse of toImage.
+  Eigen::Vector2d toInput(const Eigen::Vector2d& image_pixel) const;
+};
+
+/// YOLOv5's letterbox (keep_aspect) or a plain stretch. Throws std::invalid_argument on a
+/// non-positive size.
+LetterboxGeometry computeLetterbox(int image_width, int image_height, int input_width,
+                                   int input_height, bool keep_aspect);
+
+/// "learned" (or "combined" with add_classical_candidates). Throws std::invalid_argument for a
+/// missing, corrupt or wrong-layout model and for invalid parameters.
+std::unique_ptr<SpotDetector> makeLearnedDetector(const LearnedDetectorParams& params = {});
+
+/// "yolov5:PATH". Throws std::invalid_argument for a missing, corrupt or wrong-layout model and
+/// for invalid parameters.
+std::unique_ptr<SpotDetector> makeYoloV5Detector(const YoloV5DetectorParams& params);
+
+}  // namespace laserbt::perception

@@ -1,0 +1,293 @@
+#include "perception/learned_detector.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "drivers/sim/camera_renderer.h"
+#include "drivers/sim/dataset.h"
+#include "synthetic_images.h"
+
+namespace laserbt::perception {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+using namespace laserbt::perception::testing;
+
+const std::string kModels = LASERBT_PERCEPTION_MODELS_DIR;
+const std::string kTinyYolo = kModels + "/tiny_yolov5_layout.onnx";
+
+// Message of the std::invalid_argument thrown by `make`, or "" when nothing was thrown.
+template <typename F>
+std::string errorOf(F&& make) {
+  try {
+    make();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Pure red disc of radius r [px] centred at (cx, cy) (pixel centres at integers).
+void drawRedDisc(drivers::ColorImage& img, double cx, double cy, double r) {
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      if (std::hypot(x - cx, y - cy) > r) continue;
+      std::uint8_t* p = &img.bgr[3 * (static_cast<std::size_t>(y) * img.width + x)];
+      p[0] = 0;
+      p[1] = 0;
+      p[2] = 255;
+    }
+  }
+}
+
+TEST(Letterbox, LandscapeImageIsScaledToFitAndPaddedTopAndBottom) {
+  const LetterboxGeometry g = computeLetterbox(640, 480, 128, 128, true);
+  EXPECT_DOUBLE_EQ(g.scale_x, 0.2);
+  EXPECT_DOUBLE_EQ(g.scale_y, 0.2);
+  EXPECT_EQ(g.resized_width, 128);
+  EXPECT_EQ(g.resized_height, 96);
+  EXPECT_EQ(g.pad_left, 0);
+  EXPECT_EQ(g.pad_top, 16);
+  // Input pixel (continuous) 42, 50 is image column 42 / 0.2 - 0.5, row (50 - 16) / 0.2 - 0.5.
+  const Eigen::Vector2d p = g.toImage({42.0, 50.0});
+  EXPECT_NEAR(p.x(), 209.5, 1e-12);
+  EXPECT_NEAR(p.y(), 169.5, 1e-12);
+  EXPECT_TRUE(g.toInput(p).isApprox(Eigen::Vector2d(42.0, 50.0), 1e-12));
+  // The image's corners land on the padded band's edges.
+  EXPECT_TRUE(g.toInput({-0.5, -0.5}).isApprox(Eigen::Vector2d(0.0, 16.0), 1e-12));
+  EXPECT_TRUE(g.toInput({639.5, 479.5}).isApprox(Eigen::Vector2d(128.0, 112.0), 1e-12));
+}
+
+TEST(Letterbox, PortraitImagePadsLeftAndRightAndUpscales) {
+  const LetterboxGeometry g = computeLetterbox(300, 600, 640, 640, true);
+  EXPECT_DOUBLE_EQ(g.scale_x, 320.0 / 300.0);
+  EXPECT_EQ(g.resized_width, 320);
+  EXPECT_EQ(g.resized_height, 640);
+  EXPECT_EQ(g.pad_left, 160);
+  EXPECT_EQ(g.pad_top, 0);
+}
+
+TEST(Letterbox, StretchKeepsNoAspectAndNoPadding) {
+  const LetterboxGeometry g = computeLetterbox(640, 480, 320, 320, false);
+  EXPECT_DOUBLE_EQ(g.scale_x, 0.5);
+  EXPECT_DOUBLE_EQ(g.scale_y, 320.0 / 480.0);
+  EXPECT_EQ(g.pad_left, 0);
+  EXPECT_EQ(g.pad_top, 0);
+  const Eigen::Vector2d p{123.25, 77.5};
+  EXPECT_TRUE(g.toImage(g.toInput(p)).isApprox(p, 1e-12));
+}
+
+TEST(Letterbox, NonPositiveSizeThrowsWithTheSizes) {
+  EXPECT_EQ(errorOf([] { computeLetterbox(0, 480, 640, 640, true); }),
+            "computeLetterbox: sizes must be positive, got image 0x480, input 640x640");
+}
+
+YoloV5DetectorParams tinyYolo() {
+  YoloV5DetectorParams p;
+  p.model_path = kTinyYolo;
+  p.input_width = 128;
+  p.input_height = 128;
+  return p;
+}
+
+TEST(YoloV5Detector, DecodesTheTinyLayoutModelBoxToThePixel) {
+  auto d = makeYoloV5Detector(tinyYolo());
+  EXPECT_EQ(d->name(), "yolov5:" + kTinyYolo);
+  auto img = uniformImage(640, 480, 128, 128, 128);
+  // Centre of grid cell (10, 12) of the stride-4 grid: input (42, 50) -> image (209.5, 169.5).
+  drawRedDisc(img, 209.5, 169.5, 8.0);
+  std::vector<SpotCandidate> c;
+  ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(c[0].pixel.x(), 209.5, 1e-3);
+  EXPECT_NEAR(c[0].pixel.y(), 169.5, 1e-3);
+  EXPECT_GT(c[0].confidence, 0.9);
+  EXPECT_NEAR(c[0].radius_px, 0.25 * (24.0 / 0.2 + 24.0 / 0.2), 1e-6);  // 24 x 24 input px box
+}
+
+TEST(YoloV5Detector, NmsKeepsOneBoxPerBlobAndSortsByConfidence) {
+  auto d = makeYoloV5Detector(tinyYolo());
+  auto img = uniformImage(640, 480, 128, 128, 128);
+  // A larger blob lights up a 3x3 block of cells whose 24 px boxes overlap: NMS keeps one.
+  drawRedDisc(img, 409.5, 289.5, 16.0);
+  // A weaker (less red) blob filling one cell far away: its own box, ranked second.
+  for (int y = 60; y < 80; ++y) {
+    for (int x = 80; x < 100; ++x) {
+      std::uint8_t* p = &img.bgr[3 * (static_cast<std::size_t>(y) * img.width + x)];
+      p[0] = 100;
+      p[1] = 100;
+      p[2] = 138;
+    }
+  }
+  std::vector<SpotCandidate> c;
+  ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_LT((c[0].pixel - Eigen::Vector2d(409.5, 289.5)).norm(), 1e-3);
+  EXPECT_LT((c[1].pixel - Eigen::Vector2d(89.5, 69.5)).norm(), 1e-3);
+  EXPECT_GT(c[0].confidence, 0.99);
+  EXPECT_GT(c[1].confidence, 0.5);
+  EXPECT_LT(c[1].confidence, 0.95);
+}
+
+TEST(YoloV5Detector, ConfidenceThresholdDropsWeakBoxes) {
+  auto img = uniformImage(640, 480, 128, 128, 128);
+  std::vector<SpotCandidate> c;
+  auto d = makeYoloV5Detector(tinyYolo());
+  ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+  EXPECT_TRUE(c.empty());
+  // Class 1 of the tiny model always scores sigmoid(-5) ~ 0.0067: below any useful threshold.
+  drawRedDisc(img, 209.5, 169.5, 8.0);
+  YoloV5DetectorParams p = tinyYolo();
+  p.class_id = 1;
+  auto d1 = makeYoloV5Detector(p);
+  ASSERT_EQ(d1->detect(img, c), DetectStatus::kOk);
+  EXPECT_TRUE(c.empty());
+  p.confidence_threshold = 0.005;
+  auto d2 = makeYoloV5Detector(p);
+  ASSERT_EQ(d2->detect(img, c), DetectStatus::kOk);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(c[0].confidence, 1.0 / (1.0 + std::exp(5.0)), 1e-3);
+}
+
+TEST(YoloV5Detector, InvalidImageGivesStatusAndNoCandidates) {
+  auto d = makeYoloV5Detector(tinyYolo());
+  drivers::ColorImage bad;
+  bad.width = 10;
+  bad.height = 10;
+  std::vector<SpotCandidate> c{SpotCandidate{}};
+  EXPECT_EQ(d->detect(bad, c), DetectStatus::kInvalidImage);
+  EXPECT_TRUE(c.empty());
+}
+
+class ModelFileErrors : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / "laserbt_learned_detector_test";
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ModelFileErrors, MissingFileIsNamed) {
+  const std::string path = (dir_ / "nope.onnx").string();
+  EXPECT_EQ(errorOf([&] { makeLearnedDetector({.model_path = path}); }),
+            "learned detector: model file '" + path + "' does not exist");
+  EXPECT_EQ(errorOf([&] { makeYoloV5Detector({.model_path = path}); }),
+            "yolov5 detector: model file '" + path + "' does not exist");
+  EXPECT_EQ(errorOf([&] { makeSpotDetector("yolov5:" + path); }),
+            "yolov5 detector: model file '" + path + "' does not exist");
+  EXPECT_EQ(errorOf([] { makeYoloV5Detector({}); }), "yolov5 detector: no model file given");
+}
+
+TEST_F(ModelFileErrors, CorruptFileIsNotReadableOnnx) {
+  const std::string path = (dir_ / "corrupt.onnx").string();
+  std::ofstream(path) << "this is not a protobuf\x01\x02\x03";
+  EXPECT_THAT(errorOf([&] { makeLearnedDetector({.model_path = path}); }),
+              StartsWith("learned detector: model file '" + path +
+                         "' is not a readable ONNX model (OpenCV: "));
+  EXPECT_THAT(errorOf([&] { makeSpotDetector("learned:" + path); }),
+              StartsWith("learned detector: model file '" + path + "' is not a readable ONNX"));
+}
+
+TEST_F(ModelFileErrors, YoloModelIsTheWrongLayoutForTheCropNetwork) {
+  EXPECT_THAT(errorOf([] { makeLearnedDetector({.model_path = kTinyYolo}); }),
+              StartsWith("learned detector: model file '" + kTinyYolo +
+                         "' does not have the crop-network layout: expected input [N, 3, 24, "
+                         "24] and output [N, 3] (spot logit, dx, dy)"));
+}
+
+TEST_F(ModelFileErrors, CropNetworkIsTheWrongLayoutForYolo) {
+  const std::string crop = defaultLearnedModelPath();
+  EXPECT_THAT(errorOf([&] { makeYoloV5Detector({.model_path = crop}); }),
+              StartsWith("yolov5 detector: model file '" + crop +
+                         "' does not have the YOLOv5 layout: expected input [1, 3, 640, 640] "
+                         "and output [1, boxes, 5 + classes]"));
+  // Fed its own crop size, the crop network runs but gives [1, 3]: the output is wrong.
+  YoloV5DetectorParams p{.model_path = crop, .input_width = 24, .input_height = 24};
+  EXPECT_EQ(errorOf([&] { makeYoloV5Detector(p); }),
+            "yolov5 detector: model file '" + crop +
+                "' does not have the YOLOv5 layout: expected input [1, 3, 24, 24] and output [1, "
+                "boxes, 5 + classes] (cx, cy, w, h, objectness, class scores), found output [1, "
+                "3]");
+}
+
+TEST(LearnedDetector, InvalidParametersThrowWithTheValue) {
+  EXPECT_EQ(errorOf([] { makeLearnedDetector({.crop_px = 23}); }),
+            "learned detector: crop_px must be even and >= 4, got 23");
+  EXPECT_EQ(errorOf([] { makeLearnedDetector({.background_window_px = 4}); }),
+            "learned detector: background_window_px must be odd and >= 3, got 4");
+}
+
+TEST(LearnedDetector, NamesAndInvalidImage) {
+  EXPECT_EQ(makeSpotDetector("learned")->name(), "learned");
+  EXPECT_EQ(makeSpotDetector("combined")->name(), "combined");
+  EXPECT_EQ(makeSpotDetector("learned:" + defaultLearnedModelPath())->name(), "learned");
+  auto d = makeLearnedDetector();
+  drivers::ColorImage bad;
+  bad.width = 4;
+  bad.height = 4;
+  bad.bgr.resize(5);
+  std::vector<SpotCandidate> c{SpotCandidate{}};
+  EXPECT_EQ(d->detect(bad, c), DetectStatus::kInvalidImage);
+  EXPECT_TRUE(c.empty());
+}
+
+TEST(LearnedDetector, FlatImageGivesNoCandidate) {
+  auto d = makeLearnedDetector();
+  auto img = uniformImage(640, 480, 100, 100, 100);
+  addNoise(img, 3, 7);
+  std::vector<SpotCandidate> c;
+  ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+  EXPECT_TRUE(c.empty() || c[0].confidence < 0.55);
+}
+
+// The checked-in model on frames of the simulated camera (seed 97531, not a training seed):
+// most frames are found to within 8 px (easy-set recall is about 0.93, perception/models/
+// README.md), with at most one wrong report.
+TEST(LearnedDetector, CheckedInModelFindsRenderedSpots) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(97531);
+  std::vector<RenderedFrame> frames;
+  for (int i = 0; i < 8; ++i) {
+    const DatasetKind kind = i < 4 ? DatasetKind::kEasy : DatasetKind::kHard;
+    frames.push_back(renderConditions(sampleConditions(kind, 0.2, rng), renderer, rng));
+  }
+  for (const std::string name : {"learned", "combined"}) {
+    SCOPED_TRACE(name);
+    auto d = makeSpotDetector(name);
+    std::vector<SpotCandidate> c;
+    int with_spot = 0, correct = 0, wrong = 0, easy_correct = 0;
+    double error_sum = 0.0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const RenderedFrame& f = frames[i];
+      ASSERT_EQ(d->detect(f.frame.color, c), DetectStatus::kOk);
+      with_spot += f.spot.visible ? 1 : 0;
+      if (c.empty() || c[0].confidence < 0.55) continue;
+      const double e = std::hypot(c[0].pixel.x() - f.spot.x, c[0].pixel.y() - f.spot.y);
+      if (f.spot.visible && e <= 8.0) {
+        ++correct;
+        easy_correct += i < 4 ? 1 : 0;
+        error_sum += e;
+      } else {
+        ++wrong;
+      }
+    }
+    ASSERT_GE(with_spot, 6);
+    EXPECT_GE(easy_correct, 3);
+    EXPECT_GE(correct, with_spot - 2);
+    EXPECT_LE(wrong, 1);
+    EXPECT_LT(error_sum / std::max(correct, 1), 1.5);
+  }
+}
+
+}  // namespace
+}  // namespace laserbt::perception

@@ -1,0 +1,380 @@
+#!/usr/bin/python3
+"""Trains laserbt's learned spot detector and exports it (and a tiny YOLOv5-layout test model)
+to ONNX for OpenCV DNN (perception/learned_detector.h).
+
+The detector proposes bright or red local maxima at half resolution and verifies each with a
+small CNN on a 24x24 crop at full resolution; the CNN outputs a spot logit and the sub-pixel
+offset of the spot centre from the crop centre (perception/models/README.md explains why).
+The proposal step below must stay identical to proposeSpots() in
+perception/learned_detector.cpp (both work on uint8 maps with saturation). After export the
+tool checks that OpenCV DNN reads the file and agrees with PyTorch.
+
+Data: folders written by `laserbt render` (images + labels.csv); pass training folders only.
+Evaluation seeds are kept apart (README.md lists them) and never passed here.
+
+  /usr/bin/python3 tools/train_learned_detector.py \
+      --train /tmp/l_data/train_hard_1201 --train /tmp/l_data/train_nsm_1203 \
+      --train /tmp/l_data/train_hard_7001 \
+      --out perception/models/spot_crop_cnn.onnx \
+      --yolo-out perception/models/tiny_yolov5_layout.onnx --seed 1
+
+Needs python3-torch, python3-opencv, python3-numpy (tools/install-training-deps.sh).
+"""
+
+import argparse
+import csv
+import os
+import sys
+import time
+
+import cv2
+import numpy as np
+import torch
+from torch import nn
+
+CROP = 24  # crop side [px] at full resolution; crop covers x in [cx - 12, cx + 11]
+
+
+class ProposalParams:
+    """Mirror of LearnedDetectorParams' proposal fields (same defaults)."""
+
+    def __init__(self):
+        self.background_window = 5  # opening square side at half resolution [px]
+        self.min_score = 2  # smallest top-hat value of a proposal [0..255 units]
+        self.chroma_proposals = 16  # strongest maxima of the top-hat of R - max(G, B)
+        self.brightness_proposals = 8  # then of the top-hat of v = (2 R + min(G, B)) / 3
+        self.suppress_radius = 3  # half-resolution Chebyshev distance between proposals [px]
+
+
+def _take_maxima(s, count, p, out):
+    """Appends up to `count` local maxima (3x3) of the uint8 map `s`, strongest first (ties in
+    row-major order), away from the proposals already in `out`."""
+    mx = cv2.dilate(s, cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3)))
+    ys, xs = np.nonzero((s >= mx) & (s >= p.min_score))
+    order = np.argsort(-s[ys, xs].astype(np.int32), kind="stable")
+    taken = 0
+    for i in order:
+        if taken >= count:
+            break
+        x, y = int(xs[i]), int(ys[i])
+        if any(abs(x - ax) <= p.suppress_radius and abs(y - ay) <= p.suppress_radius
+               for ax, ay in out):
+            continue
+        out.append((x, y))
+        taken += 1
+
+
+def propose(bgr, p):
+    """Returns a list of integer full-resolution crop centres (cx, cy). All maps are uint8
+    (saturating), as in the C++ detector, so that both give the same proposals."""
+    h, w = bgr.shape[:2]
+    half = cv2.resize(bgr, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
+    b, g, r = cv2.split(half)
+    v = cv2.addWeighted(r, 2.0 / 3.0, cv2.min(g, b), 1.0 / 3.0, 0.0)
+    c = cv2.subtract(r, cv2.max(g, b))
+    k = cv2.getStructuringElement(cv2.MORPH_RECT, (p.background_window, p.background_window))
+    out = []
+    _take_maxima(cv2.morphologyEx(c, cv2.MORPH_TOPHAT, k), p.chroma_proposals, p, out)
+    _take_maxima(cv2.morphologyEx(v, cv2.MORPH_TOPHAT, k), p.brightness_proposals, p, out)
+    return [(2 * x + 1, 2 * y + 1) for x, y in out]
+
+
+def crop_at(padded, cx, cy):
+    """24x24 crop centred at (cx, cy) of an image padded by CROP on each side (edge replicate)."""
+    x0 = cx - CROP // 2 + CROP
+    y0 = cy - CROP // 2 + CROP
+    return padded[y0:y0 + CROP, x0:x0 + CROP].copy()
+
+
+def read_labels(folder):
+    with open(os.path.join(folder, "labels.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [(r["image"], r["visible"] == "1", float(r["x"] or 0), float(r["y"] or 0))
+            for r in rows]
+
+
+def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies):
+    """Crops (uint8 N x 24 x 24 x 3), targets (N x 3: is_spot, dx, dy), proposal statistics."""
+    p = ProposalParams()
+    crops, targets = [], []
+    frames = with_spot = covered = 0
+    for folder in folders:
+        for image, visible, lx, ly in read_labels(folder):
+            bgr = cv2.imread(os.path.join(folder, image), cv2.IMREAD_COLOR)
+            padded = cv2.copyMakeBorder(bgr, CROP, CROP, CROP, CROP, cv2.BORDER_REPLICATE)
+            frames += 1
+            with_spot += int(visible)
+            hit = False
+            for cx, cy in propose(bgr, p):
+                d = np.hypot(lx - cx, ly - cy) if visible else 1e9
+                if d <= pos_radius:
+                    hit = True
+                    crops.append(crop_at(padded, cx, cy))
+                    targets.append((1.0, lx - cx, ly - cy))
+                elif d > neg_radius:
+                    crops.append(crop_at(padded, cx, cy))
+                    targets.append((0.0, 0.0, 0.0))
+            covered += int(hit)
+            if visible:
+                # Extra positives around the label: offsets the proposals may produce.
+                for _ in range(jitter_copies):
+                    cx = int(round(lx)) + int(rng.integers(-4, 5))
+                    cy = int(round(ly)) + int(rng.integers(-4, 5))
+                    crops.append(crop_at(padded, cx, cy))
+                    targets.append((1.0, lx - cx, ly - cy))
+    stats = {"frames": frames, "with_spot": with_spot, "proposal_recall":
+             covered / max(with_spot, 1)}
+    return np.stack(crops), np.array(targets, dtype=np.float32), stats
+
+
+class SpotCropNet(nn.Module):
+    """24x24 BGR crop (values 0..1) -> (spot logit, dx, dy [px from the crop centre])."""
+
+    def __init__(self):
+        super().__init__()
+        self.features = nn.Sequential(
+            nn.Conv2d(3, 8, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Conv2d(8, 16, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Conv2d(16, 24, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2))
+        self.head = nn.Sequential(nn.Flatten(1), nn.Linear(24 * 3 * 3, 32), nn.ReLU(),
+                                  nn.Linear(32, 3))
+
+    def forward(self, x):
+        return self.head(self.features(x - 0.5))
+
+
+def to_tensor(crops):
+    return torch.from_numpy(crops.astype(np.float32) / 255.0).permute(0, 3, 1, 2).contiguous()
+
+
+def augment(x, t, gen):
+    """Random flips and transposes (the spot has no preferred direction); offsets follow."""
+    t = t.clone()
+    if torch.rand(1, generator=gen).item() < 0.5:
+        x = x.flip(3)
+        t[:, 1] = -t[:, 1] - 1.0  # crop x index j -> 23 - j: offset about cx - 0.5
+    if torch.rand(1, generator=gen).item() < 0.5:
+        x = x.flip(2)
+        t[:, 2] = -t[:, 2] - 1.0
+    if torch.rand(1, generator=gen).item() < 0.5:
+        x = x.transpose(2, 3)
+        t[:, [1, 2]] = t[:, [2, 1]]
+    gain = 0.8 + 0.4 * torch.rand(x.shape[0], 1, 1, 1, generator=gen)
+    return (x * gain).clamp(0.0, 1.0), t
+
+
+def train(crops, targets, args):
+    gen = torch.Generator().manual_seed(args.seed)
+    torch.manual_seed(args.seed)
+    net = SpotCropNet()
+    n = len(crops)
+    perm = torch.randperm(n, generator=gen)
+    n_val = n // 10
+    val, tr = perm[:n_val], perm[n_val:]
+    x_all, t_all = to_tensor(crops), torch.from_numpy(targets)
+    opt = torch.optim.Adam(net.parameters(), lr=3e-3)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=args.epochs)
+    bce = nn.BCEWithLogitsLoss(reduction="none")
+    for epoch in range(args.epochs):
+        net.train()
+        t0 = time.time()
+        order = tr[torch.randperm(len(tr), generator=gen)]
+        total = 0.0
+        for i in range(0, len(order), args.batch):
+            idx = order[i:i + args.batch]
+            x, t = augment(x_all[idx], t_all[idx], gen)
+            out = net(x)
+            w = torch.where(t[:, 0] > 0.5, torch.tensor(1.0), torch.tensor(args.neg_weight))
+            loss_cls = (bce(out[:, 0], t[:, 0]) * w).mean()
+            pos = t[:, 0] > 0.5
+            loss_off = nn.functional.smooth_l1_loss(out[pos, 1:], t[pos, 1:]) if pos.any() else 0
+            loss = loss_cls + 0.1 * loss_off
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            total += float(loss) * len(idx)
+        sched.step()
+        net.eval()
+        with torch.no_grad():
+            out = net(x_all[val])
+            t = t_all[val]
+            prob = torch.sigmoid(out[:, 0])
+            pos = t[:, 0] > 0.5
+            tpr = float((prob[pos] >= 0.55).float().mean())
+            fpr = float((prob[~pos] >= 0.55).float().mean())
+            off = float((out[pos, 1:] - t[pos, 1:]).norm(dim=1).median())
+        print(f"epoch {epoch + 1}/{args.epochs}: loss {total / len(tr):.4f}; validation crops: "
+              f"tpr {tpr:.4f} fpr {fpr:.5f} median offset error {off:.2f} px "
+              f"({time.time() - t0:.0f} s)", flush=True)
+    return net, {"val_tpr": tpr, "val_fpr": fpr, "val_offset_px": off}
+
+
+def frame_scores(net, folders):
+    """Per validation frame: best logit among proposals, and whether its refined position is
+    within 8 px of a visible spot (the eval-detector rule)."""
+    p = ProposalParams()
+    best, correct, visible = [], [], []
+    net.eval()
+    for folder in folders:
+        for image, vis, lx, ly in read_labels(folder):
+            bgr = cv2.imread(os.path.join(folder, image), cv2.IMREAD_COLOR)
+            padded = cv2.copyMakeBorder(bgr, CROP, CROP, CROP, CROP, cv2.BORDER_REPLICATE)
+            centres = propose(bgr, p)
+            visible.append(vis)
+            if not centres:
+                best.append(-1e9)
+                correct.append(False)
+                continue
+            with torch.no_grad():
+                out = net(to_tensor(np.stack([crop_at(padded, cx, cy) for cx, cy in centres])))
+            i = int(out[:, 0].argmax())
+            best.append(float(out[i, 0]))
+            px, py = centres[i][0] + float(out[i, 1]), centres[i][1] + float(out[i, 2])
+            correct.append(bool(vis and np.hypot(px - lx, py - ly) <= 8.0))
+    return np.array(best), np.array(correct), np.array(visible)
+
+
+def calibrate(net, folders, target_fpr, gate=0.55):
+    """Shifts the output logit so that frames without a spot (and wrong best candidates) reach
+    the gate at most at `target_fpr` on the validation frames; returns the shift and figures."""
+    best, correct, visible = frame_scores(net, folders)
+    gate_logit = float(np.log(gate / (1.0 - gate)))
+    wrong = best[~visible]
+    # Smallest shift s >= 0 with (wrong + s >= gate_logit) rate <= target_fpr.
+    k = int(np.floor(target_fpr * len(wrong)))
+    ordered = np.sort(wrong)[::-1]
+    threshold = ordered[k] if k < len(ordered) else -1e9
+    shift = max(0.0, float(threshold - gate_logit) + 1e-3)
+    fig = {}
+    for name, s in (("before", 0.0), ("after", shift)):
+        fig[name] = {
+            "val_recall": float(((best - s >= gate_logit) & correct).sum() / max(visible.sum(), 1)),
+            "val_fpr": float((wrong - s >= gate_logit).sum() / max(len(wrong), 1))}
+    fig["logit_shift"] = shift
+    fig["val_frames"] = int(len(best))
+    return shift, fig
+
+
+def export_onnx(net, path):
+    net.eval()
+    dummy = torch.zeros(4, 3, CROP, CROP)
+    torch.onnx.export(net, dummy, path, opset_version=11, input_names=["crops"],
+                      output_names=["spot"], dynamic_axes={"crops": {0: "n"}, "spot": {0: "n"}})
+
+
+class TinyYoloV5Layout(nn.Module):
+    """A fixed-weight network with the output layout of an exported YOLOv5 model:
+    input 1x3x128x128 RGB in 0..1, output 1 x 1024 x 7 rows (cx, cy, w, h [input px],
+    objectness, score of class 0 "red spot", score of class 1 (always ~0.0067)),
+    one row per cell of a stride-4 32x32 grid. Objectness is high where the cell's mean red
+    excess R - (G + B) / 2 exceeds 0.1; the box is the cell centre, 24 x 24 input px."""
+
+    def __init__(self):
+        super().__init__()
+        self.red = nn.Conv2d(3, 1, 1, bias=False)
+        with torch.no_grad():
+            self.red.weight[:] = torch.tensor([1.0, -0.5, -0.5]).view(1, 3, 1, 1)
+        self.pool = nn.AvgPool2d(4)
+        ys, xs = torch.meshgrid(torch.arange(32.0), torch.arange(32.0), indexing="ij")
+        xy = torch.stack([(xs + 0.5) * 4.0, (ys + 0.5) * 4.0], dim=-1).view(1, 1024, 2)
+        self.register_buffer("xy", xy)
+        self.register_buffer("wh", torch.full((1, 1024, 2), 24.0))
+        self.register_buffer("cls1", torch.full((1, 1024, 1), 1.0 / (1.0 + np.exp(5.0))))
+
+    def forward(self, x):
+        m = self.pool(self.red(x)).view(1, 1024, 1)
+        obj = torch.sigmoid(40.0 * (m - 0.1))
+        cls0 = torch.sigmoid(40.0 * (m - 0.05))
+        return torch.cat([self.xy, self.wh, obj, cls0, self.cls1], dim=2)
+
+
+def export_tiny_yolo(path):
+    net = TinyYoloV5Layout().eval()
+    torch.onnx.export(net, torch.zeros(1, 3, 128, 128), path, opset_version=11,
+                      input_names=["images"], output_names=["output0"])
+    x = torch.rand(1, 3, 128, 128, generator=torch.Generator().manual_seed(3))
+    dnn = cv2.dnn.readNetFromONNX(path)
+    dnn.setInput(x.numpy())
+    with torch.no_grad():
+        diff = float(np.abs(dnn.forward() - net(x).numpy()).max())
+    print(f"tiny YOLOv5-layout model, OpenCV DNN vs PyTorch: max |difference| {diff:.2e}")
+    if diff > 1e-4:
+        sys.exit(f"{path}: OpenCV DNN disagrees with PyTorch (max difference {diff})")
+
+
+def check_onnx(net, crops, path):
+    """OpenCV DNN must read the file and agree with PyTorch."""
+    dnn = cv2.dnn.readNetFromONNX(path)
+    x = to_tensor(crops[:24])
+    dnn.setInput(x.numpy())
+    got = dnn.forward()
+    with torch.no_grad():
+        want = net(x).numpy()
+    diff = float(np.abs(got - want).max())
+    print(f"OpenCV DNN vs PyTorch on 24 crops: max |difference| {diff:.2e}")
+    if diff > 1e-3:
+        sys.exit(f"{path}: OpenCV DNN disagrees with PyTorch (max difference {diff})")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--train", action="append", default=[],
+                    help="a `laserbt render` folder (training seeds only); repeatable")
+    ap.add_argument("--out", help="ONNX file of the crop network (required unless --yolo-only)")
+    ap.add_argument("--yolo-out", help="also export the tiny YOLOv5-layout test model here")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--epochs", type=int, default=8)
+    ap.add_argument("--batch", type=int, default=256)
+    ap.add_argument("--neg-weight", type=float, default=1.0)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--cache", help="npz cache of the crops (built when missing)")
+    ap.add_argument("--val", action="append",
+                    help="validation `laserbt render` folder for the logit calibration "
+                         "(not a training or evaluation seed); repeatable")
+    ap.add_argument("--target-fpr", type=float, default=0.002,
+                    help="frame false-positive rate the calibration aims at on --val")
+    ap.add_argument("--state", help="also save the PyTorch state_dict here")
+    ap.add_argument("--yolo-only", action="store_true",
+                    help="only export the tiny YOLOv5-layout model (--yolo-out); no training")
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    if args.yolo_only:
+        if not args.yolo_out:
+            ap.error("--yolo-only needs --yolo-out")
+        export_tiny_yolo(args.yolo_out)
+        print(f"wrote {args.yolo_out} ({os.path.getsize(args.yolo_out)} bytes)")
+        return
+    if not args.train or not args.out:
+        ap.error("--train (at least one) and --out are required")
+    rng = np.random.default_rng(args.seed)
+    t0 = time.time()
+    if args.cache and os.path.exists(args.cache):
+        z = np.load(args.cache, allow_pickle=True)
+        crops, targets, stats = z["crops"], z["targets"], dict(z["stats"].item())
+    else:
+        crops, targets, stats = build_samples(args.train, rng, pos_radius=6.0, neg_radius=10.0,
+                                              jitter_copies=3)
+        if args.cache:
+            np.savez(args.cache, crops=crops, targets=targets, stats=np.array(stats))
+    print(f"{stats['frames']} frames ({stats['with_spot']} with a spot), proposal recall "
+          f"(a proposal within 6 px) {stats['proposal_recall']:.4f}; {len(crops)} crops, "
+          f"{int(targets[:, 0].sum())} positive ({time.time() - t0:.0f} s)", flush=True)
+    net, figures = train(crops, targets, args)
+    if args.val:
+        shift, cal = calibrate(net, args.val, args.target_fpr)
+        print(f"calibration on {args.val}: {cal}", flush=True)
+        figures["calibration"] = cal
+        with torch.no_grad():
+            net.head[-1].bias[0] -= shift  # baked into the model: the gate stays 0.55
+    if args.state:
+        torch.save(net.state_dict(), args.state)
+    export_onnx(net, args.out)
+    check_onnx(net, crops, args.out)
+    print(f"wrote {args.out} ({os.path.getsize(args.out)} bytes); {figures}")
+    if args.yolo_out:
+        export_tiny_yolo(args.yolo_out)
+        print(f"wrote {args.yolo_out} ({os.path.getsize(args.yolo_out)} bytes)")
+
+
+if __name__ == "__main__":
+    main()
