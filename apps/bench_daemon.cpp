@@ -188,7 +188,10 @@ class TimedArm final : public drivers::Arm {
     return arm_.commandPositions(c);
   }
   drivers::CommandStatus commandVelocities(const drivers::JointVelocityCommand& c) override {
-    moving_ = true;
+    if (!moving_.exchange(true)) {
+      std::lock_guard lock(mutex_);
+      starts_.push_back(clock_.now());
+    }
     return arm_.commandVelocities(c);
   }
   drivers::CommandStatus commandTrajectory(const drivers::JointTrajectory& t) override {
@@ -208,6 +211,10 @@ class TimedArm final : public drivers::Arm {
     std::lock_guard lock(mutex_);
     return stops_;
   }
+  std::vector<Timestamp> starts() const {
+    std::lock_guard lock(mutex_);
+    return starts_;
+  }
 
  private:
   const Clock& clock_;
@@ -216,6 +223,7 @@ class TimedArm final : public drivers::Arm {
   std::atomic<bool> moving_{false};
   mutable std::mutex mutex_;
   std::vector<Timestamp> stops_;
+  std::vector<Timestamp> starts_;
   std::thread stepper_;
 };
 
@@ -291,12 +299,21 @@ int runLatencyBench(const BenchOptions& options) {
     d.shutdown();
   }
 
-  // Pair each "spot left the button" frame with the first arm stop after it.
+  // Pair each "spot left the button" frame during a jog (one started since the previous leave)
+  // with the first arm stop after it.
   const std::vector<Timestamp> leaves = camera_ptr->leaveStamps();
   const std::vector<Timestamp> stops = arm_ptr->stops();
+  const std::vector<Timestamp> starts = arm_ptr->starts();
   std::vector<double> frame_to_stop, obs_to_stop;
-  std::size_t missed = 0;
+  std::size_t missed = 0, jogs = 0;
+  Timestamp previous_leave{0};
   for (const Timestamp leave : leaves) {
+    const bool jogging = std::any_of(starts.begin(), starts.end(), [&](Timestamp t) {
+      return t > previous_leave && t < leave;
+    });
+    previous_leave = leave;
+    if (!jogging) continue;
+    ++jogs;
     const auto it = std::lower_bound(stops.begin(), stops.end(), leave);
     if (it == stops.end() || *it - leave > std::chrono::milliseconds(500)) {
       ++missed;
@@ -321,8 +338,9 @@ int runLatencyBench(const BenchOptions& options) {
   std::printf("  frame -> command (daemon)    mean %.2f ms, max %.2f ms over %llu changes\n",
               status.latency.mean_ms, status.latency.max_ms,
               static_cast<unsigned long long>(status.latency.samples));
-  std::printf("  frame -> arm stop            mean %.2f ms, max %.2f ms (%zu stops, %zu missed)\n",
-              mean(frame_to_stop), percentile(frame_to_stop, 1.0), frame_to_stop.size(), missed);
+  std::printf("  frame -> arm stop            mean %.2f ms, max %.2f ms (%zu of %zu cycles jogged, "
+              "%zu stops missed)\n",
+              mean(frame_to_stop), percentile(frame_to_stop, 1.0), jogs, leaves.size(), missed);
   std::printf("  observation -> arm stop      max %.2f ms (control period %.1f ms)\n",
               percentile(obs_to_stop, 1.0), control_period_ms);
   if (options.json) {
@@ -339,10 +357,11 @@ int runLatencyBench(const BenchOptions& options) {
                         {"observation_to_stop_ms_max", percentile(obs_to_stop, 1.0)},
                         {"control_period_ms", control_period_ms},
                         {"stops", frame_to_stop.size()},
+                        {"jog_cycles", jogs},
                         {"missed", missed}};
     std::cout << j.dump() << "\n";
   }
-  return missed == 0 && !frame_to_stop.empty() ? 0 : 1;
+  return missed == 0 && jogs > 0 ? 0 : 1;
 }
 
 // ---- soak -----------------------------------------------------------------------------------

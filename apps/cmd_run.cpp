@@ -6,6 +6,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -15,6 +16,10 @@
 #include "apps/daemon/control_server.h"
 #include "apps/daemon/daemon.h"
 #include "apps/daemon/devices.h"
+#include "apps/daemon/perception_processor.h"
+#include "motion/reference_scene.h"
+#include "motion/robot_model.h"
+#include "perception/aruco_calibration.h"
 #include "apps/registry.h"
 #include "apps/sim/sim_session.h"
 #include "core/clock.h"
@@ -62,6 +67,25 @@ sim::SimSessionOptions simOptions(const daemon::DaemonConfig& config) {
     }
   }
   return o;
+}
+
+/// The configured robot model (or the reference arm) on the reference table, "home" its ready
+/// pose when it can reach it.
+daemon::RobotSetup robotSetup(const daemon::DaemonConfig& config) {
+  daemon::RobotSetup setup = daemon::referenceRobotSetup();
+  if (config.robot_model.empty()) return setup;
+  std::filesystem::path srdf = config.robot_model;
+  srdf.replace_extension(".srdf");
+  setup.model = motion::RobotModel::fromUrdfFile(
+      config.robot_model.string(), std::filesystem::exists(srdf) ? srdf.string() : std::string());
+  setup.named_poses.clear();
+  try {
+    setup.named_poses["home"] = motion::referenceHomeConfiguration(setup.model);
+  } catch (const std::exception& e) {
+    std::cerr << "laserbt run: warning: no 'home' pose for " << config.robot_model.string()
+              << ": " << e.what() << "\n";
+  }
+  return setup;
 }
 
 int waitForStopSignal(const sigset_t& stop_signals, daemon::Daemon& d) {
@@ -138,6 +162,14 @@ int runDaemon(const RunOptions& opts) {
     daemon::DeviceSet devices = daemon::DeviceSources().create(cfg, clock);
     daemon::DaemonOptions options;
     options.log_stream = &std::cerr;
+    options.robot = robotSetup(cfg);
+    if (!cfg.calibration.empty()) {
+      const perception::Calibration calibration = perception::loadCalibration(cfg.calibration.string());
+      options.processor = daemon::makePerceptionProcessor(cfg.detector, calibration.X_BaseCamera);
+    } else {
+      std::cerr << "laserbt run: warning: " << cfg.file.string()
+                << ": no <calibration file>: the spot cannot be placed, detection is off\n";
+    }
     daemon::Daemon d(
         cfg, std::move(devices), clock, [](daemon::RobotContext& context) { return makeRegistry(&context); },
         std::move(options));

@@ -427,6 +427,66 @@ LetterboxGeometry computeLetterbox(int image_width, int image_height, int input_
   return g;
 }
 
+YoloV5DetectorParams parseYoloV5Spec(const std::string& spec) {
+  YoloV5DetectorParams p;
+  std::vector<std::string> parts;
+  std::stringstream ss(spec);
+  for (std::string part; std::getline(ss, part, ',');) parts.push_back(part);
+  if (parts.empty() || parts.front().empty()) {
+    throw std::invalid_argument("yolov5 detector spec '" + spec + "': no model file given");
+  }
+  p.model_path = parts.front();
+  const auto bad = [&](const std::string& entry, const std::string& why) {
+    throw std::invalid_argument("yolov5 detector spec '" + spec + "': entry '" + entry + "' " +
+                                why +
+                                " (known keys: input=WxH, letterbox=0|1, rgb=0|1, conf, iou, "
+                                "class, max)");
+  };
+  // The whole text must be a number.
+  const auto number = [&](const std::string& entry, const std::string& text) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (text.empty() || used != text.size()) bad(entry, "has a value that is not a number");
+    return v;
+  };
+  const auto integer = [&](const std::string& entry, const std::string& text) {
+    const double v = number(entry, text);
+    if (v != std::floor(v)) bad(entry, "has a value that is not an integer");
+    return static_cast<int>(v);
+  };
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    const std::string& entry = parts[i];
+    const auto eq = entry.find('=');
+    if (eq == std::string::npos) bad(entry, "is not KEY=VALUE");
+    const std::string key = entry.substr(0, eq), value = entry.substr(eq + 1);
+    if (key == "input") {
+      const auto x = value.find('x');
+      if (x == std::string::npos) bad(entry, "must be WxH");
+      p.input_width = integer(entry, value.substr(0, x));
+      p.input_height = integer(entry, value.substr(x + 1));
+    } else if (key == "letterbox" || key == "rgb") {
+      if (value != "0" && value != "1") bad(entry, "must be 0 or 1");
+      (key == "letterbox" ? p.letterbox : p.swap_rb) = value == "1";
+    } else if (key == "conf") {
+      p.confidence_threshold = number(entry, value);
+    } else if (key == "iou") {
+      p.nms_iou_threshold = number(entry, value);
+    } else if (key == "class") {
+      p.class_id = integer(entry, value);
+    } else if (key == "max") {
+      p.max_candidates = integer(entry, value);
+    } else {
+      bad(entry, "has an unknown key");
+    }
+  }
+  return p;
+}
+
 std::unique_ptr<SpotDetector> makeLearnedDetector(const LearnedDetectorParams& params) {
   return std::make_unique<LearnedDetector>(params);
 }

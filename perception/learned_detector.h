@@ -38,7 +38,7 @@ struct LearnedDetectorParams {
   /// Also verify the classical detector's candidates (the "combined" detector); their
   /// confidence is the geometric mean of the network's and the classical one.
   bool add_classical_candidates = false;
-  ClassicalDetectorParams classical;  ///< used when combined
+  ClassicalDetectorParams classical{};  ///< used when combined
 };
 
 /// Parameters of a YOLOv5-layout detector.
@@ -75,6 +75,14 @@ struct LetterboxGeometry {
 /// non-positive size.
 LetterboxGeometry computeLetterbox(int image_width, int image_height, int input_width,
                                    int input_height, bool keep_aspect);
+
+/// Parses the part after "yolov5:" of a detector name (config files and --detector):
+/// "PATH[,KEY=VALUE]..." with keys input=WxH (input_width x input_height), letterbox=0|1,
+/// rgb=0|1 (swap_rb), conf=C (confidence_threshold), iou=I (nms_iou_threshold), class=K
+/// (class_id), max=N (max_candidates); omitted keys keep their defaults. Example:
+/// "yolov5:/models/best.onnx,input=320x320,conf=0.4". Throws std::invalid_argument naming the
+/// spec and the offending entry.
+YoloV5DetectorParams parseYoloV5Spec(const std::string& spec);
 
 /// "learned" (or "combined" with add_classical_candidates). Throws std::invalid_argument for a
 /// missing, corrupt or wrong-layout model and for invalid parameters.

@@ -89,8 +89,9 @@ std::unique_ptr<SpotDetector> makeHsvBaselineDetector(const HsvBaselineParams& p
 
 /// Detector by name (default parameters): "classical", "hsv_baseline", "learned" (the checked-in
 /// crop network), "learned:PATH" (another crop-network ONNX file), "combined" (the network also
-/// verifying the classical candidates) or "yolov5:PATH" (a YOLOv5-layout ONNX file, 640x640
-/// letterboxed); see perception/learned_detector.h. Throws std::invalid_argument naming the
+/// verifying the classical candidates) or "yolov5:PATH[,KEY=VALUE]..." (a YOLOv5-layout ONNX
+/// file, 640x640 letterboxed unless the keys say otherwise: parseYoloV5Spec in
+/// perception/learned_detector.h). Throws std::invalid_argument naming the
 /// unknown detector and the known ones, or a model file that is missing, corrupt or of the
 /// wrong layout.
 std::unique_ptr<SpotDetector> makeSpotDetector(const std::string& name);

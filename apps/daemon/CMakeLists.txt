@@ -14,6 +14,8 @@ add_library(laserbt_daemon
   logger.h
   logger.cpp
   frame_processor.h
+  perception_processor.h
+  perception_processor.cpp
   devices.h
   devices.cpp
   daemon.h

@@ -57,6 +57,10 @@ class Parser {
       } else if (name == "robot_model") {
         checkAttributes(e, {"file"});
         config.robot_model = path(e, "file", true);
+      } else if (name == "perception") {
+        checkAttributes(e, {"detector"});
+        config.detector = text(e, "detector", "classical");
+        if (config.detector.empty()) fail(e->GetLineNum(), "attribute 'detector' is empty");
       } else if (name == "run_log") {
         checkAttributes(e, {"file"});
         config.run_log = path(e, "file", true);
@@ -67,8 +71,8 @@ class Parser {
       } else {
         fail(e->GetLineNum(),
              "unknown element <" + name +
-                 "> (known: devices, tree, keyboard_layout, calibration, robot_model, run_log, "
-                 "rates, api)");
+                 "> (known: devices, tree, keyboard_layout, calibration, robot_model, perception, "
+                 "run_log, rates, api)");
       }
     }
     if (!config.camera) fail(root->GetLineNum(), "no <camera> device in <devices>");

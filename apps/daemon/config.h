@@ -54,8 +54,10 @@ struct DaemonConfig {
   std::string main_tree;                  ///< overrides the file's main_tree_to_execute
   bool autostart = false;                 ///< start ticking as soon as the daemon is up
   std::filesystem::path keyboard_layout;  ///< watched like the tree (empty = none)
-  std::filesystem::path calibration;      ///< camera-to-robot calibration (path only for now)
-  std::filesystem::path robot_model;      ///< URDF (path only for now)
+  /// Camera-to-robot calibration (`laserbt calibrate`); without it the spot is not detected.
+  std::filesystem::path calibration;
+  std::filesystem::path robot_model;  ///< URDF (an SRDF of the same stem beside it is read too)
+  std::string detector = "classical";  ///< spot detector name (perception::makeSpotDetector)
   std::filesystem::path run_log;          ///< JSON-lines run log (empty = none)
   RateConfig rates;
   ApiConfig api;

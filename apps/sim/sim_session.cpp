@@ -6,11 +6,10 @@
 #include <stdexcept>
 #include <thread>
 
+#include "apps/daemon/perception_processor.h"
 #include "apps/registry.h"
 #include "motion/reference_scene.h"
 #include "motion/robot_model.h"
-#include "perception/spot_detector.h"
-#include "perception/spot_pipeline.h"
 #include "perception/spot_smoother.h"
 
 namespace laserbt::apps::sim {
@@ -170,19 +169,6 @@ class SampleProcessor final : public daemon::FrameProcessor {
   perception::SpotSmoother smoother_;
 };
 
-/// Rendered mode: the real perception pipeline on rendered frames.
-class PipelineProcessor final : public daemon::FrameProcessor {
- public:
-  explicit PipelineProcessor(const Eigen::Isometry3d& X_BaseCamera)
-      : pipeline_(perception::makeClassicalDetector(), X_BaseCamera) {}
-  perception::SpotObservation process(const drivers::RgbdFrame& frame) override {
-    return pipeline_.process(frame);
-  }
-
- private:
-  perception::SpotPipeline pipeline_;
-};
-
 std::filesystem::path orDefault(const std::filesystem::path& p, const char* shipped) {
   return p.empty() ? shippedTreesDirectory() / shipped : p;
 }
@@ -270,7 +256,8 @@ SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>
     dopts.processor = std::make_unique<SampleProcessor>(d.sample_shared);
   } else {
     devices.camera = std::make_unique<CameraForward>(d.world->camera());
-    dopts.processor = std::make_unique<PipelineProcessor>(d.world->cameraParams().X_BaseCamera);
+    dopts.processor =
+        daemon::makePerceptionProcessor("classical", d.world->cameraParams().X_BaseCamera);
   }
   daemon::RobotSetup robot;
   robot.model = d.model;

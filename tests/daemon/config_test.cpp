@@ -58,6 +58,7 @@ TEST(ConfigTest, EveryElementIsRead) {
   const DaemonConfig c = parseDaemonConfig(
       withBody("  <keyboard_layout file=\"k.xml\"/>\n  <calibration file=\"cal.xml\"/>\n"
                "  <robot_model file=\"/r.urdf\"/>\n  <run_log file=\"run.jsonl\"/>\n"
+               "  <perception detector=\"hsv_baseline\"/>\n"
                "  <rates tree_hz=\"20\" control_hz=\"100\" camera_timeout_s=\"0.25\" "
                "command_timeout_s=\"0.2\" reload_poll_s=\"1\" run_log_period_s=\"0.05\"/>\n"
                "  <api listen=\"0.0.0.0:8000\" token=\"abc\"/>\n"),
@@ -65,6 +66,7 @@ TEST(ConfigTest, EveryElementIsRead) {
   EXPECT_EQ(c.keyboard_layout, "/base/k.xml");
   EXPECT_EQ(c.calibration, "/base/cal.xml");
   EXPECT_EQ(c.robot_model, "/r.urdf");
+  EXPECT_EQ(c.detector, "hsv_baseline");
   EXPECT_EQ(c.run_log, "/base/run.jsonl");
   EXPECT_EQ(c.rates.tree_hz, 20.0);
   EXPECT_EQ(c.rates.control_hz, 100.0);
@@ -85,7 +87,7 @@ TEST(ConfigTest, ErrorsNameFileAndLine) {
             "cfg.xml:1: error: the root element must be <laserbt_daemon>, not <daemon>");
   EXPECT_EQ(errorOf(withBody("  <rate tree_hz=\"5\"/>\n")),
             "cfg.xml:4: error: unknown element <rate> (known: devices, tree, keyboard_layout, "
-            "calibration, robot_model, run_log, rates, api)");
+            "calibration, robot_model, perception, run_log, rates, api)");
   EXPECT_EQ(errorOf(withBody("  <rates tree_hz=\"-5\"/>\n")),
             "cfg.xml:4: error: attribute 'tree_hz': '-5' is not a positive number");
   EXPECT_EQ(errorOf(withBody("  <rates tree_hz=\"fast\"/>\n")),

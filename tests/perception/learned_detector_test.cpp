@@ -166,6 +166,53 @@ TEST(YoloV5Detector, InvalidImageGivesStatusAndNoCandidates) {
   EXPECT_TRUE(c.empty());
 }
 
+TEST(YoloV5Spec, PathAloneKeepsTheDefaults) {
+  const YoloV5DetectorParams p = parseYoloV5Spec("/m/best.onnx");
+  EXPECT_EQ(p.model_path, "/m/best.onnx");
+  EXPECT_EQ(p.input_width, 640);
+  EXPECT_EQ(p.input_height, 640);
+  EXPECT_TRUE(p.letterbox);
+  EXPECT_DOUBLE_EQ(p.confidence_threshold, 0.25);
+}
+
+TEST(YoloV5Spec, KeysSetTheParameters) {
+  const YoloV5DetectorParams p = parseYoloV5Spec(
+      "/m/best.onnx,input=320x256,letterbox=0,rgb=0,conf=0.4,iou=0.5,class=2,max=3");
+  EXPECT_EQ(p.input_width, 320);
+  EXPECT_EQ(p.input_height, 256);
+  EXPECT_FALSE(p.letterbox);
+  EXPECT_FALSE(p.swap_rb);
+  EXPECT_DOUBLE_EQ(p.confidence_threshold, 0.4);
+  EXPECT_DOUBLE_EQ(p.nms_iou_threshold, 0.5);
+  EXPECT_EQ(p.class_id, 2);
+  EXPECT_EQ(p.max_candidates, 3);
+}
+
+TEST(YoloV5Spec, BadEntriesAreNamed) {
+  const std::string keys =
+      " (known keys: input=WxH, letterbox=0|1, rgb=0|1, conf, iou, class, max)";
+  EXPECT_EQ(errorOf([] { parseYoloV5Spec("m.onnx,size=3"); }),
+            "yolov5 detector spec 'm.onnx,size=3': entry 'size=3' has an unknown key" + keys);
+  EXPECT_EQ(errorOf([] { parseYoloV5Spec("m.onnx,conf=high"); }),
+            "yolov5 detector spec 'm.onnx,conf=high': entry 'conf=high' has a value that is not "
+            "a number" +
+                keys);
+  EXPECT_EQ(errorOf([] { parseYoloV5Spec("m.onnx,input=320"); }),
+            "yolov5 detector spec 'm.onnx,input=320': entry 'input=320' must be WxH" + keys);
+  EXPECT_EQ(errorOf([] { parseYoloV5Spec(",conf=0.3"); }),
+            "yolov5 detector spec ',conf=0.3': no model file given");
+}
+
+TEST(YoloV5Spec, DetectorByNameUsesTheSpec) {
+  auto d = makeSpotDetector("yolov5:" + kTinyYolo + ",input=128x128");
+  auto img = uniformImage(640, 480, 128, 128, 128);
+  drawRedDisc(img, 209.5, 169.5, 8.0);
+  std::vector<SpotCandidate> c;
+  ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NEAR(c[0].pixel.x(), 209.5, 1e-3);
+}
+
 class ModelFileErrors : public ::testing::Test {
  protected:
   void SetUp() override {

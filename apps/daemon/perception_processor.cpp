@@ -1,0 +1,31 @@
+#include "apps/daemon/perception_processor.h"
+
+#include "perception/spot_detector.h"
+#include "perception/spot_pipeline.h"
+
+namespace laserbt::daemon {
+
+namespace {
+
+class PerceptionProcessor final : public FrameProcessor {
+ public:
+  PerceptionProcessor(std::unique_ptr<perception::SpotDetector> detector,
+                      const Eigen::Isometry3d& X_BaseCamera)
+      : pipeline_(std::move(detector), X_BaseCamera) {}
+  perception::SpotObservation process(const drivers::RgbdFrame& frame) override {
+    return pipeline_.process(frame);
+  }
+
+ private:
+  perception::SpotPipeline pipeline_;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameProcessor> makePerceptionProcessor(const std::string& detector,
+                                                        const Eigen::Isometry3d& X_BaseCamera) {
+  return std::make_unique<PerceptionProcessor>(perception::makeSpotDetector(detector),
+                                               X_BaseCamera);
+}
+
+}  // namespace laserbt::daemon

@@ -1,0 +1,20 @@
+#pragma once
+// The perception pipeline as the daemon's frame processor: detector -> temporal gate -> pixel
+// to point (aligned depth, calibrated camera pose) -> smoothing -> SpotObservation.
+
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <string>
+
+#include "apps/daemon/frame_processor.h"
+
+namespace laserbt::daemon {
+
+/// `detector`: a name perception::makeSpotDetector knows ("classical", ...); X_BaseCamera: pose
+/// of the camera optical frame in base_link (from `laserbt calibrate`). Throws
+/// std::invalid_argument naming an unknown detector.
+std::unique_ptr<FrameProcessor> makePerceptionProcessor(const std::string& detector,
+                                                        const Eigen::Isometry3d& X_BaseCamera);
+
+}  // namespace laserbt::daemon
