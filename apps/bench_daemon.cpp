@@ -1,7 +1,7 @@
 // `laserbt bench latency` and `laserbt bench soak`: the daemon end to end.
 //
 // latency: the daemon on wall time (SteadyClock) with the shipped laser interface tree, the
-// classical detector on rendered frames delivered at 30 Hz, and a simulated arm. The simulated
+// default detector on rendered frames delivered at 30 Hz, and a simulated arm. The simulated
 // user rests the spot on the z_plus jog button (the arm jogs up after the 1 s dwell), then
 // moves it onto the table; every cycle measures, from the acquisition stamp of the first frame
 // with the spot off the button, how long until the control loop stopped the arm, and from the
@@ -124,7 +124,8 @@ class PacedCamera final : public drivers::Camera {
 class TimedPipeline final : public daemon::FrameProcessor {
  public:
   TimedPipeline(const Clock& clock, const Eigen::Isometry3d& X_BaseCamera)
-      : clock_(clock), pipeline_(perception::makeClassicalDetector(), X_BaseCamera) {}
+      : clock_(clock),
+        pipeline_(perception::makeSpotDetector(daemon::DaemonConfig{}.detector), X_BaseCamera) {}
   perception::SpotObservation process(const drivers::RgbdFrame& frame) override {
     const Timestamp t0 = clock_.now();
     perception::SpotObservation obs = pipeline_.process(frame);

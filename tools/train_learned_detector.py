@@ -14,9 +14,11 @@ Evaluation seeds are kept apart (README.md lists them) and never passed here.
 
   /usr/bin/python3 tools/train_learned_detector.py \
       --train /tmp/l_data/train_hard_1201 --train /tmp/l_data/train_nsm_1203 \
-      --train /tmp/l_data/train_hard_7001 \
+      --train /tmp/l_data/train_hard_7001 --val /tmp/l_data/val_hard_5002 --target-fpr 1.0 \
       --out perception/models/spot_crop_cnn.onnx \
-      --yolo-out perception/models/tiny_yolov5_layout.onnx --seed 1
+      --yolo-out perception/models/tiny_yolov5_layout.onnx --seed 1 --epochs 8 --neg-weight 2
+
+(the command of the checked-in files; perception/models/README.md lists the render commands).
 
 Needs python3-torch, python3-opencv, python3-numpy (tools/install-training-deps.sh).
 """

@@ -59,7 +59,7 @@ class Parser {
         config.robot_model = path(e, "file", true);
       } else if (name == "perception") {
         checkAttributes(e, {"detector"});
-        config.detector = text(e, "detector", "classical");
+        config.detector = text(e, "detector", "combined");
         if (config.detector.empty()) fail(e->GetLineNum(), "attribute 'detector' is empty");
       } else if (name == "run_log") {
         checkAttributes(e, {"file"});

@@ -57,7 +57,7 @@ struct DaemonConfig {
   /// Camera-to-robot calibration (`laserbt calibrate`); without it the spot is not detected.
   std::filesystem::path calibration;
   std::filesystem::path robot_model;  ///< URDF (an SRDF of the same stem beside it is read too)
-  std::string detector = "classical";  ///< spot detector name (perception::makeSpotDetector)
+  std::string detector = "combined";  ///< spot detector name (perception::makeSpotDetector)
   std::filesystem::path run_log;          ///< JSON-lines run log (empty = none)
   RateConfig rates;
   ApiConfig api;

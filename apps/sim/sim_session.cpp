@@ -257,7 +257,8 @@ SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>
   } else {
     devices.camera = std::make_unique<CameraForward>(d.world->camera());
     dopts.processor =
-        daemon::makePerceptionProcessor("classical", d.world->cameraParams().X_BaseCamera);
+        daemon::makePerceptionProcessor(daemon::DaemonConfig{}.detector,
+                                        d.world->cameraParams().X_BaseCamera);
   }
   daemon::RobotSetup robot;
   robot.model = d.model;
