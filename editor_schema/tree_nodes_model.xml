@@ -284,9 +284,9 @@
             <MetaFields>
                 <Metadata description="SUCCESS when inverse kinematics finds a collision-free configuration within the joint limits that puts the tool at target + offset (top grasp or the current orientation)."/>
             </MetaFields>
-            <input_port name="target" type="Vector3">point for the tool [m, base_link]</input_port>
-            <input_port name="orientation" type="string" default="top">top: tool z pointing down (top grasp); current: the tool's current orientation</input_port>
-            <input_port name="offset" type="Vector3" default="0;0;0">added to target [m, base_link]</input_port>
+            <input_port name="target" type="Vector3">point to move the tool to [m, base_link]</input_port>
+            <input_port name="orientation" type="string" default="top">top: tool z pointing down, yaw free (top grasp); current: keep the tool's current orientation</input_port>
+            <input_port name="offset" type="Vector3" default="0;0;0">added to target [m, base_link], e.g. 0;0;0.1 to stop 10 cm above it</input_port>
         </Condition>
         <Decorator ID="Timeout">
             <MetaFields>

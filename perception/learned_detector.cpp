@@ -21,6 +21,17 @@ namespace laserbt::perception {
 
 namespace {
 
+/// Runs `net` once on `probe`. A model that cannot take that input is a setup mistake: the
+/// message is `failure` and OpenCV's reason.
+cv::Mat probeForward(cv::dnn::Net& net, const cv::Mat& probe, const std::string& failure) {
+  try {
+    net.setInput(probe);
+    return net.forward();
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument(failure + " (OpenCV: " + e.msg + ")");
+  }
+}
+
 std::string shapeOf(const cv::Mat& m) {
   std::ostringstream s;
   s << "[";
@@ -117,17 +128,11 @@ class LearnedDetector final : public SpotDetector {
     const std::string expected = "expected input [N, 3, " + std::to_string(p_.crop_px) + ", " +
                                  std::to_string(p_.crop_px) +
                                  "] and output [N, 3] (spot logit, dx, dy)";
-    cv::Mat out;
-    try {
-      net_.setInput(probe);
-      out = net_.forward();
-    } catch (const cv::Exception& e) {
-      throw std::invalid_argument("learned detector: model file '" + p_.model_path +
-                                  "' does not have the crop-network layout: " + expected +
-                                  "; running it on a [2, 3, " + std::to_string(p_.crop_px) + ", " +
-                                  std::to_string(p_.crop_px) + "] input failed (OpenCV: " + e.msg +
-                                  ")");
-    }
+    const cv::Mat out = probeForward(
+        net_, probe,
+        "learned detector: model file '" + p_.model_path +
+            "' does not have the crop-network layout: " + expected + "; running it on a [2, 3, " +
+            std::to_string(p_.crop_px) + ", " + std::to_string(p_.crop_px) + "] input failed");
     if (out.dims != 2 || out.size[0] != 2 || out.size[1] != 3) {
       throw std::invalid_argument("learned detector: model file '" + p_.model_path +
                                   "' does not have the crop-network layout: " + expected +
@@ -317,15 +322,10 @@ class YoloV5Detector final : public SpotDetector {
                                  "objectness, class scores)";
     const int sizes[] = {1, 3, p_.input_height, p_.input_width};
     cv::Mat probe(4, sizes, CV_32F, cv::Scalar(114.0 / 255.0));
-    cv::Mat out;
-    try {
-      net_.setInput(probe);
-      out = net_.forward();
-    } catch (const cv::Exception& e) {
-      throw std::invalid_argument("yolov5 detector: model file '" + p_.model_path +
-                                  "' does not have the YOLOv5 layout: " + expected +
-                                  "; running it on that input failed (OpenCV: " + e.msg + ")");
-    }
+    const cv::Mat out = probeForward(net_, probe,
+                                     "yolov5 detector: model file '" + p_.model_path +
+                                         "' does not have the YOLOv5 layout: " + expected +
+                                         "; running it on that input failed");
     if (out.dims != 3 || out.size[0] != 1 || out.size[2] < 6) {
       throw std::invalid_argument("yolov5 detector: model file '" + p_.model_path +
                                   "' does not have the YOLOv5 layout: " + expected +

@@ -79,6 +79,22 @@ struct TargetSpec {
   bool keep_orientation = false;  ///< "current": keep the tool's orientation, else top grasp
 };
 
+/// The ports readTarget reads.
+PortsList targetPorts() {
+  return {
+      bt::checked(InputPort<bt::Vector3>("target", "point to move the tool to [m, base_link]"),
+                  finiteVector3),
+      bt::checked(InputPort<std::string>("orientation", std::string("top"),
+                                         "top: tool z pointing down, yaw free (top grasp); "
+                                         "current: keep the tool's current orientation"),
+                  orientationRule),
+      bt::checked(InputPort<bt::Vector3>("offset", bt::Vector3{},
+                                         "added to target [m, base_link], e.g. 0;0;0.1 to "
+                                         "stop 10 cm above it"),
+                  finiteVector3),
+  };
+}
+
 TargetSpec readTarget(const bt::TreeNode& node) {
   TargetSpec t;
   const Eigen::Vector3d target = toEigen(requireInput<bt::Vector3>(node, "target"));
@@ -218,23 +234,13 @@ class PlanAndGo final : public bt::StatefulActionNode {
       : StatefulActionNode(std::move(config)), context_(context) {}
 
   static PortsList providedPorts() {
-    return {
-        bt::checked(InputPort<bt::Vector3>("target", "point to move the tool to [m, base_link]"),
-                    finiteVector3),
-        bt::checked(InputPort<std::string>("orientation", std::string("top"),
-                                           "top: tool z pointing down, yaw free (top grasp); "
-                                           "current: keep the tool's current orientation"),
-                    orientationRule),
-        bt::checked(InputPort<bt::Vector3>("offset", bt::Vector3{},
-                                           "added to target [m, base_link], e.g. 0;0;0.1 to "
-                                           "stop 10 cm above it"),
-                    finiteVector3),
-        bt::checked(InputPort<double>("speed_scale", 1.0,
-                                      "fraction of the nominal joint speeds, (0, 1], times the "
-                                      "context's speed scale"),
-                    openUnitFraction),
-        OutputPort<std::string>("error", "why the motion failed; empty on success"),
-    };
+    PortsList ports = targetPorts();
+    ports.push_back(bt::checked(InputPort<double>("speed_scale", 1.0,
+                                                  "fraction of the nominal joint speeds, (0, 1], "
+                                                  "times the context's speed scale"),
+                                openUnitFraction));
+    ports.push_back(OutputPort<std::string>("error", "why the motion failed; empty on success"));
+    return ports;
   }
 
  protected:
@@ -669,19 +675,7 @@ class TargetReachable final : public bt::ConditionNode {
   TargetReachable(bt::NodeConfig config, RobotContext* context)
       : ConditionNode(std::move(config)), context_(context) {}
 
-  static PortsList providedPorts() {
-    return {
-        bt::checked(InputPort<bt::Vector3>("target", "point for the tool [m, base_link]"),
-                    finiteVector3),
-        bt::checked(InputPort<std::string>("orientation", std::string("top"),
-                                           "top: tool z pointing down (top grasp); current: "
-                                           "the tool's current orientation"),
-                    orientationRule),
-        bt::checked(
-            InputPort<bt::Vector3>("offset", bt::Vector3{}, "added to target [m, base_link]"),
-            finiteVector3),
-    };
-  }
+  static PortsList providedPorts() { return targetPorts(); }
 
  protected:
   NodeStatus tick() override {
