@@ -128,11 +128,11 @@ class LearnedDetector final : public SpotDetector {
     const std::string expected = "expected input [N, 3, " + std::to_string(p_.crop_px) + ", " +
                                  std::to_string(p_.crop_px) +
                                  "] and output [N, 3] (spot logit, dx, dy)";
-    const cv::Mat out = probeForward(
-        net_, probe,
-        "learned detector: model file '" + p_.model_path +
-            "' does not have the crop-network layout: " + expected + "; running it on a [2, 3, " +
-            std::to_string(p_.crop_px) + ", " + std::to_string(p_.crop_px) + "] input failed");
+    const cv::Mat out = probeForward(net_, probe,
+                                     "learned detector: model file '" + p_.model_path +
+                                         "' does not have the crop-network layout: " + expected +
+                                         "; running it on a [2, 3, " + std::to_string(p_.crop_px) +
+                                         ", " + std::to_string(p_.crop_px) + "] input failed");
     if (out.dims != 2 || out.size[0] != 2 || out.size[1] != 3) {
       throw std::invalid_argument("learned detector: model file '" + p_.model_path +
                                   "' does not have the crop-network layout: " + expected +
