@@ -28,6 +28,7 @@
 #include <thread>
 #include <vector>
 
+#include "apps/bench_stats.h"
 #include "apps/benches.h"
 #include "apps/daemon/daemon.h"
 #include "apps/registry.h"
@@ -47,21 +48,6 @@ namespace {
 
 namespace world = drivers::sim::world;
 using Clock_t = SteadyClock;
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double idx = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(idx);
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
-}
-
-double mean(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
 
 // ---- latency --------------------------------------------------------------------------------
 
@@ -86,7 +72,8 @@ class PacedCamera final : public drivers::Camera {
     }
     if (next_ > now) std::this_thread::sleep_for(next_ - now);
     next_ += period_;
-    const int phase = static_cast<int>(sequence_ % static_cast<std::uint64_t>(on_frames_ + off_frames_));
+    const int phase =
+        static_cast<int>(sequence_ % static_cast<std::uint64_t>(on_frames_ + off_frames_));
     drivers::RgbdFrame f = phase < on_frames_ ? on_ : off_;
     f.sequence = ++sequence_;
     f.stamp = clock_.now();
@@ -261,18 +248,7 @@ int runLatencyBench(const BenchOptions& options) {
   world::SimArmParams arm_params;
   const motion::JointVector home = robot.named_poses.at("home");
   arm_params.initial_position.assign(home.data(), home.data() + motion::kArmDof);
-  arm_params.info.joint_names.clear();
-  arm_params.info.min_position.clear();
-  arm_params.info.max_position.clear();
-  arm_params.info.max_velocity.clear();
-  arm_params.info.max_acceleration.clear();
-  for (const motion::JointLimits& j : robot.model.armJoints()) {
-    arm_params.info.joint_names.push_back(j.name);
-    arm_params.info.min_position.push_back(j.lower);
-    arm_params.info.max_position.push_back(j.upper);
-    arm_params.info.max_velocity.push_back(j.max_velocity);
-    arm_params.info.max_acceleration.push_back(j.max_acceleration);
-  }
+  sim::setArmLimits(robot.model, arm_params.info);
   auto arm = std::make_unique<TimedArm>(clock, arm_params);
   TimedArm* arm_ptr = arm.get();
 
@@ -309,9 +285,8 @@ int runLatencyBench(const BenchOptions& options) {
   std::size_t missed = 0, jogs = 0;
   Timestamp previous_leave{0};
   for (const Timestamp leave : leaves) {
-    const bool jogging = std::any_of(starts.begin(), starts.end(), [&](Timestamp t) {
-      return t > previous_leave && t < leave;
-    });
+    const bool jogging = std::any_of(starts.begin(), starts.end(),
+                                     [&](Timestamp t) { return t > previous_leave && t < leave; });
     previous_leave = leave;
     if (!jogging) continue;
     ++jogs;
@@ -332,16 +307,18 @@ int runLatencyBench(const BenchOptions& options) {
   std::printf("daemon latency, wall clock, %d jog cycles (spot on z_plus 1.5 s, off 0.5 s)\n",
               cycles);
   std::printf("  frame interval               %.1f ms\n", frame_interval_ms);
-  std::printf("  perception per frame         mean %.2f ms, p95 %.2f ms; spot in %zu of %zu frames\n",
-              mean(process_ms), percentile(process_ms, 0.95), processor_ptr->present(),
-              process_ms.size());
-  for (const auto& e : status.errors) std::printf("  daemon error: %s: %s\n", e.kind.c_str(), e.message.c_str());
+  std::printf(
+      "  perception per frame         mean %.2f ms, p95 %.2f ms; spot in %zu of %zu frames\n",
+      mean(process_ms), percentile(process_ms, 0.95), processor_ptr->present(), process_ms.size());
+  for (const auto& e : status.errors)
+    std::printf("  daemon error: %s: %s\n", e.kind.c_str(), e.message.c_str());
   std::printf("  frame -> command (daemon)    mean %.2f ms, max %.2f ms over %llu changes\n",
               status.latency.mean_ms, status.latency.max_ms,
               static_cast<unsigned long long>(status.latency.samples));
-  std::printf("  frame -> arm stop            mean %.2f ms, max %.2f ms (%zu of %zu cycles jogged, "
-              "%zu stops missed)\n",
-              mean(frame_to_stop), percentile(frame_to_stop, 1.0), jogs, leaves.size(), missed);
+  std::printf(
+      "  frame -> arm stop            mean %.2f ms, max %.2f ms (%zu of %zu cycles jogged, "
+      "%zu stops missed)\n",
+      mean(frame_to_stop), percentile(frame_to_stop, 1.0), jogs, leaves.size(), missed);
   std::printf("  observation -> arm stop      max %.2f ms (control period %.1f ms)\n",
               percentile(obs_to_stop, 1.0), control_period_ms);
   if (options.json) {
@@ -456,22 +433,22 @@ int runSoakBench(const BenchOptions& options) {
   std::printf("soak: %.2f simulated hours in %.1f s wall (%.0fx real time)\n", sim_hours, wall_s,
               sim_hours * 3600.0 / wall_s);
   std::printf("  tree ticks %llu, frames %llu, restarts after faults or tree ends %llu\n",
-              static_cast<unsigned long long>(st.ticks),
-              static_cast<unsigned long long>(st.frames),
+              static_cast<unsigned long long>(st.ticks), static_cast<unsigned long long>(st.frames),
               static_cast<unsigned long long>(restarts));
   std::printf("  actions started:");
   for (const auto& [name, n] : actions) std::printf(" %s %d", name.c_str(), n);
   std::printf("\n  errors reported: %zu (last 20 kept)\n", st.errors.size());
-  std::printf("  resident memory after warm-up %.1f MB, max %.1f MB, end %.1f MB: growth %.2f MB "
-              "(limit 5 MB)\n",
-              rss_warm, rss_max, rss_end, growth);
+  std::printf(
+      "  resident memory after warm-up %.1f MB, max %.1f MB, end %.1f MB: growth %.2f MB "
+      "(limit 5 MB)\n",
+      rss_warm, rss_max, rss_end, growth);
   if (options.json) {
-    nlohmann::json j = {{"bench", "soak"},          {"sim_hours", sim_hours},
-                        {"wall_s", wall_s},         {"speed", sim_hours * 3600.0 / wall_s},
-                        {"ticks", st.ticks},        {"frames", st.frames},
-                        {"restarts", restarts},     {"rss_after_warmup_mb", rss_warm},
-                        {"rss_max_mb", rss_max},    {"rss_end_mb", rss_end},
-                        {"rss_growth_mb", growth},  {"rss_samples_mb", samples},
+    nlohmann::json j = {{"bench", "soak"},         {"sim_hours", sim_hours},
+                        {"wall_s", wall_s},        {"speed", sim_hours * 3600.0 / wall_s},
+                        {"ticks", st.ticks},       {"frames", st.frames},
+                        {"restarts", restarts},    {"rss_after_warmup_mb", rss_warm},
+                        {"rss_max_mb", rss_max},   {"rss_end_mb", rss_end},
+                        {"rss_growth_mb", growth}, {"rss_samples_mb", samples},
                         {"actions", actions}};
     std::cout << j.dump() << "\n";
   }

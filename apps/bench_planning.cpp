@@ -18,6 +18,7 @@
 #include <random>
 #include <vector>
 
+#include "apps/bench_stats.h"
 #include "apps/benches.h"
 #include "core/clock.h"
 #include "motion/collision_world.h"
@@ -48,15 +49,6 @@ std::shared_ptr<octomap::OcTree> benchOccupancy() {
   fill(cylinder(0.30, -0.15, 0.045), {0.24, -0.21, 0.01}, {0.36, -0.09, 0.11});  // mug
   fill(all, {0.66, 0.05, 0.01}, {0.72, 0.11, 0.07});                             // block
   return tree;
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double idx = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(idx));
-  const auto hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 struct RunFigures {

@@ -17,12 +17,12 @@
 #include "apps/daemon/daemon.h"
 #include "apps/daemon/devices.h"
 #include "apps/daemon/perception_processor.h"
-#include "motion/reference_scene.h"
-#include "motion/robot_model.h"
-#include "perception/aruco_calibration.h"
 #include "apps/registry.h"
 #include "apps/sim/sim_session.h"
 #include "core/clock.h"
+#include "motion/reference_scene.h"
+#include "motion/robot_model.h"
+#include "perception/aruco_calibration.h"
 
 namespace laserbt::apps {
 
@@ -61,9 +61,9 @@ sim::SimSessionOptions simOptions(const daemon::DaemonConfig& config) {
     } else if (key == "seed") {
       o.seed = std::stoull(value);
     } else {
-      throw daemon::ConfigError(config.file.string(), config.camera->line,
-                                "unknown sim parameter '" + key +
-                                    "' (known: world, spot_mode, seed)");
+      throw daemon::ConfigError(
+          config.file.string(), config.camera->line,
+          "unknown sim parameter '" + key + "' (known: world, spot_mode, seed)");
     }
   }
   return o;
@@ -72,18 +72,18 @@ sim::SimSessionOptions simOptions(const daemon::DaemonConfig& config) {
 /// The configured robot model (or the reference arm) on the reference table, "home" its ready
 /// pose when it can reach it.
 daemon::RobotSetup robotSetup(const daemon::DaemonConfig& config) {
-  daemon::RobotSetup setup = daemon::referenceRobotSetup();
-  if (config.robot_model.empty()) return setup;
+  if (config.robot_model.empty()) return daemon::referenceRobotSetup();
   std::filesystem::path srdf = config.robot_model;
   srdf.replace_extension(".srdf");
-  setup.model = motion::RobotModel::fromUrdfFile(
-      config.robot_model.string(), std::filesystem::exists(srdf) ? srdf.string() : std::string());
-  setup.named_poses.clear();
-  try {
-    setup.named_poses["home"] = motion::referenceHomeConfiguration(setup.model);
-  } catch (const std::exception& e) {
-    std::cerr << "laserbt run: warning: no 'home' pose for " << config.robot_model.string()
-              << ": " << e.what() << "\n";
+  std::string why_no_home;
+  daemon::RobotSetup setup = daemon::robotSetupOnReferenceTable(
+      motion::RobotModel::fromUrdfFile(config.robot_model.string(), std::filesystem::exists(srdf)
+                                                                        ? srdf.string()
+                                                                        : std::string()),
+      &why_no_home);
+  if (!why_no_home.empty()) {
+    std::cerr << "laserbt run: warning: no 'home' pose for " << config.robot_model.string() << ": "
+              << why_no_home << "\n";
   }
   return setup;
 }
@@ -107,10 +107,9 @@ int runSimulated(const std::optional<daemon::DaemonConfig>& config, const daemon
     o.autostart = true;
   }
   sim::SimSession session(o);
-  session.daemon().logger().info("simulated world: " +
-                                 session.world().description().source + ", tree " +
-                                 (o.tree_file.empty() ? std::string("laser_interface.xml")
-                                                      : o.tree_file.string()));
+  session.daemon().logger().info(
+      "simulated world: " + session.world().description().source + ", tree " +
+      (o.tree_file.empty() ? std::string("laser_interface.xml") : o.tree_file.string()));
   session.startRealtime();
   std::optional<daemon::ControlServer> server;
   if (api.enabled) server.emplace(session.daemon(), api);
@@ -164,15 +163,16 @@ int runDaemon(const RunOptions& opts) {
     options.log_stream = &std::cerr;
     options.robot = robotSetup(cfg);
     if (!cfg.calibration.empty()) {
-      const perception::Calibration calibration = perception::loadCalibration(cfg.calibration.string());
+      const perception::Calibration calibration =
+          perception::loadCalibration(cfg.calibration.string());
       options.processor = daemon::makePerceptionProcessor(cfg.detector, calibration.X_BaseCamera);
     } else {
       std::cerr << "laserbt run: warning: " << cfg.file.string()
                 << ": no <calibration file>: the spot cannot be placed, detection is off\n";
     }
     daemon::Daemon d(
-        cfg, std::move(devices), clock, [](daemon::RobotContext& context) { return makeRegistry(&context); },
-        std::move(options));
+        cfg, std::move(devices), clock,
+        [](daemon::RobotContext& context) { return makeRegistry(&context); }, std::move(options));
     d.startThreads();
     std::optional<daemon::ControlServer> server;
     if (cfg.api.enabled) server.emplace(d, cfg.api);

@@ -102,11 +102,18 @@ std::vector<std::string> diagnosticLines(const bt::ValidationReport& report) {
 
 }  // namespace
 
-RobotSetup referenceRobotSetup() {
-  RobotSetup setup;
-  setup.boxes = motion::referenceSceneBoxes();
-  setup.named_poses["home"] = motion::referenceHomeConfiguration(setup.model);
+RobotSetup robotSetupOnReferenceTable(motion::RobotModel model, std::string* why_no_home) {
+  RobotSetup setup{std::move(model), {}, motion::referenceSceneBoxes(), {}};
+  try {
+    setup.named_poses["home"] = motion::referenceHomeConfiguration(setup.model);
+  } catch (const std::runtime_error& e) {
+    if (why_no_home) *why_no_home = e.what();
+  }
   return setup;
+}
+
+RobotSetup referenceRobotSetup() {
+  return robotSetupOnReferenceTable(motion::RobotModel::reference());
 }
 
 struct Daemon::Impl final : RobotContext {
@@ -122,10 +129,9 @@ struct Daemon::Impl final : RobotContext {
     if (!options.robot) options.robot = referenceRobotSetup();
     arm_info = devices.arm->info();
     if (static_cast<int>(arm_info.joint_names.size()) != motion::kArmDof) {
-      throw std::invalid_argument("the arm '" + arm_info.name + "' has " +
-                                  std::to_string(arm_info.joint_names.size()) +
-                                  " joints; the robot model has " +
-                                  std::to_string(motion::kArmDof));
+      throw std::invalid_argument(
+          "the arm '" + arm_info.name + "' has " + std::to_string(arm_info.joint_names.size()) +
+          " joints; the robot model has " + std::to_string(motion::kArmDof));
     }
     twist_world = makeCollisionWorld();
     twist = std::make_unique<motion::TwistController>(robot().model, twist_world.get(),
@@ -347,9 +353,8 @@ struct Daemon::Impl final : RobotContext {
     const Timestamp now = clock_.now();
     if (now < next_poll) return;
     next_poll = now + config.rates.reload_poll;
-    const auto include_changed =
-        std::find_if(include_watches.begin(), include_watches.end(),
-                     [](const WatchedFile& w) { return w.changed(); });
+    const auto include_changed = std::find_if(include_watches.begin(), include_watches.end(),
+                                              [](const WatchedFile& w) { return w.changed(); });
     if (tree_watch.changed()) {
       log.info("tree file " + tree_watch.path.string() + " changed; reloading");
       loadFileLocked(tree_watch.path);
@@ -399,7 +404,8 @@ struct Daemon::Impl final : RobotContext {
     line["joints"] = {{"position", joint_sample.position}, {"velocity", joint_sample.velocity}};
     if (joint_sample.position.size() == static_cast<std::size_t>(motion::kArmDof) &&
         joint_sample.velocity.size() == static_cast<std::size_t>(motion::kArmDof)) {
-      const motion::JointVector q = Eigen::Map<const motion::JointVector>(joint_sample.position.data());
+      const motion::JointVector q =
+          Eigen::Map<const motion::JointVector>(joint_sample.position.data());
       const motion::JointVector qd =
           Eigen::Map<const motion::JointVector>(joint_sample.velocity.data());
       Eigen::Isometry3d X_BaseTool;
@@ -432,11 +438,12 @@ struct Daemon::Impl final : RobotContext {
       }
       line["active"] = active.empty() ? nlohmann::json(nullptr) : nlohmann::json(active);
       if (commanding && command_kind == CommandKind::kTwist) {
-        line["command"] = {{"kind", "twist"},
-                           {"linear", {twist_command.linear.x(), twist_command.linear.y(),
-                                       twist_command.linear.z()}},
-                           {"angular", {twist_command.angular.x(), twist_command.angular.y(),
-                                        twist_command.angular.z()}}};
+        line["command"] = {
+            {"kind", "twist"},
+            {"linear",
+             {twist_command.linear.x(), twist_command.linear.y(), twist_command.linear.z()}},
+            {"angular",
+             {twist_command.angular.x(), twist_command.angular.y(), twist_command.angular.z()}}};
       } else if (commanding) {
         line["command"] = {{"kind", "joint_velocity"}, {"joint_velocity", command_velocity}};
       } else {
@@ -476,14 +483,13 @@ struct Daemon::Impl final : RobotContext {
       const Duration remaining = deadline - clock_.now();
       if (remaining <= Duration::zero()) return;
       // Capped so that a simulated clock advanced by someone else is noticed soon.
-      wake.wait_for(lock, std::min<Duration>(remaining, std::chrono::milliseconds(
-                                                            early ? 1 : 5)));
+      wake.wait_for(lock, std::min<Duration>(remaining, std::chrono::milliseconds(early ? 1 : 5)));
     }
   }
 
   /// One twist-controller step on the measured joints. Caller holds state_mutex.
   void twistVelocityLocked(Timestamp now, std::vector<double>& out) {
-      Impl& d = *this;
+    Impl& d = *this;
     if (!d.twist_active) {
       motion::JointVector v = motion::JointVector::Zero();
       for (int i = 0; i < motion::kArmDof && i < static_cast<int>(d.joint_scratch.velocity.size());
@@ -570,7 +576,7 @@ struct Daemon::Impl final : RobotContext {
   std::unique_ptr<motion::TwistController> twist;       // control thread only
   bool twist_active = false;                            // under state_mutex
   Timestamp twist_stamp{0};                             // control thread only
-  std::atomic<bool> observation_ready{false};  // camera -> tree thread: tick now
+  std::atomic<bool> observation_ready{false};           // camera -> tree thread: tick now
 
   std::atomic<bool> stopping{false};
   std::mutex wake_mutex;
@@ -766,7 +772,8 @@ void Daemon::startThreads() {
   d.stopping = false;
   d.threads.emplace_back([&d, this] { d.cameraLoop(*this); });
   d.threads.emplace_back([&d, this] {
-    d.loop(fromSeconds(1.0 / d.config.rates.tree_hz), [this] { stepTree(); }, true);
+    d.loop(
+        fromSeconds(1.0 / d.config.rates.tree_hz), [this] { stepTree(); }, true);
   });
   d.threads.emplace_back([&d, this] {
     d.loop(fromSeconds(1.0 / d.config.rates.control_hz), [this] { stepControl(); });

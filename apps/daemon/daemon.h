@@ -42,10 +42,14 @@ using RobotContext = laser::RobotContext;
 struct RobotSetup {
   motion::RobotModel model = motion::RobotModel::reference();
   motion::MotionConfig motion;
-  std::vector<motion::CollisionBox> boxes;  ///< static obstacles [base_link]
+  std::vector<motion::CollisionBox> boxes;                 ///< static obstacles [base_link]
   std::map<std::string, motion::JointVector> named_poses;  ///< e.g. "home" [rad]
 };
-/// The reference arm on the reference table (motion/reference_scene.h), "home" its ready pose.
+/// `model` on the reference table (motion/reference_scene.h), "home" its ready pose above the
+/// table middle. When the model cannot reach that pose there is no "home": `why_no_home` (if
+/// given) gets the reason.
+RobotSetup robotSetupOnReferenceTable(motion::RobotModel model, std::string* why_no_home = nullptr);
+/// The reference arm on the reference table.
 RobotSetup referenceRobotSetup();
 
 enum class DaemonMode {

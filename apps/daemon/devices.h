@@ -1,7 +1,9 @@
 #pragma once
 // The devices the daemon drives, and where they come from. A device source is a named factory:
-// "plugin" (driver plugin libraries, drivers/plugin_loader.h) is built in; the simulated world
-// registers itself as "sim" the same way, so the daemon never knows which one it runs on.
+// "plugin" (driver plugin libraries, drivers/plugin_loader.h) is built in; others may be added.
+// Devices of source "sim" are not made here: they share one simulated world, which
+// apps/sim/sim_session.h builds whole and hands to the daemon as a DeviceSet (`laserbt run`
+// takes that path for a config whose camera is "sim"). The daemon never knows which it runs on.
 
 #include <functional>
 #include <map>

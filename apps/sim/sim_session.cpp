@@ -18,6 +18,21 @@ namespace world = drivers::sim::world;
 
 std::filesystem::path shippedTreesDirectory() { return LASERBT_TREES_DIR; }
 
+void setArmLimits(const motion::RobotModel& model, drivers::ArmInfo& info) {
+  info.joint_names.clear();
+  info.min_position.clear();
+  info.max_position.clear();
+  info.max_velocity.clear();
+  info.max_acceleration.clear();
+  for (const motion::JointLimits& j : model.armJoints()) {
+    info.joint_names.push_back(j.name);
+    info.min_position.push_back(j.lower);
+    info.max_position.push_back(j.upper);
+    info.max_velocity.push_back(j.max_velocity);
+    info.max_acceleration.push_back(j.max_acceleration);
+  }
+}
+
 namespace {
 
 /// The world's link shapes and tool pose from the motion layer's model (the world knows no
@@ -46,8 +61,8 @@ world::ArmGeometryFn geometryFrom(const motion::RobotModel& model) {
       const Eigen::Vector3d z =
           cap.length > 1e-9 ? Eigen::Vector3d((b - a) / cap.length) : Eigen::Vector3d::UnitZ();
       cap.X_BaseLink = Eigen::Isometry3d::Identity();
-      cap.X_BaseLink.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), z)
-                                    .toRotationMatrix();
+      cap.X_BaseLink.linear() =
+          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), z).toRotationMatrix();
       cap.X_BaseLink.translation() = 0.5 * (a + b);
     }
   };
@@ -110,13 +125,12 @@ class SampleCamera final : public drivers::Camera {
   struct Shared {
     std::mutex mutex;
     world::SpotSample last;
-    std::atomic<bool> frozen{false};
   };
   SampleCamera(world::SimWorld& w, std::shared_ptr<Shared> shared)
       : world_(w), shared_(std::move(shared)) {}
 
   std::optional<drivers::RgbdFrame> grab(Duration) override {
-    if (shared_->frozen.load() || world_.camera().frozen()) return std::nullopt;
+    if (world_.camera().frozen()) return std::nullopt;
     const world::SpotSample s = world_.latestSpot();
     if (s.sequence == 0 || s.sequence == sent_) return std::nullopt;
     sent_ = s.sequence;
@@ -206,7 +220,8 @@ struct SimSession::Impl {
 SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>()) {
   Impl& d = *impl_;
   d.options = std::move(options);
-  const std::filesystem::path world_file = orDefault(d.options.world_file, "worlds/reference_world.xml");
+  const std::filesystem::path world_file =
+      orDefault(d.options.world_file, "worlds/reference_world.xml");
   const std::filesystem::path tree_file = orDefault(d.options.tree_file, "laser_interface.xml");
   world::WorldDescription description = world::loadWorldFile(world_file.string());
   // The world's own keyboard layout unless one is given, so the nodes and the simulated user
@@ -225,26 +240,17 @@ SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>
   world::SimWorldParams params = world::paramsFromWorld(description);
   params.mode = d.options.spot_mode;
   params.seed = d.options.seed;
-  const motion::JointVector home = motion::referenceHomeConfiguration(d.model);
+  daemon::RobotSetup robot = daemon::robotSetupOnReferenceTable(d.model);
+  const motion::JointVector home = robot.named_poses.at("home");
   drivers::ArmInfo& info = params.arm.info;
   info.name = "sim:arm";
-  info.joint_names.clear();
-  info.min_position.clear();
-  info.max_position.clear();
-  info.max_velocity.clear();
-  info.max_acceleration.clear();
-  for (const motion::JointLimits& j : d.model.armJoints()) {
-    info.joint_names.push_back(j.name);
-    info.min_position.push_back(j.lower);
-    info.max_position.push_back(j.upper);
-    info.max_velocity.push_back(j.max_velocity);
-    info.max_acceleration.push_back(j.max_acceleration);
-  }
+  setArmLimits(d.model, info);
   info.velocity_command_timeout = d.options.rates.command_timeout;
   if (params.arm.initial_position.empty()) {
     params.arm.initial_position.assign(home.data(), home.data() + motion::kArmDof);
   }
-  d.world = std::make_unique<world::SimWorld>(std::move(description), params, geometryFrom(d.model));
+  d.world =
+      std::make_unique<world::SimWorld>(std::move(description), params, geometryFrom(d.model));
 
   daemon::DeviceSet devices;
   devices.arm = std::make_unique<ArmForward>(d.world->arm());
@@ -256,14 +262,9 @@ SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>
     dopts.processor = std::make_unique<SampleProcessor>(d.sample_shared);
   } else {
     devices.camera = std::make_unique<CameraForward>(d.world->camera());
-    dopts.processor =
-        daemon::makePerceptionProcessor(daemon::DaemonConfig{}.detector,
-                                        d.world->cameraParams().X_BaseCamera);
+    dopts.processor = daemon::makePerceptionProcessor(daemon::DaemonConfig{}.detector,
+                                                      d.world->cameraParams().X_BaseCamera);
   }
-  daemon::RobotSetup robot;
-  robot.model = d.model;
-  robot.boxes = motion::referenceSceneBoxes();
-  robot.named_poses["home"] = home;
   dopts.robot = std::move(robot);
   dopts.include_roots.push_back(shippedTreesDirectory());
 
@@ -287,14 +288,16 @@ SimSession::~SimSession() {
 
 void SimSession::advance(Duration dt) {
   Impl& d = *impl_;
-  if (d.realtime.joinable()) throw std::logic_error("SimSession::advance while running in real time");
+  if (d.realtime.joinable())
+    throw std::logic_error("SimSession::advance while running in real time");
   const auto steps = (dt.count() + d.control_period.count() - 1) / d.control_period.count();
   for (std::int64_t i = 0; i < steps; ++i) d.stepOnce();
 }
 
 bool SimSession::advanceUntil(const std::function<bool()>& done, Duration timeout) {
   Impl& d = *impl_;
-  if (d.realtime.joinable()) throw std::logic_error("SimSession::advance while running in real time");
+  if (d.realtime.joinable())
+    throw std::logic_error("SimSession::advance while running in real time");
   const Timestamp end = now() + timeout;
   while (now() < end) {
     d.stepOnce();

@@ -76,6 +76,9 @@ class SimSession {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Sets the joint names and limits of `info` (a simulated arm's) to the model's arm joints.
+void setArmLimits(const motion::RobotModel& model, drivers::ArmInfo& info);
+
 /// The source tree's folder holding the shipped trees (set at build time).
 std::filesystem::path shippedTreesDirectory();
 
