@@ -1,5 +1,6 @@
-// `laserbt eval-detector --dataset DIR [--detector NAME] [--json]`: detection metrics on a
-// labelled image folder (DESIGN.md: images, optional depth/, labels.csv "image,x,y,visible").
+// `laserbt eval-detector --dataset DIR [--detector NAME]... [--per-frame CSV] [--json]`: detection
+// metrics on a labelled image folder (DESIGN.md: images, optional depth/, labels.csv
+// "image,x,y,visible"), for one or several detectors side by side on the same frames.
 // Every image is judged on its own (no tracking); the detector's best candidate counts when its
 // confidence reaches the gate (0.55, as the reference) and it is correct within 8 px.
 
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -138,13 +140,57 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(i, v.size() - 1)];
 }
 
-int evalDetector(const std::string& dataset, const std::string& detector_name, bool json) {
+// One detector's counts over the folder.
+struct DetectorRun {
   std::unique_ptr<perception::SpotDetector> detector;
-  try {
-    detector = perception::makeSpotDetector(detector_name);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "laserbt eval-detector: error: " << e.what() << "\n";
-    return 2;
+  int with_spot = 0, without_spot = 0, correct = 0, reported = 0, false_positives = 0;
+  std::vector<double> errors;
+  Duration detect_time{0};
+  std::map<std::string, Tally> by_surface, by_placement;
+};
+
+// What became of one frame for one detector, for the per-frame file.
+const char* outcome(bool visible, bool report, bool correct) {
+  if (visible) return !report ? "miss" : correct ? "hit" : "wrong_place";
+  return report ? "false_positive" : "rejected";
+}
+
+nlohmann::json summary(const std::string& dataset, const DetectorRun& run, bool with_conditions) {
+  const int frames = run.with_spot + run.without_spot;
+  nlohmann::json out;
+  out["dataset"] = dataset;
+  out["detector"] = run.detector->name();
+  out["frames"] = frames;
+  out["frames_with_spot"] = run.with_spot;
+  out["recall"] = run.with_spot > 0 ? static_cast<double>(run.correct) / run.with_spot : 0.0;
+  out["precision"] = run.reported > 0 ? static_cast<double>(run.correct) / run.reported : 0.0;
+  out["false_positive_rate"] =
+      run.without_spot > 0 ? static_cast<double>(run.false_positives) / run.without_spot : 0.0;
+  out["false_positives"] = run.false_positives;
+  out["misses"] = run.with_spot - run.correct;
+  out["median_px_error"] = percentile(run.errors, 0.5);
+  out["p95_px_error"] = percentile(run.errors, 0.95);
+  out["ms_per_frame"] = frames > 0 ? toSeconds(run.detect_time) * 1000.0 / frames : 0.0;
+  if (with_conditions) {
+    // Rendered sets carry their conditions: where the misses and false positives are.
+    out["by_surface"] = toJson(run.by_surface);
+    out["by_placement"] = toJson(run.by_placement);
+  }
+  return out;
+}
+
+int evalDetector(const std::string& dataset, const std::vector<std::string>& detector_names,
+                 const std::string& per_frame_path, bool json) {
+  std::vector<DetectorRun> runs;
+  for (const std::string& name : detector_names) {
+    DetectorRun run;
+    try {
+      run.detector = perception::makeSpotDetector(name);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "laserbt eval-detector: error: " << e.what() << "\n";
+      return 2;
+    }
+    runs.push_back(std::move(run));
   }
   std::vector<Label> labels;
   std::string error;
@@ -152,12 +198,18 @@ int evalDetector(const std::string& dataset, const std::string& detector_name, b
     std::cerr << error << "\n";
     return 2;
   }
+  std::ofstream per_frame;
+  if (!per_frame_path.empty()) {
+    per_frame.open(per_frame_path);
+    if (!per_frame) {
+      std::cerr << "laserbt eval-detector: error: cannot write " << per_frame_path << "\n";
+      return 2;
+    }
+    per_frame << "image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,"
+                 "error_px,outcome\n";
+  }
   const auto conditions = readConditions(std::filesystem::path(dataset) / "conditions.csv");
-  std::map<std::string, Tally> by_surface, by_placement;
   SteadyClock clock;  // benchmark timing in an app: the one allowed use of wall time
-  int with_spot = 0, without_spot = 0, correct = 0, reported = 0, false_positives = 0;
-  std::vector<double> errors;
-  Duration detect_time{0};
   std::vector<perception::SpotCandidate> candidates;
   drivers::ColorImage image;
   for (const Label& l : labels) {
@@ -170,66 +222,106 @@ int evalDetector(const std::string& dataset, const std::string& detector_name, b
     image.width = bgr.cols;
     image.height = bgr.rows;
     image.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
-    const Timestamp t0 = clock.now();
-    detector->detect(image, candidates);
-    detect_time += clock.now() - t0;
-    const bool report = !candidates.empty() && candidates.front().confidence >= kGate;
-    reported += report ? 1 : 0;
-    Tally frame;
-    if (l.visible) {
-      ++with_spot;
-      frame.with_spot = 1;
+    const auto cond = conditions.find(l.image);
+    for (DetectorRun& run : runs) {
+      const Timestamp t0 = clock.now();
+      run.detector->detect(image, candidates);
+      run.detect_time += clock.now() - t0;
+      const bool report = !candidates.empty() && candidates.front().confidence >= kGate;
+      run.reported += report ? 1 : 0;
+      Tally frame;
+      double e = -1.0;
       if (report) {
-        const double e =
-            std::hypot(candidates.front().pixel.x() - l.x, candidates.front().pixel.y() - l.y);
-        if (e <= kCorrectPx) {
-          ++correct;
+        e = l.visible
+                ? std::hypot(candidates.front().pixel.x() - l.x, candidates.front().pixel.y() - l.y)
+                : -1.0;
+      }
+      if (l.visible) {
+        ++run.with_spot;
+        frame.with_spot = 1;
+        if (report && e <= kCorrectPx) {
+          ++run.correct;
           frame.correct = 1;
-          errors.push_back(e);
+          run.errors.push_back(e);
+        }
+      } else {
+        ++run.without_spot;
+        frame.without_spot = 1;
+        if (report) ++run.false_positives;
+        frame.false_positives = report ? 1 : 0;
+      }
+      if (cond != conditions.end()) {
+        for (auto* t :
+             {&run.by_surface[cond->second.first], &run.by_placement[cond->second.second]}) {
+          t->with_spot += frame.with_spot;
+          t->correct += frame.correct;
+          t->without_spot += frame.without_spot;
+          t->false_positives += frame.false_positives;
         }
       }
-    } else {
-      ++without_spot;
-      frame.without_spot = 1;
-      if (report) ++false_positives;
-      frame.false_positives = report ? 1 : 0;
-    }
-    if (const auto it = conditions.find(l.image); it != conditions.end()) {
-      for (auto* t : {&by_surface[it->second.first], &by_placement[it->second.second]}) {
-        t->with_spot += frame.with_spot;
-        t->correct += frame.correct;
-        t->without_spot += frame.without_spot;
-        t->false_positives += frame.false_positives;
+      if (per_frame.is_open()) {
+        per_frame << l.image << ',' << run.detector->name() << ',' << (l.visible ? 1 : 0) << ',';
+        if (l.visible)
+          per_frame << l.x << ',' << l.y;
+        else
+          per_frame << ',';
+        per_frame << ',' << candidates.size() << ',' << (report ? 1 : 0) << ',';
+        if (!candidates.empty()) {
+          per_frame << candidates.front().pixel.x() << ',' << candidates.front().pixel.y() << ','
+                    << candidates.front().confidence;
+        } else {
+          per_frame << ",,";
+        }
+        per_frame << ',';
+        if (e >= 0.0) per_frame << e;
+        per_frame << ',' << outcome(l.visible, report, frame.correct == 1) << '\n';
       }
     }
   }
-  const int frames = with_spot + without_spot;
-  nlohmann::json out;
-  out["dataset"] = dataset;
-  out["detector"] = detector->name();
-  out["frames"] = frames;
-  out["frames_with_spot"] = with_spot;
-  out["recall"] = with_spot > 0 ? static_cast<double>(correct) / with_spot : 0.0;
-  out["precision"] = reported > 0 ? static_cast<double>(correct) / reported : 0.0;
-  out["false_positive_rate"] =
-      without_spot > 0 ? static_cast<double>(false_positives) / without_spot : 0.0;
-  out["median_px_error"] = percentile(errors, 0.5);
-  out["p95_px_error"] = percentile(errors, 0.95);
-  out["ms_per_frame"] = frames > 0 ? toSeconds(detect_time) * 1000.0 / frames : 0.0;
-  if (!conditions.empty()) {
-    // Rendered sets carry their conditions: where the misses and false positives are.
-    out["by_surface"] = toJson(by_surface);
-    out["by_placement"] = toJson(by_placement);
+  if (per_frame.is_open()) {
+    per_frame.flush();
+    if (!per_frame) {
+      std::cerr << "laserbt eval-detector: error: error while writing " << per_frame_path << "\n";
+      return 2;
+    }
   }
-  std::cout << "eval-detector " << detector->name() << " on " << dataset << ": " << frames
-            << " frames (" << with_spot << " with a spot)\n"
-            << "  recall " << out["recall"].get<double>() << ", precision "
-            << out["precision"].get<double>() << ", false positive rate "
-            << out["false_positive_rate"].get<double>() << "\n"
-            << "  pixel error median " << out["median_px_error"].get<double>() << ", p95 "
-            << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
-            << " ms per frame\n";
-  if (json) std::cout << out.dump() << "\n";
+  nlohmann::json all = nlohmann::json::array();
+  for (const DetectorRun& run : runs) {
+    const nlohmann::json out = summary(dataset, run, !conditions.empty());
+    std::cout << "eval-detector " << run.detector->name() << " on " << dataset << ": "
+              << out["frames"].get<int>() << " frames (" << run.with_spot << " with a spot)\n"
+              << "  recall " << out["recall"].get<double>() << ", precision "
+              << out["precision"].get<double>() << ", false positive rate "
+              << out["false_positive_rate"].get<double>() << "\n"
+              << "  pixel error median " << out["median_px_error"].get<double>() << ", p95 "
+              << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
+              << " ms per frame\n";
+    all.push_back(out);
+  }
+  if (runs.size() > 1) {
+    // Side by side, one row per detector, on the same frames.
+    std::printf("\n%-28s %8s %10s %8s %8s %8s %8s\n", "detector", "recall", "fp_rate", "med_px",
+                "p95_px", "ms", "misses");
+    for (const nlohmann::json& out : all) {
+      std::printf("%-28s %8.4f %10.4f %8.2f %8.2f %8.2f %8d\n",
+                  out["detector"].get<std::string>().c_str(), out["recall"].get<double>(),
+                  out["false_positive_rate"].get<double>(), out["median_px_error"].get<double>(),
+                  out["p95_px_error"].get<double>(), out["ms_per_frame"].get<double>(),
+                  out["misses"].get<int>());
+    }
+    std::fflush(stdout);
+  }
+  if (json) {
+    // One detector: its object, as before. Several: {"detectors": [...]} in the given order.
+    if (runs.size() == 1) {
+      std::cout << all.front().dump() << "\n";
+    } else {
+      nlohmann::json j;
+      j["dataset"] = dataset;
+      j["detectors"] = all;
+      std::cout << j.dump() << "\n";
+    }
+  }
   return 0;
 }
 
@@ -238,13 +330,21 @@ int evalDetector(const std::string& dataset, const std::string& detector_name, b
 void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
   auto* cmd = app.add_subcommand("eval-detector", "Detection metrics on a labelled image folder");
   auto dataset = std::make_shared<std::string>();
-  auto detector = std::make_shared<std::string>("classical");
+  auto detectors = std::make_shared<std::vector<std::string>>();
+  auto per_frame = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   cmd->add_option("--dataset", *dataset, "Folder with images and labels.csv")->required();
-  cmd->add_option("--detector", *detector, "Detector name (classical, hsv_baseline)");
+  cmd->add_option("--detector", *detectors,
+                  "Detector name (classical, learned, combined, hsv_baseline, yolov5:PATH); "
+                  "repeat it to compare several on the same frames (default: classical)")
+      ->take_all();
+  cmd->add_option("--per-frame", *per_frame,
+                  "Write one CSV row per image and detector: candidates, best guess, error, "
+                  "outcome (hit, miss, wrong_place, false_positive, rejected)");
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
-  cmd->callback([dataset, detector, json, &result] {
-    result.exit_code = evalDetector(*dataset, *detector, *json);
+  cmd->callback([dataset, detectors, per_frame, json, &result] {
+    if (detectors->empty()) detectors->push_back("classical");
+    result.exit_code = evalDetector(*dataset, *detectors, *per_frame, *json);
   });
 }
 

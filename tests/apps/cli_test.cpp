@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -202,6 +203,60 @@ TEST(CliBench, TickPrintsTheFiguresAsJson) {
   const RunResult unknown = laserbt("bench nothing");
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.out.find("unknown benchmark 'nothing'"), std::string::npos);
+}
+
+// eval-detector on a small rendered folder: several detectors side by side on the same frames,
+// and a per-frame file whose outcomes add up to the summary.
+TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
+  const auto dir = std::filesystem::temp_directory_path() / "laserbt_cli_test" / "eval_set";
+  std::filesystem::remove_all(dir);
+  const RunResult render =
+      laserbt("render --out " + dir.string() + " --set hard --frames 10 --seed 31 --no-depth");
+  ASSERT_EQ(render.exit_code, 0) << render.out;
+  const std::string csv = (dir / "per_frame.csv").string();
+  const RunResult r =
+      laserbt("eval-detector --dataset " + dir.string() +
+              " --detector classical --detector hsv_baseline --per-frame " + csv + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("recall"), std::string::npos);
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  ASSERT_EQ(j["detectors"].size(), 2u);
+  EXPECT_EQ(j["detectors"][0]["detector"], "classical");
+  EXPECT_EQ(j["detectors"][1]["detector"], "hsv_baseline");
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line,
+            "image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,error_px,"
+            "outcome");
+  std::map<std::string, std::map<std::string, int>> outcomes;  // detector -> outcome -> count
+  int rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    const std::string detector = line.substr(11, line.find(',', 11) - 11);
+    outcomes[detector][line.substr(line.rfind(',') + 1)]++;
+  }
+  EXPECT_EQ(rows, 20);
+  for (const auto& d : j["detectors"]) {
+    const auto& o = outcomes[d["detector"].get<std::string>()];
+    const int with_spot = d["frames_with_spot"].get<int>();
+    EXPECT_EQ(d["frames"], 10);
+    const auto count = [&](const char* k) { return o.count(k) ? o.at(k) : 0; };
+    EXPECT_EQ(count("hit") + count("miss") + count("wrong_place"), with_spot);
+    EXPECT_EQ(count("false_positive") + count("rejected"), 10 - with_spot);
+    EXPECT_EQ(count("false_positive"), d["false_positives"].get<int>());
+    EXPECT_NEAR(d["recall"].get<double>(), with_spot ? count("hit") / double(with_spot) : 0.0,
+                1e-9);
+  }
+  const RunResult unknown =
+      laserbt("eval-detector --dataset " + dir.string() + " --detector nothing");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.out.find("nothing"), std::string::npos) << unknown.out;
+  std::ofstream(dir / "labels.csv") << "image,x,y,visible\n000001.png,1,2,3\n";
+  const RunResult bad = laserbt("eval-detector --dataset " + dir.string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("labels.csv:2: error: visible must be 0 or 1, got '3'"), std::string::npos)
+      << bad.out;
 }
 
 }  // namespace
