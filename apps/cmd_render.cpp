@@ -120,7 +120,9 @@ int runRender(const RenderArgs& args) {
   }
   const double ms_per_frame = result.frames > 0 ? 1000.0 * seconds / result.frames : 0.0;
   std::cout << "wrote " << result.frames << " frames (" << result.with_spot << " with a spot, "
-            << (result.frames - result.with_spot) << " without) of set '" << args.set << "' seed "
+            << (result.frames - result.with_spot) << " without, of which " << result.unrecorded
+            << " have a spot in view that changes the image by less than "
+            << options.min_spot_contrast << " levels) of set '" << args.set << "' seed "
             << args.seed << " to " << args.out << " in " << seconds << " s (" << ms_per_frame
             << " ms/frame including PNG writing)\n";
   if (args.json) {
@@ -130,6 +132,7 @@ int runRender(const RenderArgs& args) {
                               {"frames", result.frames},
                               {"with_spot", result.with_spot},
                               {"without_spot", result.frames - result.with_spot},
+                              {"unrecorded_spot", result.unrecorded},
                               {"ms_per_frame", ms_per_frame}};
     std::cout << j.dump() << "\n";
   }

@@ -151,6 +151,25 @@ struct CameraRenderer::Impl {
   std::vector<int> ids;         // index into prepared, -1 where nothing
   std::vector<float> radiance;  // linear RGB, 3 per pixel
   std::vector<float> scratch;
+  std::vector<float> unlit;  // radiance before the spot was drawn (for SpotLabel::contrast)
+  ColorImage unlit_color;    // the frame without the spot, same noise
+
+  // Largest rise in any channel from `without` to `with` inside `win` grown by `margin` [levels].
+  double largestRise(const ColorImage& with, const ColorImage& without, Window win,
+                     int margin) const {
+    const int W = width();
+    const int x0 = std::max(0, win.x0 - margin), x1 = std::min(W - 1, win.x1 + margin);
+    const int y0 = std::max(0, win.y0 - margin), y1 = std::min(height() - 1, win.y1 + margin);
+    int rise = 0;
+    for (int y = y0; y <= y1; ++y) {
+      const std::size_t row = static_cast<std::size_t>(y) * W * 3;
+      for (std::size_t i = row + 3 * static_cast<std::size_t>(x0);
+           i < row + 3 * static_cast<std::size_t>(x1 + 1); ++i) {
+        rise = std::max(rise, static_cast<int>(with.bgr[i]) - static_cast<int>(without.bgr[i]));
+      }
+    }
+    return rise;
+  }
   std::vector<PreparedPrimitive> prepared;   // primitives that may show in the image
   std::vector<PreparedPrimitive> occluders;  // all primitives, for rays toward the laser
   std::vector<float> bloom_src;
@@ -854,18 +873,31 @@ void CameraRenderer::render(const Scene& scene, const std::optional<LaserSpot>& 
   im.castPrimary();
   im.shade(scene);
   out.spot = SpotLabel{};
-  if (spot) {
-    const Window win = im.drawSpot(*spot);
-    im.bloom(win, static_cast<int>(std::ceil(3.0 * kBloomFarSigma)));
-    out.spot = im.labelFor(*spot);
-  }
-  for (const PreparedPrimitive& pp : im.prepared) {
-    if (pp.emissive) {
-      im.bloom(Window{pp.x0, pp.y0, pp.x1, pp.y1},
-               static_cast<int>(std::ceil(3.0 * kBloomFarSigma)));
+  const int bloom_margin = static_cast<int>(std::ceil(3.0 * kBloomFarSigma));
+  const auto bloomEmitters = [&] {
+    for (const PreparedPrimitive& pp : im.prepared) {
+      if (pp.emissive) im.bloom(Window{pp.x0, pp.y0, pp.x1, pp.y1}, bloom_margin);
     }
+  };
+  Window spot_win{0, 0, -1, -1};
+  if (spot) {
+    out.spot = im.labelFor(*spot);
+    // The frame without the spot, for the label's contrast (only worth it when the centre is
+    // in view: a hidden spot's contrast stays 0).
+    if (out.spot.visible) im.unlit = im.radiance;
+    spot_win = im.drawSpot(*spot);
+    im.bloom(spot_win, bloom_margin);
   }
+  bloomEmitters();
+  const FastRng noise_state = color_rng;
   im.toColor(scene, color_rng, out.frame.color);
+  if (out.spot.visible && !spot_win.empty()) {
+    im.radiance.swap(im.unlit);
+    bloomEmitters();
+    FastRng same_noise = noise_state;
+    im.toColor(scene, same_noise, im.unlit_color);
+    out.spot.contrast = im.largestRise(out.frame.color, im.unlit_color, spot_win, bloom_margin);
+  }
   im.toDepth(rng, depth_rng, out.spot, out.frame.depth);
   out.frame.intrinsics = im.params.intrinsics;
   out.frame.stamp = Timestamp{0};

@@ -75,6 +75,11 @@ struct SpotLabel {
   double y = 0.0;      ///< image row [px]
   double depth = 0.0;  ///< z of LaserSpot::point in the camera optical frame [m]
   Eigen::Vector3d point_camera{0.0, 0.0, 0.0};  ///< LaserSpot::point in the optical frame [m]
+  /// What the spot changes in the colour image: the largest rise it causes in any channel of
+  /// any pixel, in 8-bit levels, measured against the same frame rendered without the spot
+  /// (same noise). Near 0 when the camera cannot record it, e.g. a core on paper that is
+  /// already at the white level. 0 when no spot was rendered or its centre is hidden.
+  double contrast = 0.0;
 };
 
 /// Colour + depth and the spot ground truth.

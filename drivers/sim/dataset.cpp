@@ -474,6 +474,10 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
     throw std::invalid_argument("writeDataset: frames must be >= 0, got " +
                                 std::to_string(options.frames));
   }
+  if (!(options.min_spot_contrast >= 0.0)) {
+    throw std::invalid_argument("writeDataset: min_spot_contrast must be >= 0, got " +
+                                std::to_string(options.min_spot_contrast));
+  }
   if (!(options.hard_no_spot_fraction >= 0.0 && options.hard_no_spot_fraction <= 1.0)) {
     throw std::invalid_argument("writeDataset: hard_no_spot_fraction must be in [0, 1], got " +
                                 std::to_string(options.hard_no_spot_fraction));
@@ -494,7 +498,7 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
   }
   labels << "image,x,y,visible\n";
   conditions << "image,surface,ambient,key,exposure,red_objects,glossy_objects,leds,placement,"
-                "spot_power,blur_length\n";
+                "spot_power,blur_length,spot_contrast\n";
   CameraParams camera;
   camera.intrinsics = options.intrinsics;
   CameraRenderer renderer(camera, options.noise);
@@ -529,7 +533,9 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
       result.error = "cannot write " + (dir / name).string() + ": " + e.what();
       return result;
     }
-    if (frame.spot.visible) {
+    const bool recorded = frame.spot.visible && frame.spot.contrast >= options.min_spot_contrast;
+    if (frame.spot.visible && !recorded) ++result.unrecorded;
+    if (recorded) {
       char xy[64];
       std::snprintf(xy, sizeof(xy), "%.2f,%.2f", frame.spot.x, frame.spot.y);
       labels << name << ',' << xy << ",1\n";
@@ -539,8 +545,8 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
     }
     conditions << name << ',' << toString(c.surface) << ',' << c.ambient << ',' << c.key << ','
                << c.exposure << ',' << c.red_objects << ',' << c.glossy_objects << ',' << c.leds
-               << ',' << toString(c.placement) << ',' << c.spot_power << ',' << c.blur_length
-               << '\n';
+               << ',' << toString(c.placement) << ',' << c.spot_power << ',' << c.blur_length << ','
+               << frame.spot.contrast << '\n';
     ++result.frames;
   }
   labels.flush();

@@ -66,6 +66,12 @@ struct DatasetOptions {
   SensorNoise noise;
   /// Hard sets: share of frames without a spot (the rest mix all placements).
   double hard_no_spot_fraction = 0.2;
+  /// A rendered spot is labelled visible only when its centre is in view and not hidden AND
+  /// it changes the image by at least this much (SpotLabel::contrast, 8-bit levels): a spot
+  /// the camera does not record (a core on paper already at the white level) is no spot to
+  /// any detector, and counting it as one would make recall measure the renderer, not the
+  /// detector. 8 levels is over 3 noise sigmas at the highest gain of the hard sets.
+  double min_spot_contrast = 8.0;
 };
 
 /// Draws the conditions of a frame of `kind` from `rng`.
@@ -84,6 +90,8 @@ struct DatasetResult {
   std::string error;  ///< what failed, with the path, when !ok
   int frames = 0;     ///< images written
   int with_spot = 0;  ///< frames labelled visible = 1
+  /// frames whose spot is in view but below min_spot_contrast (labelled visible = 0)
+  int unrecorded = 0;
 };
 
 /// Writes the set into `dir` (created if missing; existing files of the same names are

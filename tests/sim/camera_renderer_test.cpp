@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -203,6 +205,40 @@ TEST(CameraRenderer, SpotLabelMatchesSaturatedCoreOnPlainSurface) {
   }
 }
 
+// SpotLabel::contrast is what the spot adds to the image: the same frame without the spot
+// (same generator seed, so the same noise) differs by exactly that much at most.
+TEST(CameraRenderer, SpotContrastIsTheLargestRiseTheSpotCauses) {
+  const Scene scene = plainPlane(2.0, 2.0);
+  CameraRenderer renderer(downward(0.9));
+  std::mt19937_64 lit_rng(21), unlit_rng(21);
+  const RenderedFrame lit = renderer.render(scene, spotAt({0.1, -0.05, 0.0}), lit_rng);
+  const RenderedFrame unlit = renderer.render(scene, std::nullopt, unlit_rng);
+  ASSERT_TRUE(lit.spot.visible);
+  int rise = 0;
+  for (std::size_t i = 0; i < lit.frame.color.bgr.size(); ++i) {
+    rise = std::max(rise, lit.frame.color.bgr[i] - unlit.frame.color.bgr[i]);
+  }
+  EXPECT_GT(rise, 50);  // a saturated core on a light grey surface
+  EXPECT_DOUBLE_EQ(lit.spot.contrast, rise);
+  EXPECT_EQ(unlit.spot.contrast, 0.0);
+}
+
+// On a surface already at the white level the camera cannot record the spot: its centre is in
+// view (visible) but the contrast is 0, which is how the datasets tell it apart.
+TEST(CameraRenderer, SpotOnAnOverexposedSurfaceHasNoContrast) {
+  Scene scene = plainPlane(2.0, 2.0, Material::white());
+  scene.lighting.exposure = 20.0;
+  CameraParams params = downward(0.9);
+  SensorNoise quiet;
+  quiet.color_noise_sigma = 0.0;
+  CameraRenderer renderer(params, quiet);
+  std::mt19937_64 rng(3);
+  const RenderedFrame f = renderer.render(scene, spotAt({0.0, 0.0, 0.0}), rng);
+  EXPECT_TRUE(f.spot.visible);
+  EXPECT_EQ(f.spot.contrast, 0.0);
+  EXPECT_EQ(f.frame.color.bgr[3 * (240 * 640 + 320)], 255);
+}
+
 TEST(CameraRenderer, SpotIsSmallerFartherAway) {
   const Scene scene = plainPlane(4.0, 4.0);
   const auto bright = [&](double height) {
@@ -231,6 +267,7 @@ TEST(CameraRenderer, SpotHiddenBehindObjectIsNotVisible) {
   spot.emitter = Eigen::Vector3d(1.0, 0.0, 0.1);
   const RenderedFrame f = renderer.render(scene, spot, rng);
   EXPECT_FALSE(f.spot.visible);
+  EXPECT_EQ(f.spot.contrast, 0.0);
   EXPECT_NEAR(f.spot.x, 320.0, 1e-9);
   // Nothing saturated in the image: the spot is drawn only where the camera sees it.
   int saturated = 0;

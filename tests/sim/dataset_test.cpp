@@ -197,6 +197,33 @@ TEST(Dataset, RenderedSpotPlacementsAreVisible) {
   EXPECT_FALSE(renderConditions(off, renderer, rng).spot.visible);
 }
 
+// A spot in view but too faint to change the image is labelled "no spot"; the threshold
+// decides, and the count of such frames is reported.
+TEST(Dataset, SpotsBelowTheContrastThresholdAreLabelledWithoutSpot) {
+  DatasetOptions o = smallOptions(DatasetKind::kHard, 12, 17);
+  o.write_depth = false;
+  const fs::path all_dir = freshDir("contrast_all");
+  const DatasetResult all = writeDataset(o, all_dir);
+  ASSERT_TRUE(all.ok) << all.error;
+  o.min_spot_contrast = 0.0;
+  const DatasetResult geometric = writeDataset(o, freshDir("contrast_zero"));
+  o.min_spot_contrast = 1e9;
+  const DatasetResult none = writeDataset(o, freshDir("contrast_none"));
+  ASSERT_TRUE(geometric.ok && none.ok);
+  EXPECT_EQ(geometric.unrecorded, 0);
+  EXPECT_GT(geometric.with_spot, 0);
+  EXPECT_EQ(none.with_spot, 0);
+  EXPECT_EQ(none.unrecorded, geometric.with_spot);
+  EXPECT_EQ(all.with_spot + all.unrecorded, geometric.with_spot);
+  // conditions.csv carries each frame's contrast.
+  std::ifstream conditions(all_dir / "conditions.csv");
+  std::string header;
+  ASSERT_TRUE(std::getline(conditions, header));
+  EXPECT_EQ(header.substr(header.rfind(',') + 1), "spot_contrast");
+  o.min_spot_contrast = -1.0;
+  EXPECT_THROW(writeDataset(o, freshDir("contrast_bad")), std::invalid_argument);
+}
+
 TEST(Dataset, ParseKindAcceptsTheThreeNames) {
   EXPECT_EQ(parseDatasetKind("easy"), DatasetKind::kEasy);
   EXPECT_EQ(parseDatasetKind("hard"), DatasetKind::kHard);
