@@ -78,7 +78,8 @@ int calibrate(const CalibrateArgs& a) {
   const Eigen::Quaterniond q(r.X_BaseCamera.rotation());
   std::cout << "X_BaseCamera: position [m] " << t.transpose() << ", quaternion (w x y z) " << q.w()
             << " " << q.x() << " " << q.y() << " " << q.z() << "\n"
-            << "reprojection error " << r.reprojection_error_px << " px\n";
+            << "reprojection error " << r.reprojection_error_px << " px (corners); refined on "
+            << r.edge_points << " cell-edge points, RMS " << r.edge_rms_px << " px\n";
   if (!perception::writeCalibration(a.out, r.X_BaseCamera, &marker, r.reprojection_error_px)) {
     std::cerr << "laserbt calibrate: error: cannot write '" << a.out << "'\n";
     return 2;
@@ -89,6 +90,8 @@ int calibrate(const CalibrateArgs& a) {
     j["position"] = {t.x(), t.y(), t.z()};
     j["quaternion_wxyz"] = {q.w(), q.x(), q.y(), q.z()};
     j["reprojection_error_px"] = r.reprojection_error_px;
+    j["edge_points"] = r.edge_points;
+    j["edge_rms_px"] = r.edge_rms_px;
     j["out"] = a.out;
     std::cout << j.dump() << "\n";
   }

@@ -41,13 +41,28 @@ struct CalibrationResult {
   CalibrationStatus status = CalibrationStatus::kMarkerNotFound;
   Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();    ///< camera in base_link
   Eigen::Isometry3d X_CameraMarker = Eigen::Isometry3d::Identity();  ///< marker in camera
-  double reprojection_error_px = 0.0;  ///< RMS over the 4 corners [px]
-  int markers_seen = 0;                ///< markers of the dictionary found (any id)
+  /// RMS distance [px] between the detected corners and the corners projected with the
+  /// final pose.
+  double reprojection_error_px = 0.0;
+  /// Cell-boundary points the pose was refined on (0: refinement not used, corner pose kept).
+  int edge_points = 0;
+  double edge_rms_px = 0.0;  ///< RMS point-to-line distance of those points [px]
+  int markers_seen = 0;      ///< markers of the dictionary found (any id)
 };
 
-/// Finds the marker (sub-pixel corners) and solves its pose (IPPE for squares), then
-/// X_BaseCamera = X_BaseMarker * X_CameraMarker^-1. Never throws for image content;
-/// throws std::invalid_argument for an unknown dictionary or a non-positive side.
+/// Finds the marker (sub-pixel corners) and solves its pose from the 4 corners (IPPE for
+/// squares, then Levenberg-Marquardt). Four corners pin the marker's tilt poorly (a tenth of a
+/// pixel there is millimetres of camera position at 1 m), so the pose is then refined on the
+/// marker's many black/white cell boundaries, whose 3D lines are known from the decoded bits:
+/// each boundary is sampled in its middle, the grey profile across it gives the sub-pixel edge
+/// (crossing of the level midway between the dark and light side), and Gauss-Newton with Huber
+/// weights minimises the point-to-projected-line distances; measuring and solving are repeated
+/// three times. The refined pose is kept when at least 24 edge points were measured and it
+/// puts every corner within 2 px of the detected one; otherwise the corner pose stays
+/// (edge_points = 0). Finally X_BaseCamera = X_BaseMarker * X_CameraMarker^-1. Pixel centres
+/// are at integer coordinates; no lens distortion (rectified colour, as the D435 gives).
+/// Never throws for image content; throws std::invalid_argument for an unknown dictionary or a
+/// non-positive side.
 CalibrationResult calibrateFromMarker(const drivers::ColorImage& image,
                                       const drivers::CameraIntrinsics& K, const MarkerSpec& marker);
 

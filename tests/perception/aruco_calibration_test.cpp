@@ -7,6 +7,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -31,9 +32,14 @@ Eigen::Isometry3d markerOnTable(double x, double y, double yaw) {
 }
 
 // Draws the marker into a grey image by warping OpenCV's marker picture with the homography of
-// the given pose (an image made without the simulator).
+// the given pose (an image made without the simulator). Each pixel is the mean of the marker over
+// the pixel's area, as a camera integrates light: warpPerspective samples a single point per
+// pixel (it treats INTER_AREA as INTER_LINEAR), which at this ~7:1 reduction gives a binary image
+// whose edges sit on whole pixels -- up to half a pixel off, which cost millimetres at 1 m. So the
+// warp is done at kSuper times the resolution and box-averaged down.
 drivers::ColorImage warpedMarker(const drivers::CameraIntrinsics& K,
                                  const Eigen::Isometry3d& X_CameraMarker, double side, int id) {
+  constexpr int kSuper = 8;
   cv::Mat marker;
   cv::aruco::drawMarker(cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50), id, 600, marker,
                         1);
@@ -46,14 +52,19 @@ drivers::ColorImage warpedMarker(const drivers::CameraIntrinsics& K,
   for (const auto& [mx, my] :
        std::vector<std::pair<double, double>>{{-s, s}, {s, s}, {s, -s}, {-s, -s}}) {
     const Eigen::Vector3d p = X_CameraMarker * Eigen::Vector3d(mx, my, 0.0);
-    dst.emplace_back(static_cast<float>(K.fx * p.x() / p.z() + K.cx),
-                     static_cast<float>(K.fy * p.y() / p.z() + K.cy));
+    // Pixel (centres at .0) to the supersampled grid: u -> kSuper * (u + 0.5) - 0.5, so that
+    // the kSuper x kSuper block averaged into pixel u is centred on it.
+    dst.emplace_back(static_cast<float>(kSuper * (K.fx * p.x() / p.z() + K.cx + 0.5) - 0.5),
+                     static_cast<float>(kSuper * (K.fy * p.y() / p.z() + K.cy + 0.5) - 0.5));
   }
-  // OpenCV's warp maps pixel corners; our pixel centres are at integers (shift by half a pixel).
+  // The picture's outer edges are pixel borders: with pixel centres at integers they lie at
+  // -0.5 and 799.5.
   for (auto& p : src) p -= cv::Point2f(0.5f, 0.5f);
   const cv::Mat H = cv::getPerspectiveTransform(src, dst);
-  cv::Mat gray(K.height, K.width, CV_8U, cv::Scalar(120));
-  cv::warpPerspective(padded, gray, H, gray.size(), cv::INTER_AREA, cv::BORDER_TRANSPARENT);
+  cv::Mat fine(K.height * kSuper, K.width * kSuper, CV_8U, cv::Scalar(120));
+  cv::warpPerspective(padded, fine, H, fine.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+  cv::Mat gray;
+  cv::resize(fine, gray, cv::Size(K.width, K.height), 0.0, 0.0, cv::INTER_AREA);
   cv::Mat bgr;
   cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
   drivers::ColorImage img{K.width, K.height, {}};
@@ -61,8 +72,7 @@ drivers::ColorImage warpedMarker(const drivers::CameraIntrinsics& K,
   return img;
 }
 
-// DISABLED: not met yet: 9.9 mm position error from one 0.15 m marker at ~1.1 m (goal 5 mm).
-TEST(ArucoCalibration, DISABLED_RecoversTheCameraPoseFromAWarpedMarker) {
+TEST(ArucoCalibration, RecoversTheCameraPoseFromAWarpedMarker) {
   const drivers::CameraIntrinsics K;
   MarkerSpec spec;
   spec.id = 3;
@@ -86,8 +96,7 @@ TEST(ArucoCalibration, DISABLED_RecoversTheCameraPoseFromAWarpedMarker) {
 
 // The expectation: on a rendered marker the camera pose comes back within 5 mm and
 // 0.5 degrees.
-// DISABLED: not met yet: 8.9 mm position error on the rendered marker (goal 5 mm).
-TEST(ArucoCalibration, DISABLED_RecoversTheCameraPoseFromARenderedMarker) {
+TEST(ArucoCalibration, RecoversTheCameraPoseFromARenderedMarker) {
   using namespace laserbt::drivers::sim;
   const Eigen::Isometry3d poses[] = {markerOnTable(0.35, -0.15, 0.0),
                                      markerOnTable(0.5, 0.05, 0.6)};
@@ -110,7 +119,41 @@ TEST(ArucoCalibration, DISABLED_RecoversTheCameraPoseFromARenderedMarker) {
     EXPECT_LT((r.X_BaseCamera.translation() - truth.translation()).norm(), 0.005)
         << r.X_BaseCamera.translation().transpose() << " vs " << truth.translation().transpose();
     EXPECT_LT(angleDeg(r.X_BaseCamera, truth), 0.5);
+    // The pose comes from the cell boundaries, not from the four corners alone.
+    EXPECT_GE(r.edge_points, 100);
+    EXPECT_LT(r.edge_rms_px, 0.2);
   }
+}
+
+// Regression: the corners alone (IPPE + LM on 4 points) were 4 to 9 mm off on the rendered
+// frames above, blurred corners being found ~0.2 px inside the marker; on this blurred, noisy
+// (seeded) image they were 9.1 mm off. The cell-boundary points give the pose.
+TEST(ArucoCalibration, RecoversThePoseFromABlurredNoisyWarpedMarker) {
+  const drivers::CameraIntrinsics K;
+  MarkerSpec spec;
+  spec.id = 11;
+  spec.side_m = 0.15;
+  spec.X_BaseMarker = markerOnTable(0.5, 0.1, -0.7);
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+  X_BaseCamera.translation() = Eigen::Vector3d(0.4, -0.9, 0.9);
+  const Eigen::Vector3d z =
+      (spec.X_BaseMarker.translation() - X_BaseCamera.translation()).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  X_BaseCamera.linear() << x, z.cross(x), z;
+  drivers::ColorImage img =
+      warpedMarker(K, X_BaseCamera.inverse() * spec.X_BaseMarker, spec.side_m, spec.id);
+  cv::Mat bgr(img.height, img.width, CV_8UC3, img.bgr.data());
+  cv::GaussianBlur(bgr, bgr, cv::Size(5, 5), 0.8);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 2.0);
+  for (std::uint8_t& v : img.bgr) {
+    v = static_cast<std::uint8_t>(std::clamp(v + noise(rng), 0.0, 255.0));
+  }
+  const CalibrationResult r = calibrateFromMarker(img, K, spec);
+  ASSERT_EQ(r.status, CalibrationStatus::kOk);
+  EXPECT_GE(r.edge_points, 100);
+  EXPECT_LT((r.X_BaseCamera.translation() - X_BaseCamera.translation()).norm(), 0.005);
+  EXPECT_LT(angleDeg(r.X_BaseCamera, X_BaseCamera), 0.5);
 }
 
 TEST(ArucoCalibration, MissingMarkerAndBadImageAreValues) {

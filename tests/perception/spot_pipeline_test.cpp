@@ -145,8 +145,10 @@ TEST(SpotPipeline, RejectsBadSetup) {
 }
 
 // The expectation: a rendered spot at a known 3D point comes back within 5 mm.
-// DISABLED: not met yet with the current renderer: 6.2 mm at (0.7, 0.3, 0) (the far corner).
-TEST(SpotPipeline, DISABLED_RenderedSpotAtAKnownPointComesBackWithinFiveMillimetres) {
+// Regression: a window mean of depth was 6.2 mm off at the far corner (0.7, 0.3, 0), where the
+// table is seen at a grazing angle and holes at the spot leave the valid pixels on one side;
+// pixelToPoint now intersects the ray with a plane fitted to the window.
+TEST(SpotPipeline, RenderedSpotAtAKnownPointComesBackWithinFiveMillimetres) {
   using namespace laserbt::drivers::sim;
   ReferenceSceneOptions options;
   options.objects = false;
