@@ -78,7 +78,10 @@ class LearnedDetector final : public SpotDetector {
     if (p_.add_classical_candidates) classical_ = makeClassicalDetector(p_.classical);
   }
 
-  std::string name() const override { return p_.add_classical_candidates ? "combined" : "learned"; }
+  std::string name() const override {
+    const std::string base = p_.add_classical_candidates ? "combined" : "learned";
+    return p_.model_path == defaultLearnedModelPath() ? base : base + ":" + p_.model_path;
+  }
 
   DetectStatus detect(const drivers::ColorImage& image,
                       std::vector<SpotCandidate>& candidates) override {
@@ -114,10 +117,10 @@ class LearnedDetector final : public SpotDetector {
       bad("background_window_px must be odd and >= 3, got " +
           std::to_string(p_.background_window_px));
     }
-    if (p_.chroma_proposals < 0 || p_.brightness_proposals < 0 || p_.suppress_radius_px < 0 ||
-        p_.max_candidates < 1) {
-      bad("chroma_proposals, brightness_proposals, suppress_radius_px must be >= 0 and "
-          "max_candidates >= 1");
+    if (p_.chroma_proposals < 0 || p_.brightness_proposals < 0 || p_.any_channel_proposals < 0 ||
+        p_.suppress_radius_px < 0 || p_.max_candidates < 1) {
+      bad("chroma_proposals, brightness_proposals, any_channel_proposals, suppress_radius_px "
+          "must be >= 0 and max_candidates >= 1");
     }
   }
 
@@ -199,6 +202,14 @@ class LearnedDetector final : public SpotDetector {
     takeMaxima(score_, p_.chroma_proposals, proposals_);
     cv::morphologyEx(v_, score_, cv::MORPH_TOPHAT, k);
     takeMaxima(score_, p_.brightness_proposals, proposals_);
+    if (p_.any_channel_proposals > 0) {
+      cv::morphologyEx(b, score_, cv::MORPH_TOPHAT, k);
+      for (int i = 1; i < 3; ++i) {
+        cv::morphologyEx(channels_[static_cast<std::size_t>(i)], tmp_, cv::MORPH_TOPHAT, k);
+        cv::max(score_, tmp_, score_);
+      }
+      takeMaxima(score_, p_.any_channel_proposals, proposals_);
+    }
     for (const Proposal& q : proposals_) addCentre(2 * q.x + 1, 2 * q.y + 1);
   }
 

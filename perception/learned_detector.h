@@ -31,6 +31,9 @@ struct LearnedDetectorParams {
   double min_proposal_score = 2.0;  ///< smallest top-hat value of a proposal [0..255 units]
   int chroma_proposals = 16;     ///< strongest maxima of the top-hat of the red excess R - max(G,B)
   int brightness_proposals = 8;  ///< then of the top-hat of v = (2 R + min(G, B)) / 3
+  /// then of the largest of the three channels' own top-hats: a small dot brighter than its
+  /// surroundings in any colour (a red dot on a dark surface in bright light, a streak)
+  int any_channel_proposals = 8;
   int suppress_radius_px = 3;    ///< proposals closer than this (half res, Chebyshev) merge [px]
   double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
   double merge_radius_px = 3.0;  ///< refined candidates closer than this merge [px]

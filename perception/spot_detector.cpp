@@ -12,10 +12,13 @@ std::unique_ptr<SpotDetector> makeSpotDetector(const std::string& name) {
   if (name == "learned") return makeLearnedDetector();
   if (name == "combined") return makeLearnedDetector({.add_classical_candidates = true});
   if (name.rfind("learned:", 0) == 0) return makeLearnedDetector({.model_path = name.substr(8)});
+  if (name.rfind("combined:", 0) == 0) {
+    return makeLearnedDetector({.model_path = name.substr(9), .add_classical_candidates = true});
+  }
   if (name.rfind("yolov5:", 0) == 0) return makeYoloV5Detector(parseYoloV5Spec(name.substr(7)));
   throw std::invalid_argument("unknown spot detector '" + name +
                               "'; known: classical, hsv_baseline, learned, learned:PATH, "
-                              "combined, yolov5:PATH");
+                              "combined, combined:PATH, yolov5:PATH");
 }
 
 }  // namespace laserbt::perception

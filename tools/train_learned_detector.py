@@ -45,6 +45,7 @@ class ProposalParams:
         self.min_score = 2  # smallest top-hat value of a proposal [0..255 units]
         self.chroma_proposals = 16  # strongest maxima of the top-hat of R - max(G, B)
         self.brightness_proposals = 8  # then of the top-hat of v = (2 R + min(G, B)) / 3
+        self.any_channel_proposals = 8  # then of the largest of the channels' own top-hats
         self.suppress_radius = 3  # half-resolution Chebyshev distance between proposals [px]
 
 
@@ -78,6 +79,9 @@ def propose(bgr, p):
     out = []
     _take_maxima(cv2.morphologyEx(c, cv2.MORPH_TOPHAT, k), p.chroma_proposals, p, out)
     _take_maxima(cv2.morphologyEx(v, cv2.MORPH_TOPHAT, k), p.brightness_proposals, p, out)
+    if p.any_channel_proposals > 0:
+        tops = [cv2.morphologyEx(ch, cv2.MORPH_TOPHAT, k) for ch in (b, g, r)]
+        _take_maxima(cv2.max(cv2.max(tops[0], tops[1]), tops[2]), p.any_channel_proposals, p, out)
     return [(2 * x + 1, 2 * y + 1) for x, y in out]
 
 
@@ -169,12 +173,14 @@ def train(crops, targets, args):
     gen = torch.Generator().manual_seed(args.seed)
     torch.manual_seed(args.seed)
     net = SpotCropNet()
+    if args.init:
+        net.load_state_dict(torch.load(args.init))
     n = len(crops)
     perm = torch.randperm(n, generator=gen)
     n_val = n // 10
     val, tr = perm[:n_val], perm[n_val:]
     x_all, t_all = to_tensor(crops), torch.from_numpy(targets)
-    opt = torch.optim.Adam(net.parameters(), lr=3e-3)
+    opt = torch.optim.Adam(net.parameters(), lr=args.lr)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=args.epochs)
     bce = nn.BCEWithLogitsLoss(reduction="none")
     for epoch in range(args.epochs):
@@ -336,6 +342,9 @@ def main():
     ap.add_argument("--target-fpr", type=float, default=0.002,
                     help="frame false-positive rate the calibration aims at on --val")
     ap.add_argument("--state", help="also save the PyTorch state_dict here")
+    ap.add_argument("--init", help="start from this saved state_dict (--state of an earlier run) "
+                    "instead of random weights")
+    ap.add_argument("--lr", type=float, default=3e-3, help="Adam learning rate at the start")
     ap.add_argument("--yolo-only", action="store_true",
                     help="only export the tiny YOLOv5-layout model (--yolo-out); no training")
     args = ap.parse_args()
