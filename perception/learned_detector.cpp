@@ -498,6 +498,16 @@ YoloV5DetectorParams parseYoloV5Spec(const std::string& spec) {
   return p;
 }
 
+LearnedDetectorParams combinedDetectorParams(const std::string& model_path) {
+  LearnedDetectorParams p;
+  p.model_path = model_path;
+  p.add_classical_candidates = true;
+  p.chroma_proposals = 8;
+  p.brightness_proposals = 4;
+  p.any_channel_proposals = 4;
+  return p;
+}
+
 std::unique_ptr<SpotDetector> makeLearnedDetector(const LearnedDetectorParams& params) {
   return std::make_unique<LearnedDetector>(params);
 }

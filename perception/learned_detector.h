@@ -44,6 +44,14 @@ struct LearnedDetectorParams {
   ClassicalDetectorParams classical{};  ///< used when combined
 };
 
+/// The "combined" detector's parameters: the classical candidates plus half the proposals of
+/// "learned" (8 chroma, 4 brightness, 4 any-channel), since the classical candidates already
+/// cover most spots. Chosen on the validation sets (hard seeds 5002 and 5004): against the full
+/// 32 proposals, the same recall on 5002 and 0.005 less on 5004, fewer false positives on
+/// both, and 2.1 instead of 2.8 ms per frame (perception/models/README.md).
+LearnedDetectorParams combinedDetectorParams(
+    const std::string& model_path = defaultLearnedModelPath());
+
 /// Parameters of a YOLOv5-layout detector.
 struct YoloV5DetectorParams {
   std::string model_path;  ///< ONNX file; output [1, boxes, 5 + classes] (required)

@@ -10,10 +10,10 @@ std::unique_ptr<SpotDetector> makeSpotDetector(const std::string& name) {
   if (name == "classical") return makeClassicalDetector();
   if (name == "hsv_baseline") return makeHsvBaselineDetector();
   if (name == "learned") return makeLearnedDetector();
-  if (name == "combined") return makeLearnedDetector({.add_classical_candidates = true});
+  if (name == "combined") return makeLearnedDetector(combinedDetectorParams());
   if (name.rfind("learned:", 0) == 0) return makeLearnedDetector({.model_path = name.substr(8)});
   if (name.rfind("combined:", 0) == 0) {
-    return makeLearnedDetector({.model_path = name.substr(9), .add_classical_candidates = true});
+    return makeLearnedDetector(combinedDetectorParams(name.substr(9)));
   }
   if (name.rfind("yolov5:", 0) == 0) return makeYoloV5Detector(parseYoloV5Spec(name.substr(7)));
   throw std::invalid_argument("unknown spot detector '" + name +
