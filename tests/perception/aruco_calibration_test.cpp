@@ -72,19 +72,24 @@ drivers::ColorImage warpedMarker(const drivers::CameraIntrinsics& K,
   return img;
 }
 
+// The camera on the reference pole (0.4, -0.9, 0.9), optical axis through `target` (about 45
+// degrees down onto the table), image x horizontal.
+Eigen::Isometry3d poleCameraLookingAt(const Eigen::Vector3d& target) {
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+  X_BaseCamera.translation() = Eigen::Vector3d(0.4, -0.9, 0.9);
+  const Eigen::Vector3d z = (target - X_BaseCamera.translation()).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  X_BaseCamera.linear() << x, z.cross(x), z;
+  return X_BaseCamera;
+}
+
 TEST(ArucoCalibration, RecoversTheCameraPoseFromAWarpedMarker) {
   const drivers::CameraIntrinsics K;
   MarkerSpec spec;
   spec.id = 3;
   spec.side_m = 0.15;
   spec.X_BaseMarker = markerOnTable(0.35, -0.2, 0.3);
-  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
-  X_BaseCamera.translation() = Eigen::Vector3d(0.4, -0.9, 0.9);
-  // Looking down at the marker at about 45 degrees.
-  const Eigen::Vector3d z =
-      (spec.X_BaseMarker.translation() - X_BaseCamera.translation()).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  X_BaseCamera.linear() << x, z.cross(x), z;
+  const Eigen::Isometry3d X_BaseCamera = poleCameraLookingAt(spec.X_BaseMarker.translation());
   const drivers::ColorImage img =
       warpedMarker(K, X_BaseCamera.inverse() * spec.X_BaseMarker, spec.side_m, spec.id);
   const CalibrationResult r = calibrateFromMarker(img, K, spec);
@@ -134,12 +139,7 @@ TEST(ArucoCalibration, RecoversThePoseFromABlurredNoisyWarpedMarker) {
   spec.id = 11;
   spec.side_m = 0.15;
   spec.X_BaseMarker = markerOnTable(0.5, 0.1, -0.7);
-  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
-  X_BaseCamera.translation() = Eigen::Vector3d(0.4, -0.9, 0.9);
-  const Eigen::Vector3d z =
-      (spec.X_BaseMarker.translation() - X_BaseCamera.translation()).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  X_BaseCamera.linear() << x, z.cross(x), z;
+  const Eigen::Isometry3d X_BaseCamera = poleCameraLookingAt(spec.X_BaseMarker.translation());
   drivers::ColorImage img =
       warpedMarker(K, X_BaseCamera.inverse() * spec.X_BaseMarker, spec.side_m, spec.id);
   cv::Mat bgr(img.height, img.width, CV_8UC3, img.bgr.data());
