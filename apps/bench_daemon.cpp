@@ -136,13 +136,10 @@ class TimedPipeline final : public daemon::FrameProcessor {
     std::lock_guard lock(mutex_);
     return process_ms_;
   }
-  /// When the observation of the frame stamped `stamp` was published; nullopt if never.
-  std::optional<Timestamp> publishedAt(Timestamp stamp) const {
+  /// (frame stamp, when its observation was published), in processing order.
+  std::vector<std::pair<Timestamp, Timestamp>> published() const {
     std::lock_guard lock(mutex_);
-    for (const auto& [s, t] : published_) {
-      if (s == stamp) return t;
-    }
-    return std::nullopt;
+    return published_;
   }
 
  private:
@@ -265,7 +262,14 @@ int runLatencyBench(const BenchOptions& options) {
   config.autostart = true;
   config.api.enabled = false;
 
+  // The daemon owns the devices and the processor: everything they recorded is copied out
+  // before it is destroyed at the end of this block.
   daemon::DaemonStatus status;
+  std::vector<Timestamp> leaves, stops, starts;
+  std::vector<double> process_ms;
+  std::vector<std::pair<Timestamp, Timestamp>> published;
+  std::size_t present = 0;
+  double frame_interval_ms = 0.0;
   {
     daemon::Daemon d(
         config, std::move(devices), clock,
@@ -274,13 +278,23 @@ int runLatencyBench(const BenchOptions& options) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2000 * cycles + 300));
     status = d.status();
     d.shutdown();
+    leaves = camera_ptr->leaveStamps();
+    stops = arm_ptr->stops();
+    starts = arm_ptr->starts();
+    process_ms = processor_ptr->processMs();
+    published = processor_ptr->published();
+    present = processor_ptr->present();
+    frame_interval_ms = toSeconds(camera_ptr->period()) * 1e3;
   }
+  const auto publishedAt = [&](Timestamp stamp) -> std::optional<Timestamp> {
+    for (const auto& [s, t] : published) {
+      if (s == stamp) return t;
+    }
+    return std::nullopt;
+  };
 
   // Pair each "spot left the button" frame during a jog (one started since the previous leave)
   // with the first arm stop after it.
-  const std::vector<Timestamp> leaves = camera_ptr->leaveStamps();
-  const std::vector<Timestamp> stops = arm_ptr->stops();
-  const std::vector<Timestamp> starts = arm_ptr->starts();
   std::vector<double> frame_to_stop, obs_to_stop;
   std::size_t missed = 0, jogs = 0;
   Timestamp previous_leave{0};
@@ -296,20 +310,16 @@ int runLatencyBench(const BenchOptions& options) {
       continue;
     }
     frame_to_stop.push_back(toSeconds(*it - leave) * 1e3);
-    if (const auto published = processor_ptr->publishedAt(leave)) {
-      obs_to_stop.push_back(toSeconds(*it - *published) * 1e3);
-    }
+    if (const auto at = publishedAt(leave)) obs_to_stop.push_back(toSeconds(*it - *at) * 1e3);
   }
-  const std::vector<double> process_ms = processor_ptr->processMs();
   const double control_period_ms = 1e3 / config.rates.control_hz;
-  const double frame_interval_ms = toSeconds(camera_ptr->period()) * 1e3;
 
   std::printf("daemon latency, wall clock, %d jog cycles (spot on z_plus 1.5 s, off 0.5 s)\n",
               cycles);
   std::printf("  frame interval               %.1f ms\n", frame_interval_ms);
   std::printf(
       "  perception per frame         mean %.2f ms, p95 %.2f ms; spot in %zu of %zu frames\n",
-      mean(process_ms), percentile(process_ms, 0.95), processor_ptr->present(), process_ms.size());
+      mean(process_ms), percentile(process_ms, 0.95), present, process_ms.size());
   for (const auto& e : status.errors)
     std::printf("  daemon error: %s: %s\n", e.kind.c_str(), e.message.c_str());
   std::printf("  frame -> command (daemon)    mean %.2f ms, max %.2f ms over %llu changes\n",
