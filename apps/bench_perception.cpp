@@ -1,17 +1,21 @@
 // `laserbt bench perception [--json]`: per-frame cost at 640x480 of each perception stage on
 // rendered hard-set frames (fixed seed), and the plain HSV-threshold + largest-contour baseline
-// on the same frames, accuracy and speed side by side. Single-threaded (cv::setNumThreads(1)):
-// the targets are for one core. Rendering is not timed.
+// on the same frames, accuracy and speed side by side; wall time and the thread CPU time (what a
+// stage costs on one core, less disturbed by other load) per stage. Single-threaded
+// (cv::setNumThreads(1)): the targets are for one core. Rendering is not timed.
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <iostream>
 #include <random>
+#include <sstream>
 #include <vector>
 
+#include "apps/bench_stats.h"
 #include "apps/benches.h"
 #include "core/clock.h"
 #include "drivers/sim/camera_renderer.h"
@@ -31,21 +35,25 @@ constexpr int kFrames = 120;
 constexpr std::uint64_t kSeed = 777;  // rendered bench frames; not a tuning seed
 constexpr double kGate = 0.55;
 
+// Thread CPU time of the calling thread (benchmarks may read system clocks): what a stage
+// costs on one core, unlike wall time on a loaded machine.
+Timestamp threadCpuNow() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return std::chrono::seconds(t.tv_sec) + std::chrono::nanoseconds(t.tv_nsec);
+}
+
+// Per-frame times of one stage [ms]: wall (steady clock) and thread CPU.
 struct Stage {
-  std::vector<double> ms;
-  void add(Duration d) { ms.push_back(toSeconds(d) * 1000.0); }
-  double mean() const {
-    double s = 0.0;
-    for (double v : ms) s += v;
-    return ms.empty() ? 0.0 : s / static_cast<double>(ms.size());
+  std::vector<double> wall_ms, cpu_ms;
+  void add(Duration wall, Duration cpu) {
+    wall_ms.push_back(toSeconds(wall) * 1000.0);
+    cpu_ms.push_back(toSeconds(cpu) * 1000.0);
   }
-  double p95() const {
-    if (ms.empty()) return 0.0;
-    std::vector<double> v = ms;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1,
-                      static_cast<std::size_t>(0.95 * static_cast<double>(v.size())))];
-  }
+  double mean() const { return apps::mean(wall_ms); }
+  double p95() const { return percentile(wall_ms, 0.95); }
+  double cpuMean() const { return apps::mean(cpu_ms); }
+  double cpuP95() const { return percentile(cpu_ms, 0.95); }
 };
 
 struct Accuracy {
@@ -96,7 +104,7 @@ int runPerceptionBench(const BenchOptions& options) {
   const std::vector<perception::LinkShape> arm = armShapes();
   std::vector<perception::SpotCandidate> candidates, baseline_candidates;
   perception::Points filtered;
-  Stage detect, point, cloud, occupancy, total, baseline_detect;
+  Stage detect, point, spot_path, cloud, occupancy, total, baseline_detect;
   Accuracy classical_acc, baseline_acc;
   RenderedFrame f;
   for (int i = 0; i < kFrames + 1; ++i) {
@@ -105,9 +113,9 @@ int runPerceptionBench(const BenchOptions& options) {
     f.frame.stamp = std::chrono::milliseconds(33 * i);
     const Eigen::Isometry3d X_BaseCamera = renderer.params().X_BaseCamera;
 
-    const Timestamp t0 = clock.now();
+    const Timestamp t0 = clock.now(), c0 = threadCpuNow();
     classical->detect(f.frame.color, candidates);
-    const Timestamp t1 = clock.now();
+    const Timestamp t1 = clock.now(), c1 = threadCpuNow();
     // The gate, then pixel to point and smoothing at the best candidate (bench frames are
     // independent scenes, so the gate alone would rarely let a point through).
     gate.update(candidates);
@@ -118,52 +126,65 @@ int runPerceptionBench(const BenchOptions& options) {
         smoother.update(p, f.frame.stamp);
       }
     }
-    const Timestamp t2 = clock.now();
+    const Timestamp t2 = clock.now(), c2 = threadCpuNow();
     filter.filterDepth(f.frame.depth, f.frame.intrinsics, X_BaseCamera, arm, filtered);
-    const Timestamp t3 = clock.now();
+    const Timestamp t3 = clock.now(), c3 = threadCpuNow();
     map.update(filtered, X_BaseCamera.translation());
-    const Timestamp t4 = clock.now();
+    const Timestamp t4 = clock.now(), c4 = threadCpuNow();
     baseline->detect(f.frame.color, baseline_candidates);
-    const Timestamp t5 = clock.now();
+    const Timestamp t5 = clock.now(), c5 = threadCpuNow();
     if (i == 0) continue;  // warm-up frame: buffers are allocated here
-    detect.add(t1 - t0);
-    point.add(t2 - t1);
-    cloud.add(t3 - t2);
-    occupancy.add(t4 - t3);
-    total.add(t4 - t0);
-    baseline_detect.add(t5 - t4);
+    detect.add(t1 - t0, c1 - c0);
+    point.add(t2 - t1, c2 - c1);
+    spot_path.add(t2 - t0, c2 - c0);
+    cloud.add(t3 - t2, c3 - c2);
+    occupancy.add(t4 - t3, c4 - c3);
+    total.add(t4 - t0, c4 - c0);
+    baseline_detect.add(t5 - t4, c5 - c4);
     classical_acc.add(candidates, f.spot);
     baseline_acc.add(baseline_candidates, f.spot);
   }
+  auto line = [](const Stage& s) {
+    std::ostringstream o;
+    o << s.mean() << " / " << s.p95() << "   cpu " << s.cpuMean() << " / " << s.cpuP95();
+    return o.str();
+  };
   std::cout << "bench perception: " << kFrames << " rendered hard frames at 640x480 (seed " << kSeed
-            << "), one thread; mean / p95 ms per frame\n"
-            << "  detection (classical)      " << detect.mean() << " / " << detect.p95() << "\n"
-            << "  gate + point + smoothing   " << point.mean() << " / " << point.p95() << "\n"
-            << "  cloud filters              " << cloud.mean() << " / " << cloud.p95() << "\n"
-            << "  occupancy update           " << occupancy.mean() << " / " << occupancy.p95()
-            << "\n"
-            << "  whole per-frame path       " << total.mean() << " / " << total.p95() << "\n"
+            << "), one thread; mean / p95 ms per frame, wall and thread CPU time\n"
+            << "  detection (classical)      " << line(detect) << "\n"
+            << "  gate + point + smoothing   " << line(point) << "\n"
+            << "  spot path (both above)     " << line(spot_path) << "\n"
+            << "  cloud filters              " << line(cloud) << "\n"
+            << "  occupancy update           " << line(occupancy) << "\n"
+            << "  whole per-frame path       " << line(total) << "\n"
             << "  classical: recall " << classical_acc.recall() << ", false positive rate "
             << classical_acc.fpr() << "\n"
-            << "  HSV baseline: " << baseline_detect.mean() << " ms, recall "
-            << baseline_acc.recall() << ", false positive rate " << baseline_acc.fpr() << "\n";
+            << "  HSV baseline: " << line(baseline_detect) << ", recall " << baseline_acc.recall()
+            << ", false positive rate " << baseline_acc.fpr() << "\n";
   if (options.json) {
     nlohmann::json j;
     j["frames"] = kFrames;
     j["seed"] = kSeed;
     auto stage = [](const Stage& s) {
-      return nlohmann::json{{"mean_ms", s.mean()}, {"p95_ms", s.p95()}};
+      return nlohmann::json{{"mean_ms", s.mean()},
+                            {"p95_ms", s.p95()},
+                            {"cpu_mean_ms", s.cpuMean()},
+                            {"cpu_p95_ms", s.cpuP95()}};
     };
     j["detection"] = stage(detect);
     j["point_and_smoothing"] = stage(point);
-    j["spot_path_ms"] = detect.mean() + point.mean();
+    j["spot_path"] = stage(spot_path);
+    j["spot_path_ms"] = spot_path.mean();
+    j["spot_path_cpu_ms"] = spot_path.cpuMean();
     j["cloud_filters"] = stage(cloud);
     j["occupancy_update"] = stage(occupancy);
     j["total"] = stage(total);
     j["classical"] = {{"ms_per_frame", detect.mean()},
+                      {"cpu_ms_per_frame", detect.cpuMean()},
                       {"recall", classical_acc.recall()},
                       {"false_positive_rate", classical_acc.fpr()}};
     j["hsv_baseline"] = {{"ms_per_frame", baseline_detect.mean()},
+                         {"cpu_ms_per_frame", baseline_detect.cpuMean()},
                          {"recall", baseline_acc.recall()},
                          {"false_positive_rate", baseline_acc.fpr()}};
     std::cout << j.dump() << "\n";

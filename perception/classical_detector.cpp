@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,16 +28,19 @@ class ClassicalDetector final : public SpotDetector {
           "ClassicalDetector: background_window_px must be odd and >= 3, got " +
           std::to_string(p.background_window_px));
     }
-    if (!(p.min_radius_px > 0.0) || !(p.max_radius_px > p.min_radius_px)) {
+    if (!(p.min_radius_px > 0.0) || !(p.max_radius_px > p.min_radius_px) ||
+        !(p.max_radius_px <= 1000.0)) {
       throw std::invalid_argument(
-          "ClassicalDetector: need 0 < min_radius_px < max_radius_px, got " +
+          "ClassicalDetector: need 0 < min_radius_px < max_radius_px <= 1000, got " +
           std::to_string(p.min_radius_px) + " and " + std::to_string(p.max_radius_px));
     }
-    for (const ScoreStump& st : p.model) {
-      if (st.feature < 0 || st.feature >= static_cast<int>(kClassicalFeatureCount)) {
-        throw std::invalid_argument("ClassicalDetector: model stump uses feature " +
-                                    std::to_string(st.feature) + ", features are 0.." +
-                                    std::to_string(kClassicalFeatureCount - 1));
+    for (const ScoreTree& t : p.model) {
+      for (const int feature : {t.feature, t.below_feature, t.above_feature}) {
+        if (feature < 0 || feature >= static_cast<int>(kClassicalFeatureCount)) {
+          throw std::invalid_argument("ClassicalDetector: model tree uses feature " +
+                                      std::to_string(feature) + ", features are 0.." +
+                                      std::to_string(kClassicalFeatureCount - 1));
+        }
       }
     }
     if (p.max_seeds < 1) {
@@ -60,11 +66,15 @@ class ClassicalDetector final : public SpotDetector {
     const cv::Mat bgr(image.height, image.width, CV_8UC3,
                       const_cast<std::uint8_t*>(image.bgr.data()));
     findSeeds(bgr);
+    weak_bright_.clear();
     for (const Seed& s : seeds_) {
       SpotFeatures f;
       if (!measure(bgr, s, f)) continue;
       f.confidence = score(f);
-      if (f.confidence < p_.min_confidence) continue;
+      if (f.confidence < p_.min_confidence) {
+        if (!f.chroma_seed && f.confidence > 0.0) weak_bright_.push_back(f);
+        continue;
+      }
       features_.push_back(f);
     }
     std::sort(features_.begin(), features_.end(), [](const SpotFeatures& a, const SpotFeatures& b) {
@@ -93,6 +103,21 @@ class ClassicalDetector final : public SpotDetector {
       candidates.push_back({f.pixel, f.confidence, f.radius_px});
       from_chroma_.push_back(f.chroma_seed);
     }
+    // The brightness blob of a spot may score below min_confidence while its halo lobe scores
+    // above (a white core on white paper): its centroid is still the better position.
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (!from_chroma_[i]) continue;
+      SpotCandidate& c = candidates[i];
+      const SpotFeatures* best = nullptr;
+      for (const SpotFeatures& f : weak_bright_) {
+        if ((c.pixel - f.pixel).norm() >= std::max({3.0, c.radius_px, f.radius_px})) continue;
+        if (best == nullptr || f.confidence > best->confidence) best = &f;
+      }
+      if (best != nullptr) {
+        c.pixel = best->pixel;
+        c.radius_px = best->radius_px;
+      }
+    }
     return DetectStatus::kOk;
   }
 
@@ -103,6 +128,12 @@ class ClassicalDetector final : public SpotDetector {
   // of a small saturated region, below a typical spot's bright + red response.
   static constexpr std::uint8_t kRedSaturatedBonus = 80;
   static constexpr double kSaturatedSeedStrength = 160.0;
+  // Streaks (motion blur): blobs at least this elongated are re-grown at this share of the
+  // contrast to find the whole streak.
+  static constexpr double kStreakElongation = 2.5;
+  static constexpr double kStreakLevelShare = 0.25;
+  static constexpr double kStreakMinGrowth = 1.3;  // the streak must be this much larger
+  static constexpr double kStreakMaxGrowth = 5.0;  // and at most this much
 
   struct Seed {
     cv::Point2d center;   // full-resolution pixel
@@ -119,11 +150,13 @@ class ClassicalDetector final : public SpotDetector {
     light_.create(half_.size(), CV_8U);
     chroma_.create(half_.size(), CV_8U);
     red_saturated_.create(half_.size(), CV_8U);
+    mask_.create(half_.size(), CV_8U);
     for (int y = 0; y < half_.rows; ++y) {
       const cv::Vec3b* c = half_.ptr<cv::Vec3b>(y);
       std::uint8_t* v = light_.ptr<std::uint8_t>(y);
       std::uint8_t* e = chroma_.ptr<std::uint8_t>(y);
       std::uint8_t* rs = red_saturated_.ptr<std::uint8_t>(y);
+      std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
       for (int x = 0; x < half_.cols; ++x) {
         const int white = std::min(c[x][0], c[x][1]);
         v[x] = static_cast<std::uint8_t>((2 * c[x][2] + white) / 3);
@@ -132,6 +165,8 @@ class ClassicalDetector final : public SpotDetector {
         // (on white paper too, where the core itself is white). Highlights and white LEDs
         // clip all channels together.
         rs[x] = c[x][2] >= 248 && white + 6 <= c[x][2] ? kRedSaturatedBonus : 0;
+        // All channels saturated, for seeds 2.
+        m[x] = std::min<int>(white, c[x][2]) >= 245 ? 255 : 0;
       }
     }
     const int k = p_.background_window_px;
@@ -153,17 +188,17 @@ class ClassicalDetector final : public SpotDetector {
     // texture the thresholded top-hat merges into large regions that would hide a spot.
     const int min_light = p_.seed_min_red;
     const int min_contrast = p_.seed_min_contrast;
-    mask_.create(light_.size(), CV_8U);
     for (int y = 0; y < light_.rows; ++y) {
       const std::uint8_t* v = light_.ptr<std::uint8_t>(y);
       const std::uint8_t* t = tophat_.ptr<std::uint8_t>(y);
       const std::uint8_t* d = dilated_.ptr<std::uint8_t>(y);
       const std::uint8_t* t_up = tophat_.ptr<std::uint8_t>(std::max(0, y - 1));
       const std::uint8_t* red = chroma_near_.ptr<std::uint8_t>(y);
-      const cv::Vec3b* c = half_.ptr<cv::Vec3b>(y);
-      std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
       for (int x = 0; x < light_.cols; ++x) {
-        m[x] = std::min({c[x][0], c[x][1], c[x][2]}) >= 245 ? 255 : 0;
+        if (x % 8 == 0 && x + 8 <= light_.cols && !anyAtLeast(t + x, min_contrast)) {
+          x += 7;
+          continue;
+        }
         if (t[x] < min_contrast || t[x] != d[x] || v[x] < min_light) continue;
         // One seed per plateau: skip when the left or upper neighbour is the same maximum.
         if ((x > 0 && t[x - 1] == t[x]) || (y > 0 && t_up[x] == t[x])) continue;
@@ -179,6 +214,10 @@ class ClassicalDetector final : public SpotDetector {
       const std::uint8_t* t_up = chroma_tophat_.ptr<std::uint8_t>(std::max(0, y - 1));
       const std::uint8_t* bright = dilated_.ptr<std::uint8_t>(y);
       for (int x = 0; x < chroma_.cols; ++x) {
+        if (x % 8 == 0 && x + 8 <= chroma_.cols && !anyAtLeast(t + x, min_chroma)) {
+          x += 7;
+          continue;
+        }
         if (t[x] < min_chroma || t[x] != d[x]) continue;
         if ((x > 0 && t[x - 1] == t[x]) || (y > 0 && t_up[x] == t[x])) continue;
         seeds_.push_back({cv::Point2d(x * 2.0 + 0.5, y * 2.0 + 0.5),
@@ -188,13 +227,14 @@ class ClassicalDetector final : public SpotDetector {
     // Seeds 2: small saturated regions. Next to a bright area the top-hat of a saturated core
     // can be small; large saturated areas (white surfaces in bright light) are not spots.
     const double max_area_half = 2.0 * M_PI * 0.25 * p_.max_radius_px * p_.max_radius_px;
-    const int n = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
-    for (int i = 1; i < n; ++i) {
-      if (stats_.at<int>(i, cv::CC_STAT_AREA) > max_area_half) continue;
-      const int hx = static_cast<int>(centroids_.at<double>(i, 0) + 0.5);
-      const int hy = static_cast<int>(centroids_.at<double>(i, 1) + 0.5);
-      seeds_.push_back({cv::Point2d(centroids_.at<double>(i, 0) * 2.0 + 0.5,
-                                    centroids_.at<double>(i, 1) * 2.0 + 0.5),
+    findSaturatedRegions();
+    for (const Region& r : regions_) {
+      if (r.area > max_area_half) continue;
+      const double cx_half = static_cast<double>(r.sum_x) / r.area;
+      const double cy_half = static_cast<double>(r.sum_y) / r.area;
+      const int hx = static_cast<int>(cx_half + 0.5);
+      const int hy = static_cast<int>(cy_half + 0.5);
+      seeds_.push_back({cv::Point2d(cx_half * 2.0 + 0.5, cy_half * 2.0 + 0.5),
                         kSaturatedSeedStrength +
                             chroma_near_.at<std::uint8_t>(std::min(hy, chroma_near_.rows - 1),
                                                           std::min(hx, chroma_near_.cols - 1))});
@@ -208,10 +248,79 @@ class ClassicalDetector final : public SpotDetector {
     }
   }
 
+  // Whether any of the 8 bytes at p is >= level (1..128), eight at a time: adding 128 - level
+  // to each byte sets its top bit exactly when the byte is >= level (a carry into the next
+  // byte can only report a false "yes", which the caller's per-byte test then rejects).
+  // Outside 1..128 it always answers "yes".
+  static bool anyAtLeast(const std::uint8_t* p, int level) {
+    if (level < 1 || level > 128) return true;
+    std::uint64_t w;
+    std::memcpy(&w, p, sizeof(w));
+    const std::uint64_t ones = 0x0101010101010101ULL;
+    return ((w | (w + ones * static_cast<std::uint64_t>(128 - level))) & (ones * 0x80)) != 0;
+  }
+
+  // 8-connected regions of mask_ (cleared on the way), with their area and pixel sums. The
+  // regions are listed in the order of their first 2x2 block in a block-row scan, the label
+  // order of OpenCV's block-based labelling that this replaces (cv::connectedComponents costs
+  // about 0.5 ms per half-resolution frame even on an empty mask; the mask is sparse).
+  struct Region {
+    int area = 0;
+    long sum_x = 0, sum_y = 0;
+  };
+  void findSaturatedRegions() {
+    regions_.clear();
+    const int rows = mask_.rows, cols = mask_.cols;
+    auto visit = [&](int x, int y) {
+      std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
+      if (m[x] == 0) return;
+      Region r;
+      m[x] = 0;
+      stack_.clear();
+      stack_.push_back(y * cols + x);
+      while (!stack_.empty()) {
+        const int i = stack_.back();
+        stack_.pop_back();
+        const int px = i % cols, py = i / cols;
+        ++r.area;
+        r.sum_x += px;
+        r.sum_y += py;
+        for (int ny = std::max(0, py - 1); ny <= std::min(rows - 1, py + 1); ++ny) {
+          std::uint8_t* row = mask_.ptr<std::uint8_t>(ny);
+          for (int nx = std::max(0, px - 1); nx <= std::min(cols - 1, px + 1); ++nx) {
+            if (row[nx] == 0) continue;
+            row[nx] = 0;
+            stack_.push_back(ny * cols + nx);
+          }
+        }
+      }
+      regions_.push_back(r);
+    };
+    for (int by = 0; by < rows; by += 2) {
+      const std::uint8_t* m0 = mask_.ptr<std::uint8_t>(by);
+      const std::uint8_t* m1 = by + 1 < rows ? mask_.ptr<std::uint8_t>(by + 1) : m0;
+      for (int bx = 0; bx < cols; bx += 2) {
+        const bool right = bx + 1 < cols;
+        if ((m0[bx] | m1[bx] | (right ? m0[bx + 1] | m1[bx + 1] : 0)) == 0) continue;
+        visit(bx, by);
+        if (right) visit(bx + 1, by);
+        if (by + 1 < rows) {
+          visit(bx, by + 1);
+          if (right) visit(bx + 1, by + 1);
+        }
+      }
+    }
+  }
+
   // Full-resolution measurement in a window around the seed: local background from the
   // window border (medians), the connected bright blob around the peak, its weighted centroid,
   // its white (saturated) core and the red ring just outside it.
   bool measure(const cv::Mat& bgr, const Seed& seed, SpotFeatures& f) {
+    return seed.chroma ? measureAs<true>(bgr, seed, f) : measureAs<false>(bgr, seed, f);
+  }
+
+  template <bool kChroma>
+  bool measureAs(const cv::Mat& bgr, const Seed& seed, SpotFeatures& f) {
     const int half = static_cast<int>(std::ceil(p_.max_radius_px)) + 4;
     const int cx = static_cast<int>(std::lround(seed.center.x));
     const int cy = static_cast<int>(std::lround(seed.center.y));
@@ -222,20 +331,27 @@ class ClassicalDetector final : public SpotDetector {
     auto at = [&](int x, int y) -> const cv::Vec3b& { return bgr.ptr<cv::Vec3b>(y)[x]; };
     // What "spot light" means for this seed: brightness (red-weighted, white cores count), or
     // red chroma for seeds found on the chroma map (a red tint on an already bright surface).
-    const bool chroma = seed.chroma;
-    auto light = [chroma](const cv::Vec3b& c) {
-      return chroma ? std::max(0, 2 * (c[2] - std::max(c[0], c[1])))
-                    : c[2] + std::min(c[0], c[1]) / 2;
+    constexpr bool chroma = kChroma;
+    auto light = [](const cv::Vec3b& c) {
+      if constexpr (kChroma) {
+        return std::max(0, 2 * (c[2] - std::max(c[0], c[1])));
+      } else {
+        return c[2] + std::min(c[0], c[1]) / 2;
+      }
     };
 
-    border_r_.clear();
-    border_white_.clear();
-    border_excess_.clear();
+    // Medians of the border by counting (values are 8-bit levels; the red excess is offset by
+    // 255): the same element nth_element would pick, without sorting.
+    hist_r_.fill(0);
+    hist_white_.fill(0);
+    hist_excess_.fill(0);
+    int border_n = 0;
     auto add_border = [&](int x, int y) {
       const cv::Vec3b& c = at(x, y);
-      border_r_.push_back(c[2]);
-      border_white_.push_back(std::min(c[0], c[1]));
-      border_excess_.push_back(c[2] - std::max(c[0], c[1]));
+      ++hist_r_[c[2]];
+      ++hist_white_[std::min(c[0], c[1])];
+      ++hist_excess_[c[2] - std::max(c[0], c[1]) + 255];
+      ++border_n;
     };
     for (int x = x0; x <= x1; ++x) {
       add_border(x, y0);
@@ -245,8 +361,10 @@ class ClassicalDetector final : public SpotDetector {
       add_border(x0, y);
       add_border(x1, y);
     }
-    const double bg_r = median(border_r_), bg_white = median(border_white_);
-    const double bg_excess = median(border_excess_);
+    const double bg_r = countedMedian(hist_r_.data(), hist_r_.size(), border_n);
+    const double bg_white = countedMedian(hist_white_.data(), hist_white_.size(), border_n);
+    const double bg_excess =
+        countedMedian(hist_excess_.data(), hist_excess_.size(), border_n) - 255.0;
     const double base = chroma ? std::max(0.0, 2.0 * bg_excess) : bg_r + bg_white / 2;
 
     // Peak nearest the seed: the brightest "spot light" pixel in the seed's neighbourhood.
@@ -271,12 +389,19 @@ class ClassicalDetector final : public SpotDetector {
     constexpr double kLevels[] = {0.5, 0.75, 0.9};
     BlobMoments b;
     double level = 0.0, level_share = 0.0;
+    const double max_area = M_PI * p_.max_radius_px * p_.max_radius_px;
     for (const double share : kLevels) {
       level_share = share;
       level = base + share * contrast;
-      growBlob(bgr, light, px, py, x0, y0, x1, y1, level, base + 0.8 * contrast, b);
-      if (b.touches == 0 && std::sqrt(b.area / M_PI) <= p_.max_radius_px) break;
+      // Before the last level a blob that touches the border or outgrows max_radius_px is
+      // re-grown anyway: stop growing it as soon as that is known. At the last level only an
+      // outgrown blob stops early (it is not a spot: no candidate).
+      const bool last = share == kLevels[std::size(kLevels) - 1];
+      growBlob(bgr, light, px, py, x0, y0, x1, y1, level, base + 0.8 * contrast, max_area, !last,
+               b);
+      if (b.touches == 0 && b.area <= max_area) break;
     }
+    if (b.area > max_area) return false;
     const double sw = b.sw, sx = b.sx, sy = b.sy, sxx = b.sxx, syy = b.syy, sxy = b.sxy;
     const int area = b.area, saturated = b.saturated, core_n = b.core_n, touches = b.touches;
     const double core_white = b.core_white, core_red = b.core_red;
@@ -300,6 +425,7 @@ class ClassicalDetector final : public SpotDetector {
     f.background_excess = bg_excess;
     f.chroma_seed = chroma;
     f.level_share = level_share;
+    f.length_px = std::sqrt(12.0 * std::max(l1, 0.0));  // a uniform bar of length L: L^2 / 12
 
     // Ring: pixels between 1 and 3 px outside the blob's radius, not in the blob.
     const double r_in = f.radius_px + 0.5, r_out = f.radius_px + 3.0;
@@ -326,31 +452,68 @@ class ClassicalDetector final : public SpotDetector {
       f.halo_white = ring_white / ring_n - bg_white;
       f.ring_red_saturated = static_cast<double>(ring_red_sat) / ring_n;
     }
+
+    // Motion blur: an elongated blob is often one bright stretch of a streak whose brightness
+    // varies along its length; the spot (the label, the beam at mid-exposure) is the centre of
+    // the whole streak. Re-grown at a low share of the contrast, the streak joins up; its
+    // centroid is taken when it stays inside a window twice the measurement window (the seed
+    // may lie at one end of the streak).
+    if (f.elongation >= kStreakElongation) {
+      const int sx0 = std::max(0, cx - 2 * half), sx1 = std::min(bgr.cols - 1, cx + 2 * half);
+      const int sy0 = std::max(0, cy - 2 * half), sy1 = std::min(bgr.rows - 1, cy + 2 * half);
+      BlobMoments st;
+      growBlob(bgr, light, px, py, sx0, sy0, sx1, sy1, base + kStreakLevelShare * contrast,
+               std::numeric_limits<double>::infinity(), std::min(max_area, kStreakMaxGrowth * area),
+               true, st);
+      if (st.touches == 0 && st.area <= max_area && st.area >= kStreakMinGrowth * area) {
+        // Shape from the weighted moments, position from the unweighted centroid: along a
+        // streak the brightness follows the beam's speed and the exposure, not its centre.
+        const double smx = st.sx / st.sw, smy = st.sy / st.sw;
+        const double sxx_c = st.sxx / st.sw - smx * smx, syy_c = st.syy / st.sw - smy * smy;
+        const double sxy_c = st.sxy / st.sw - smx * smy;
+        const double s_tr = sxx_c + syy_c, s_det = sxx_c * syy_c - sxy_c * sxy_c;
+        const double s_disc = std::sqrt(std::max(0.0, s_tr * s_tr / 4 - s_det));
+        const double s_l1 = s_tr / 2 + s_disc, s_l2 = std::max(0.02, s_tr / 2 - s_disc);
+        // Still a streak (thin), not the surface around a spot flooded at the low level.
+        if (std::sqrt(std::max(s_l1, 0.02) / s_l2) < kStreakElongation ||
+            st.area > kStreakMaxGrowth * area) {
+          return true;
+        }
+        f.pixel = {static_cast<double>(st.ux) / st.area, static_cast<double>(st.uy) / st.area};
+        f.length_px = std::sqrt(12.0 * std::max(s_l1, 0.0));
+        f.streak_growth = static_cast<double>(st.area) / area;
+      }
+    }
     return true;
   }
 
   struct BlobMoments {
     double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    long ux = 0, uy = 0;  // unweighted pixel sums
     int area = 0, saturated = 0, core_n = 0, touches = 0;
     double core_white = 0, core_red = 0;
   };
 
   // Grows the 4-connected region of `light` >= `level` from (px, py) inside the window and
-  // accumulates its weighted moments. visited_: 1 in the blob, 2 next to it.
+  // accumulates its weighted moments. visited_: 1 in the blob, 2 next to it. The growth stops
+  // early (moments incomplete) once the area exceeds abort_area [px^2] or, with
+  // abort_on_border, once the blob touches the window border.
   template <typename Light>
   void growBlob(const cv::Mat& bgr, const Light& light, int px, int py, int x0, int y0, int x1,
-                int y1, double level, double core_level, BlobMoments& b) {
+                int y1, double level, double core_level, double abort_area, bool abort_on_border,
+                BlobMoments& b) {
     b = BlobMoments{};
     const int w = x1 - x0 + 1, h = y1 - y0 + 1;
     auto at = [&](int x, int y) -> const cv::Vec3b& { return bgr.ptr<cv::Vec3b>(y)[x]; };
     visited_.assign(static_cast<std::size_t>(w) * h, 0);
+    // The stack holds window coordinates packed as ly * 65536 + lx (no division per pixel).
     stack_.clear();
-    stack_.push_back((py - y0) * w + (px - x0));
-    visited_[stack_.back()] = 1;
+    stack_.push_back((py - y0) * 65536 + (px - x0));
+    visited_[static_cast<std::size_t>((py - y0) * w + (px - x0))] = 1;
     while (!stack_.empty()) {
-      const int i = stack_.back();
+      const int packed = stack_.back();
       stack_.pop_back();
-      const int x = x0 + i % w, y = y0 + i / w;
+      const int x = x0 + (packed & 0xffff), y = y0 + (packed >> 16);
       const cv::Vec3b& c = at(x, y);
       const double v = light(c);
       const double wgt = v - level + 1.0;
@@ -360,6 +523,8 @@ class ClassicalDetector final : public SpotDetector {
       b.sxx += wgt * x * x;
       b.syy += wgt * y * y;
       b.sxy += wgt * x * y;
+      b.ux += x;
+      b.uy += y;
       ++b.area;
       if (std::min({c[0], c[1], c[2]}) >= 240) ++b.saturated;
       if (v >= core_level) {
@@ -368,6 +533,7 @@ class ClassicalDetector final : public SpotDetector {
         ++b.core_n;
       }
       if (x == x0 || x == x1 || y == y0 || y == y1) ++b.touches;
+      if (b.area > abort_area || (abort_on_border && b.touches > 0)) return;
       const int nx[4] = {x - 1, x + 1, x, x};
       const int ny[4] = {y, y, y - 1, y + 1};
       for (int k = 0; k < 4; ++k) {
@@ -376,7 +542,7 @@ class ClassicalDetector final : public SpotDetector {
         if (visited_[j] != 0) continue;
         visited_[j] = 1;
         if (light(at(nx[k], ny[k])) >= level) {
-          stack_.push_back(j);
+          stack_.push_back((ny[k] - y0) * 65536 + (nx[k] - x0));
         } else {
           visited_[j] = 2;
         }
@@ -384,29 +550,44 @@ class ClassicalDetector final : public SpotDetector {
     }
   }
 
-  static double median(std::vector<int>& v) {
-    if (v.empty()) return 0.0;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
+  // The element of rank n / 2 (0-based) of n values given as counts per value.
+  static int countedMedian(const std::uint16_t* counts, std::size_t size, int n) {
+    int seen = 0;
+    for (std::size_t v = 0; v < size; ++v) {
+      seen += counts[v];
+      if (seen > n / 2) return static_cast<int>(v);
+    }
+    return 0;
   }
 
-  // Boosted-stump score over the features (fitted on rendered tuning sets; DETECTOR.md).
+  // Boosted depth-2 tree score over the features (fitted on rendered tuning sets;
+  // DETECTOR.md).
   double score(const SpotFeatures& f) const {
     if (f.radius_px > p_.max_radius_px || f.radius_px < p_.min_radius_px) return 0.0;
     const std::array<double, kClassicalFeatureCount> x = featureVector(f);
     double z = p_.model_bias;
-    for (const ScoreStump& st : p_.model) z += x[st.feature] < st.threshold ? st.below : st.above;
+    for (const ScoreTree& t : p_.model) {
+      // Selects rather than branches: the comparisons are unpredictable.
+      const int above = x[static_cast<std::size_t>(t.feature)] >= t.threshold ? 1 : 0;
+      const int child_feature = above != 0 ? t.above_feature : t.below_feature;
+      const double child_threshold = above != 0 ? t.above_threshold : t.below_threshold;
+      const int child_above = x[static_cast<std::size_t>(child_feature)] >= child_threshold ? 1 : 0;
+      z += t.leaf[static_cast<std::size_t>(2 * above + child_above)];
+    }
     return 1.0 / (1.0 + std::exp(-z));
   }
 
   ClassicalDetectorParams p_;
   cv::Mat half_, light_, chroma_, tophat_, chroma_tophat_, dilated_, chroma_max_, chroma_near_,
-      red_saturated_, red_saturated_near_, kernel_, mask_, labels_, stats_, centroids_;
+      red_saturated_, red_saturated_near_, kernel_, mask_;
   std::vector<Seed> seeds_;
-  std::vector<int> border_r_, border_white_, border_excess_, stack_;
+  std::vector<Region> regions_;
+  std::array<std::uint16_t, 256> hist_r_{}, hist_white_{};
+  std::array<std::uint16_t, 511> hist_excess_{};
+  std::vector<int> stack_;
   std::vector<std::uint8_t> visited_;
   std::vector<bool> from_chroma_;
-  std::vector<SpotFeatures> features_;
+  std::vector<SpotFeatures> features_, weak_bright_;
 };
 
 }  // namespace

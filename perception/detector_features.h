@@ -34,6 +34,8 @@ struct SpotFeatures {
   bool chroma_seed = false;         ///< measured on red chroma instead of brightness
   double level_share = 0.5;         ///< share of the contrast the blob was grown at (0.5..0.9)
   double ring_red_saturated = 0.0;  ///< share of ring pixels with R saturated, G or B not
+  double length_px = 0.0;           ///< major-axis length sqrt(12 * largest moment) [px]
+  double streak_growth = 0.0;       ///< streak blob area / blob area; 0 when not re-grown
   double confidence = 0.0;
 };
 
@@ -59,7 +61,9 @@ inline std::array<double, kClassicalFeatureCount> featureVector(const SpotFeatur
           f.chroma_seed ? f.contrast / 100.0 : 0.0,
           f.level_share,
           f.ring_red_saturated,
-          f.ring_red_saturated * f.saturated};
+          f.ring_red_saturated * f.saturated,
+          std::log(std::max(f.length_px, 1.0)),
+          f.streak_growth};
 }
 
 /// Features of the last detect() call of a classical detector (all scored seeds, best first);

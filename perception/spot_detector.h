@@ -41,19 +41,26 @@ class SpotDetector {
 };
 
 /// Number of features the classical detector scores (see perception/DETECTOR.md).
-inline constexpr std::size_t kClassicalFeatureCount = 21;
+inline constexpr std::size_t kClassicalFeatureCount = 23;
 
-/// One stump of the classical detector's confidence model: adds `below` when feature
-/// `feature` is below `threshold`, `above` otherwise (log-odds units).
-struct ScoreStump {
+/// One depth-2 tree of the classical detector's confidence model (log-odds units): the root
+/// splits on feature `feature` (x < `threshold`: the "below" side), each side then splits on
+/// its own feature and threshold, and the tree adds the value of the leaf reached:
+/// leaf[0] below/below, leaf[1] below/above, leaf[2] above/below, leaf[3] above/above.
+/// Depth 2 lets the model use pairs of features together (a white core means "spot" on wood
+/// and "highlight" on red lacquer), which a sum of one-feature stumps cannot.
+struct ScoreTree {
   int feature = 0;
   double threshold = 0.0;
-  double below = 0.0;
-  double above = 0.0;
+  int below_feature = 0;
+  double below_threshold = 0.0;
+  int above_feature = 0;
+  double above_threshold = 0.0;
+  std::array<double, 4> leaf{};
 };
 
 /// The shipped confidence model (perception/classical_detector_model.cpp).
-std::vector<ScoreStump> defaultClassicalModel();
+std::vector<ScoreTree> defaultClassicalModel();
 double defaultClassicalModelBias();
 
 /// Parameters of the classical detector (see perception/DETECTOR.md for the method).
@@ -64,15 +71,15 @@ struct ClassicalDetectorParams {
   int seed_min_chroma = 14;      ///< seed: top-hat of the red excess R - max(G, B) at least this
   int background_window_px = 5;  ///< top-hat square side at half resolution [px], odd
   double min_radius_px = 0.8;    ///< smallest accepted blob radius [px]
-  double max_radius_px = 14.0;   ///< largest accepted blob radius [px]
+  double max_radius_px = 14.0;   ///< largest accepted blob radius [px], at most 1000
   double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
   int max_seeds = 48;            ///< at most this many seeds (strongest first) are measured
   int max_candidates = 8;        ///< at most this many candidates are returned
-  /// Confidence model: boosted decision stumps over the feature vector (DETECTOR.md lists
-  /// the features), confidence = 1 / (1 + exp(-(bias + sum of stump outputs))). The default
-  /// was fitted on rendered tuning sets whose seeds DETECTOR.md records.
+  /// Confidence model: boosted depth-2 trees over the feature vector (DETECTOR.md lists the
+  /// features), confidence = 1 / (1 + exp(-(bias + sum of tree outputs))). The default was
+  /// fitted on rendered tuning sets whose seeds DETECTOR.md records.
   double model_bias = defaultClassicalModelBias();
-  std::vector<ScoreStump> model = defaultClassicalModel();
+  std::vector<ScoreTree> model = defaultClassicalModel();
 };
 
 /// Parameters of the HSV-threshold baseline (one global threshold, largest contour).

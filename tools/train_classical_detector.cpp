@@ -1,13 +1,17 @@
-// Fits the classical spot detector's confidence model (boosted decision stumps on the logistic
+// Fits the classical spot detector's confidence model (boosted depth-2 trees on the logistic
 // loss) on rendered tuning sets and writes perception/classical_detector_model.cpp.
 // Method and the tuning seeds: perception/DETECTOR.md ("Tuning and evaluation").
 //
-// Usage: train_classical_detector OUT.cpp DATASET_DIR... [--calibrate FPR DATASET_DIR...]
+// Usage: train_classical_detector OUT.cpp [--shift-bias D] DATASET_DIR...
+//        [--calibrate FPR DATASET_DIR...]
+// --shift-bias adds D (log-odds) to the fitted bias: the operating point, chosen on validation
+// sets (DETECTOR.md records the value and why).
 // With --calibrate, the bias is then shifted (the ranking of candidates does not change) so
 // that on the calibration folders (not the training ones) at most the share FPR of the images
 // without a spot has a best candidate at or above the pipeline's gate, 0.55.
 // Every candidate the detector measures (confidence gate off) is a sample: positive within
-// 2.5 px of a visible label, ignored from 2.5 to 8 px, negative otherwise.
+// 2.5 px of a visible label (6 px for a re-grown streak), ignored from there to 8 px, negative
+// otherwise.
 // Build and run: the commands are in perception/DETECTOR.md ("Tuning and evaluation").
 
 #include <opencv2/imgcodecs.hpp>
@@ -39,6 +43,8 @@ struct Sample {
 };
 
 constexpr double kPositivePx = 2.5;  // a candidate this close to the label is the spot
+// A re-grown streak (motion blur): its centre is less precise than a round spot's.
+constexpr double kStreakPositivePx = 6.0;
 constexpr int kBins = 64;
 constexpr int kRounds = 400;
 constexpr double kShrinkage = 0.25;
@@ -82,10 +88,11 @@ bool collect(const std::filesystem::path& dir, std::vector<Sample>& samples, int
     for (const auto& f : features) {
       if (f.radius_px < params.min_radius_px || f.radius_px > params.max_radius_px) continue;
       const double e = visible ? std::hypot(f.pixel.x() - lx, f.pixel.y() - ly) : 1e9;
-      if (e > kPositivePx && e <= 8.0) continue;
-      samples.push_back({laserbt::perception::featureVector(f), e <= kPositivePx ? 1.0 : 0.0,
+      const double positive_px = f.streak_growth > 0.0 ? kStreakPositivePx : kPositivePx;
+      if (e > positive_px && e <= 8.0) continue;
+      samples.push_back({laserbt::perception::featureVector(f), e <= positive_px ? 1.0 : 0.0,
                          visible ? -1 : no_spot});
-      pos += e <= kPositivePx ? 1 : 0;
+      pos += e <= positive_px ? 1 : 0;
     }
     ++frames;
     if (!visible) ++no_spot;
@@ -98,13 +105,19 @@ bool collect(const std::filesystem::path& dir, std::vector<Sample>& samples, int
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::cerr << "usage: train_classical_detector OUT.cpp DATASET_DIR...\n";
+    std::cerr << "usage: train_classical_detector OUT.cpp [--shift-bias D] DATASET_DIR... "
+                 "[--calibrate FPR DATASET_DIR...]\n";
     return 2;
   }
   std::vector<Sample> samples, calibration;
   int no_spot = 0, calibration_no_spot = 0;
   double target_fpr = -1.0;
+  double bias_shift = 0.0;
   for (int i = 2; i < argc; ++i) {
+    if (std::string(argv[i]) == "--shift-bias" && i + 1 < argc) {
+      bias_shift = std::stod(argv[++i]);
+      continue;
+    }
     if (std::string(argv[i]) == "--calibrate" && i + 1 < argc) {
       target_fpr = std::stod(argv[++i]);
       continue;
@@ -139,23 +152,27 @@ int main(int argc, char** argv) {
 
   const double bias = std::log((npos + 1.0) / (n - npos + 1.0));
   std::vector<double> z(n, bias), g(n), h(n);
-  std::vector<laserbt::perception::ScoreStump> stumps;
-  for (int round = 0; round < kRounds; ++round) {
-    double G = 0, H = 0, loss = 0;
+  std::vector<laserbt::perception::ScoreTree> trees;
+  std::vector<std::uint8_t> side(n);
+  // The best split of the samples with side == which (all when which < 0) over all features.
+  struct Split {
+    double gain = -1.0, gl = 0.0, hl = 0.0, g = 0.0, h = 0.0;
+    int feature = 0, bin = 0;
+  };
+  auto bestSplit = [&](int which) {
+    Split best;
+    double G = 0.0, H = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      const double p = 1.0 / (1.0 + std::exp(-z[i]));
-      g[i] = p - samples[i].y;
-      h[i] = std::max(p * (1.0 - p), 1e-6);
+      if (which >= 0 && side[i] != which) continue;
       G += g[i];
       H += h[i];
-      loss -= samples[i].y > 0.5 ? std::log(std::max(p, 1e-12)) : std::log(std::max(1 - p, 1e-12));
     }
-    double best_gain = -1;
-    int best_f = 0, best_b = 0;
-    double best_gl = 0, best_hl = 0;
+    best.g = G;
+    best.h = H;
     for (std::size_t f = 0; f < kClassicalFeatureCount; ++f) {
       std::array<double, kBins> gs{}, hs{};
       for (std::size_t i = 0; i < n; ++i) {
+        if (which >= 0 && side[i] != which) continue;
         gs[bin[f][i]] += g[i];
         hs[bin[f][i]] += h[i];
       }
@@ -165,23 +182,48 @@ int main(int argc, char** argv) {
         hl += hs[b];
         const double gr = G - gl, hr = H - hl;
         const double gain = gl * gl / (hl + kLambda) + gr * gr / (hr + kLambda);
-        if (gain > best_gain) {
-          best_gain = gain;
-          best_f = static_cast<int>(f);
-          best_b = b;
-          best_gl = gl;
-          best_hl = hl;
+        if (gain > best.gain) {
+          best.gain = gain;
+          best.feature = static_cast<int>(f);
+          best.bin = b;
+          best.gl = gl;
+          best.hl = hl;
         }
       }
     }
-    const double below = -kShrinkage * best_gl / (best_hl + kLambda);
-    const double above = -kShrinkage * (G - best_gl) / (H - best_hl + kLambda);
-    stumps.push_back({best_f, cuts[best_f][best_b], below, above});
-    for (std::size_t i = 0; i < n; ++i) z[i] += bin[best_f][i] <= best_b ? below : above;
+    return best;
+  };
+  auto leafValue = [](double G, double H) { return -kShrinkage * G / (H + kLambda); };
+  for (int round = 0; round < kRounds; ++round) {
+    double loss = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double p = 1.0 / (1.0 + std::exp(-z[i]));
+      g[i] = p - samples[i].y;
+      h[i] = std::max(p * (1.0 - p), 1e-6);
+      loss -= samples[i].y > 0.5 ? std::log(std::max(p, 1e-12)) : std::log(std::max(1 - p, 1e-12));
+    }
+    // Depth 2: the best root split, then the best split of each side on its own.
+    const Split root = bestSplit(-1);
+    for (std::size_t i = 0; i < n; ++i) side[i] = bin[root.feature][i] <= root.bin ? 0 : 1;
+    const Split below = bestSplit(0), above = bestSplit(1);
+    laserbt::perception::ScoreTree t;
+    t.feature = root.feature;
+    t.threshold = cuts[root.feature][root.bin];
+    t.below_feature = below.feature;
+    t.below_threshold = cuts[below.feature][below.bin];
+    t.above_feature = above.feature;
+    t.above_threshold = cuts[above.feature][above.bin];
+    t.leaf = {leafValue(below.gl, below.hl), leafValue(below.g - below.gl, below.h - below.hl),
+              leafValue(above.gl, above.hl), leafValue(above.g - above.gl, above.h - above.hl)};
+    trees.push_back(t);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Split& s = side[i] == 0 ? below : above;
+      z[i] += t.leaf[side[i] * 2 + (bin[s.feature][i] <= s.bin ? 0 : 1)];
+    }
     if (round % 50 == 0) std::cerr << "round " << round << " loss " << loss / n << "\n";
   }
 
-  double bias_out = bias;
+  double bias_out = bias + bias_shift;
   if (target_fpr >= 0.0 && calibration_no_spot > 0) {
     // Best score per calibration image without a spot; the gate must lie above all but the
     // allowed share of them.
@@ -189,36 +231,46 @@ int main(int argc, char** argv) {
     for (const Sample& s : calibration) {
       if (s.frame < 0) continue;
       double zs = bias;
-      for (const auto& st : stumps) zs += s.x[st.feature] < st.threshold ? st.below : st.above;
+      for (const auto& t : trees) {
+        const bool above = s.x[t.feature] >= t.threshold;
+        const bool child_above = above ? s.x[t.above_feature] >= t.above_threshold
+                                       : s.x[t.below_feature] >= t.below_threshold;
+        zs += t.leaf[(above ? 2 : 0) + (child_above ? 1 : 0)];
+      }
       best[s.frame] = std::max(best[s.frame], zs);
     }
     std::sort(best.begin(), best.end(), std::greater<>());
     const auto allowed = static_cast<std::size_t>(std::floor(target_fpr * calibration_no_spot));
     const double z_gate = allowed < best.size() ? best[allowed] + 1e-3 : -1e9;
     const double logit_gate = std::log(0.55 / 0.45);
-    bias_out = bias + std::min(0.0, logit_gate - z_gate);  // only ever stricter
+    bias_out = bias + std::min(0.0, logit_gate - z_gate);  // only ever stricter (no shift)
     std::cerr << "calibration: " << calibration_no_spot << " images without a spot, gate score "
               << z_gate << ", bias " << bias << " -> " << bias_out << "\n";
   }
 
   std::ofstream out(argv[1]);
-  out << "// The classical detector's confidence model: boosted decision stumps fitted offline on "
+  out << "// The classical detector's confidence model: boosted depth-2 trees fitted offline on "
          "the\n// features of rendered tuning sets by tools/train_classical_detector.cpp (seeds "
          "and\n// procedure: perception/DETECTOR.md). Generated data, regenerate rather than edit "
          "by hand.\n\n#include <vector>\n\n#include \"perception/spot_detector.h\"\n\n"
-         "namespace laserbt::perception {\n\nnamespace {\n\n// feature, threshold, below, above\n"
-         "constexpr ScoreStump kStumps[] = {\n";
-  char buf[160];
-  for (const auto& s : stumps) {
-    std::snprintf(buf, sizeof(buf), "    {%d, %.9g, %.6g, %.6g},\n", s.feature, s.threshold,
-                  s.below, s.above);
+         "namespace laserbt::perception {\n\nnamespace {\n\n"
+         "// feature, threshold, below: feature, threshold, above: feature, threshold, leaves\n"
+         "// clang-format off\n"
+         "const ScoreTree kTrees[] = {\n";
+  char buf[320];
+  for (const auto& t : trees) {
+    std::snprintf(buf, sizeof(buf),
+                  "    {%d, %.9g, %d, %.9g, %d, %.9g, {%.6g, %.6g, %.6g, %.6g}},\n", t.feature,
+                  t.threshold, t.below_feature, t.below_threshold, t.above_feature,
+                  t.above_threshold, t.leaf[0], t.leaf[1], t.leaf[2], t.leaf[3]);
     out << buf;
   }
   std::snprintf(buf, sizeof(buf), "%.9g", bias_out);
-  out << "};\n\n}  // namespace\n\ndouble defaultClassicalModelBias() { return " << buf
-      << "; }\n\nstd::vector<ScoreStump> defaultClassicalModel() {\n"
-         "  return std::vector<ScoreStump>(std::begin(kStumps), std::end(kStumps));\n}\n\n"
+  out << "};\n// clang-format on\n\n}  // namespace\n\ndouble defaultClassicalModelBias() { return "
+      << buf
+      << "; }\n\nstd::vector<ScoreTree> defaultClassicalModel() {\n"
+         "  return std::vector<ScoreTree>(std::begin(kTrees), std::end(kTrees));\n}\n\n"
          "}  // namespace laserbt::perception\n";
-  std::cerr << "wrote " << stumps.size() << " stumps to " << argv[1] << "\n";
+  std::cerr << "wrote " << trees.size() << " trees to " << argv[1] << "\n";
   return out ? 0 : 1;
 }

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
 #include "drivers/sim/reference_scene.h"
+#include "perception/detector_features.h"
 #include "perception/spot_detector.h"
 #include "synthetic_images.h"
 
@@ -101,6 +103,102 @@ TEST(ClassicalDetector, RejectsBadParameters) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "ClassicalDetector: max_seeds must be >= 1, got 0");
   }
+  ClassicalDetectorParams r;
+  r.max_radius_px = 2000.0;
+  try {
+    makeClassicalDetector(r);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "ClassicalDetector: need 0 < min_radius_px < max_radius_px <= 1000, got "
+                 "0.800000 and 2000.000000");
+  }
+  ClassicalDetectorParams t;
+  t.model = {ScoreTree{}};
+  t.model[0].above_feature = 23;
+  try {
+    makeClassicalDetector(t);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "ClassicalDetector: model tree uses feature 23, features are 0..22");
+  }
+}
+
+// The confidence is sigmoid(bias + the leaf each depth-2 tree reaches): a one-tree model that
+// splits on the seed map (feature 16), then on the contrast (feature 1, contrast / 100), gives
+// each kind of blob its own leaf.
+TEST(ClassicalDetector, DepthTwoTreesScoreTheLeafTheFeaturesReach) {
+  ClassicalDetectorParams p;
+  p.min_confidence = 0.0;
+  p.max_candidates = 100;
+  p.model_bias = 0.25;
+  ScoreTree tree;
+  tree.feature = 16;  // chroma seed: 0 or 1
+  tree.threshold = 0.5;
+  tree.below_feature = 1;
+  tree.below_threshold = 0.5;  // contrast 50 levels
+  tree.above_feature = 1;
+  tree.above_threshold = 100.0;  // never reached
+  tree.leaf = {-1.0, 2.0, 0.5, -3.0};
+  p.model = {tree};
+  auto d = makeClassicalDetector(p);
+  auto img = uniformImage(640, 480, 60, 60, 60);
+  addNoise(img, 2, 3);
+  drawLaserSpot(img, 300.0, 200.0);
+  std::vector<SpotCandidate> c;
+  ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+  std::vector<SpotFeatures> features;
+  ASSERT_TRUE(lastClassicalFeatures(*d, features));
+  ASSERT_FALSE(features.empty());
+  auto sigmoid = [](double z) { return 1.0 / (1.0 + std::exp(-z)); };
+  bool saw_bright = false, saw_chroma = false;
+  for (const SpotFeatures& f : features) {
+    if (f.radius_px < p.min_radius_px || f.radius_px > p.max_radius_px) continue;
+    const double leaf = f.chroma_seed ? 0.5 : (f.contrast >= 50.0 ? 2.0 : -1.0);
+    EXPECT_NEAR(f.confidence, sigmoid(0.25 + leaf), 1e-12) << f.contrast << " " << f.chroma_seed;
+    if (!f.chroma_seed && f.contrast >= 50.0) saw_bright = true;
+    if (f.chroma_seed) saw_chroma = true;
+  }
+  EXPECT_TRUE(saw_bright);
+  EXPECT_TRUE(saw_chroma);
+}
+
+// A motion-blurred spot: a streak whose brightness falls along its length (the beam moved
+// during the exposure). The half-maximum blob is only the bright end; the streak re-grown at
+// a low share of the contrast gives its centre, which is where the label (the beam at
+// mid-exposure) is.
+TEST(ClassicalDetector, MotionBlurStreakIsMeasuredAtItsCentre) {
+  for (const double angle : {0.0, 0.6, 2.0}) {
+    auto img = uniformImage(640, 480, 70, 80, 90);
+    addNoise(img, 2, 17);
+    const double cx = 320.4, cy = 240.6, length = 22.0;
+    const int steps = 23;
+    for (int i = 0; i < steps; ++i) {
+      const double t = static_cast<double>(i) / (steps - 1) - 0.5;
+      const double gain = 1.0 - 0.6 * (t + 0.5);  // bright at one end, 40 % at the other
+      const double x = cx + t * length * std::cos(angle), y = cy + t * length * std::sin(angle);
+      addGaussian(img, x, y, 1.2, 8 * gain, 8 * gain, 30 * gain);
+    }
+    ClassicalDetectorParams p;
+    p.min_confidence = 0.0;
+    auto d = makeClassicalDetector(p);
+    std::vector<SpotCandidate> c;
+    ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+    std::vector<SpotFeatures> features;
+    ASSERT_TRUE(lastClassicalFeatures(*d, features));
+    const SpotFeatures* streak = nullptr;
+    for (const SpotFeatures& f : features) {
+      if (f.streak_growth > 0.0 && !f.chroma_seed) {
+        streak = &f;
+        break;
+      }
+    }
+    ASSERT_NE(streak, nullptr) << "angle " << angle;
+    EXPECT_NEAR(streak->pixel.x(), cx, 2.0) << "angle " << angle;
+    EXPECT_NEAR(streak->pixel.y(), cy, 2.0) << "angle " << angle;
+    EXPECT_NEAR(streak->length_px, length, 0.3 * length) << "angle " << angle;
+    EXPECT_GT(streak->elongation, 2.5) << "angle " << angle;
+  }
 }
 
 // Regression: at the default laser power a spot on the white paper keyboard (the z_plus
@@ -143,6 +241,37 @@ TEST(ClassicalDetector, BlockedBeamGivesNoSpotAtTheAimedPoint) {
   std::vector<SpotCandidate> c;
   ASSERT_EQ(d->detect(f.frame.color, c), DetectStatus::kOk);
   EXPECT_TRUE(c.empty() || c[0].confidence < 0.55) << c[0].pixel.transpose();
+}
+
+// Regression: bright light (ambient >= 0.5) was where most spots were missed (held-out hard
+// set: 273 of 545). On these 16 bright frames with a spot (fixed seed) the stump model found
+// 8, the depth-2 tree model finds 12; nothing may be reported on the frames without a spot
+// beyond one.
+TEST(ClassicalDetector, FindsMostSpotsOnRenderedBrightFrames) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(12);
+  auto d = makeClassicalDetector();
+  std::vector<SpotCandidate> c;
+  int with_spot = 0, found = 0, without = 0, false_pos = 0;
+  while (with_spot < 16) {
+    const SceneConditions cond = sampleConditions(DatasetKind::kHard, 0.2, rng);
+    if (cond.ambient < 0.5) continue;  // not rendered: only bright scenes
+    const RenderedFrame f = renderConditions(cond, renderer, rng);
+    ASSERT_EQ(d->detect(f.frame.color, c), DetectStatus::kOk);
+    const bool reported = !c.empty() && c[0].confidence >= 0.55;
+    if (!f.spot.visible) {
+      ++without;
+      false_pos += reported ? 1 : 0;
+      continue;
+    }
+    ++with_spot;
+    if (reported && std::hypot(c[0].pixel.x() - f.spot.x, c[0].pixel.y() - f.spot.y) <= 8.0) {
+      ++found;
+    }
+  }
+  EXPECT_GE(found, 11) << "of " << with_spot;
+  EXPECT_LE(false_pos, 1) << "of " << without;
 }
 
 // Rendered hard frames: a small regression set (the >= 2000-frame held-out evaluation is

@@ -35,6 +35,29 @@ TEST(SpotDetector, InvalidImagesAreReportedAsValues) {
   }
 }
 
+// "classical" by name is the classical detector with its documented defaults (the shipped
+// depth-2 tree model): same candidates, bit for bit, as makeClassicalDetector().
+TEST(SpotDetector, ClassicalByNameUsesTheDefaultParameters) {
+  auto by_name = makeSpotDetector("classical");
+  auto direct = makeClassicalDetector();
+  auto img = uniformImage(640, 480, 120, 125, 130);
+  testing::addNoise(img, 3, 29);
+  testing::fillRect(img, 400, 50, 470, 120, 20, 20, 220);
+  drawLaserSpot(img, 250.5, 300.25);
+  std::vector<SpotCandidate> a, b;
+  ASSERT_EQ(by_name->detect(img, a), DetectStatus::kOk);
+  ASSERT_EQ(direct->detect(img, b), DetectStatus::kOk);
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].pixel, b[i].pixel) << i;
+    EXPECT_EQ(a[i].confidence, b[i].confidence) << i;
+  }
+  EXPECT_NEAR(a[0].pixel.x(), 250.5, 0.5);
+  EXPECT_NEAR(a[0].pixel.y(), 300.25, 0.5);
+  EXPECT_FALSE(ClassicalDetectorParams{}.model.empty());
+}
+
 TEST(SpotDetector, HsvBaselineFindsAPlainSpotAndIsFooledByARedObject) {
   auto d = makeHsvBaselineDetector();
   auto img = uniformImage(640, 480, 90, 110, 120);
