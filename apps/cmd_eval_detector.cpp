@@ -206,7 +206,7 @@ int evalDetector(const std::string& dataset, const std::vector<std::string>& det
       return 2;
     }
     per_frame << "image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,"
-                 "error_px,outcome\n";
+                 "error_px,outcome,all_candidates\n";
   }
   const auto conditions = readConditions(std::filesystem::path(dataset) / "conditions.csv");
   SteadyClock clock;  // benchmark timing in an app: the one allowed use of wall time
@@ -274,7 +274,13 @@ int evalDetector(const std::string& dataset, const std::vector<std::string>& det
         }
         per_frame << ',';
         if (e >= 0.0) per_frame << e;
-        per_frame << ',' << outcome(l.visible, report, frame.correct == 1) << '\n';
+        per_frame << ',' << outcome(l.visible, report, frame.correct == 1) << ',';
+        // Every candidate, best first: "x y confidence" separated by ';'.
+        for (std::size_t i = 0; i < candidates.size(); ++i) {
+          per_frame << (i ? ";" : "") << candidates[i].pixel.x() << ' ' << candidates[i].pixel.y()
+                    << ' ' << candidates[i].confidence;
+        }
+        per_frame << '\n';
       }
     }
   }
@@ -340,7 +346,8 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
       ->take_all();
   cmd->add_option("--per-frame", *per_frame,
                   "Write one CSV row per image and detector: candidates, best guess, error, "
-                  "outcome (hit, miss, wrong_place, false_positive, rejected)");
+                  "outcome (hit, miss, wrong_place, false_positive, rejected) and every "
+                  "candidate as 'x y confidence' separated by ';'");
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
   cmd->callback([dataset, detectors, per_frame, json, &result] {
     if (detectors->empty()) detectors->push_back("classical");

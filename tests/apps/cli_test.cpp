@@ -228,13 +228,27 @@ TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
   std::getline(in, line);
   EXPECT_EQ(line,
             "image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,error_px,"
-            "outcome");
+            "outcome,all_candidates");
   std::map<std::string, std::map<std::string, int>> outcomes;  // detector -> outcome -> count
   int rows = 0;
   while (std::getline(in, line)) {
     ++rows;
-    const std::string detector = line.substr(11, line.find(',', 11) - 11);
-    outcomes[detector][line.substr(line.rfind(',') + 1)]++;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (line.back() == ',') cells.emplace_back();
+    ASSERT_EQ(cells.size(), 13u) << line;
+    outcomes[cells[1]][cells[11]]++;
+    // As many "x y confidence" entries as candidates, the first one the best guess.
+    const int n = std::stoi(cells[5]);
+    EXPECT_EQ(n == 0 ? 0 : std::count(cells[12].begin(), cells[12].end(), ';') + 1, n) << line;
+    if (n > 0) {
+      std::stringstream first(cells[12]);
+      double x = 0.0, y = 0.0;
+      first >> x >> y;
+      EXPECT_NEAR(x, std::stod(cells[7]), 1e-3) << line;
+      EXPECT_NEAR(y, std::stod(cells[8]), 1e-3) << line;
+    }
   }
   EXPECT_EQ(rows, 20);
   for (const auto& d : j["detectors"]) {
