@@ -99,19 +99,38 @@ def read_labels(folder):
             for r in rows]
 
 
-def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies):
-    """Crops (uint8 N x 24 x 24 x 3), targets (N x 3: is_spot, dx, dy), proposal statistics."""
+def read_extra_centres(path):
+    """Per image, the candidates of another detector from an `eval-detector --per-frame` file
+    (column all_candidates: "x y confidence" separated by ';'), as integer crop centres."""
+    out = {}
+    if not path or not os.path.exists(path):
+        return out
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            centres = out.setdefault(row["image"], [])
+            for entry in filter(None, row.get("all_candidates", "").split(";")):
+                x, y, _ = (float(v) for v in entry.split())
+                centres.append((int(round(x)), int(round(y))))
+    return out
+
+
+def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies, extra_name=None):
+    """Crops (uint8 N x 24 x 24 x 3), targets (N x 3: is_spot, dx, dy), proposal statistics.
+    With `extra_name`, a folder's FOLDER/extra_name (an `eval-detector --per-frame` file, e.g.
+    of the classical detector) adds crops at that detector's candidates: what "combined"
+    shows the network besides its own proposals."""
     p = ProposalParams()
     crops, targets = [], []
     frames = with_spot = covered = 0
     for folder in folders:
+        extra = read_extra_centres(os.path.join(folder, extra_name)) if extra_name else {}
         for image, visible, lx, ly in read_labels(folder):
             bgr = cv2.imread(os.path.join(folder, image), cv2.IMREAD_COLOR)
             padded = cv2.copyMakeBorder(bgr, CROP, CROP, CROP, CROP, cv2.BORDER_REPLICATE)
             frames += 1
             with_spot += int(visible)
             hit = False
-            for cx, cy in propose(bgr, p):
+            for cx, cy in propose(bgr, p) + extra.get(image, []):
                 d = np.hypot(lx - cx, ly - cy) if visible else 1e9
                 if d <= pos_radius:
                     hit = True
@@ -345,6 +364,9 @@ def main():
     ap.add_argument("--init", help="start from this saved state_dict (--state of an earlier run) "
                     "instead of random weights")
     ap.add_argument("--lr", type=float, default=3e-3, help="Adam learning rate at the start")
+    ap.add_argument("--extra-centres", metavar="NAME",
+                    help="also crop at the candidates listed in TRAIN_DIR/NAME, an "
+                         "`eval-detector --per-frame` file (e.g. of the classical detector)")
     ap.add_argument("--yolo-only", action="store_true",
                     help="only export the tiny YOLOv5-layout model (--yolo-out); no training")
     args = ap.parse_args()
@@ -364,7 +386,7 @@ def main():
         crops, targets, stats = z["crops"], z["targets"], dict(z["stats"].item())
     else:
         crops, targets, stats = build_samples(args.train, rng, pos_radius=6.0, neg_radius=10.0,
-                                              jitter_copies=3)
+                                              jitter_copies=3, extra_name=args.extra_centres)
         if args.cache:
             np.savez(args.cache, crops=crops, targets=targets, stats=np.array(stats))
     print(f"{stats['frames']} frames ({stats['with_spot']} with a spot), proposal recall "
