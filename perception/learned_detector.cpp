@@ -502,9 +502,9 @@ LearnedDetectorParams combinedDetectorParams(const std::string& model_path) {
   LearnedDetectorParams p;
   p.model_path = model_path;
   p.add_classical_candidates = true;
-  p.chroma_proposals = 8;
-  p.brightness_proposals = 4;
-  p.any_channel_proposals = 4;
+  p.chroma_proposals = 4;
+  p.brightness_proposals = 2;
+  p.any_channel_proposals = 2;
   return p;
 }
 

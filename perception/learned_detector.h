@@ -44,11 +44,12 @@ struct LearnedDetectorParams {
   ClassicalDetectorParams classical{};  ///< used when combined
 };
 
-/// The "combined" detector's parameters: the classical candidates plus half the proposals of
-/// "learned" (8 chroma, 4 brightness, 4 any-channel), since the classical candidates already
-/// cover most spots. Chosen on the validation sets (hard seeds 5002 and 5004): against the full
-/// 32 proposals, the same recall on 5002 and 0.005 less on 5004, fewer false positives on
-/// both, and 2.1 instead of 2.8 ms per frame (perception/models/README.md).
+/// The "combined" detector's parameters: the classical candidates plus a quarter of the
+/// proposals of "learned" (4 chroma, 2 brightness, 2 any-channel), since the classical
+/// candidates already cover most spots. Chosen on the validation sets only (hard seeds 5002
+/// and 5004): with the shipped network, pooled over both, recall 0.865 and false-positive
+/// rate 0.017, against 0.871 and 0.021 with 8/4/4 proposals at about 20 % more time
+/// (perception/models/README.md).
 LearnedDetectorParams combinedDetectorParams(
     const std::string& model_path = defaultLearnedModelPath());
 

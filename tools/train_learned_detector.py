@@ -155,14 +155,15 @@ def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies, extra_nam
 class SpotCropNet(nn.Module):
     """24x24 BGR crop (values 0..1) -> (spot logit, dx, dy [px from the crop centre])."""
 
-    def __init__(self):
+    def __init__(self, widths=(8, 16, 24, 32)):
         super().__init__()
+        c1, c2, c3, fc = widths
         self.features = nn.Sequential(
-            nn.Conv2d(3, 8, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
-            nn.Conv2d(8, 16, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
-            nn.Conv2d(16, 24, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2))
-        self.head = nn.Sequential(nn.Flatten(1), nn.Linear(24 * 3 * 3, 32), nn.ReLU(),
-                                  nn.Linear(32, 3))
+            nn.Conv2d(3, c1, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Conv2d(c1, c2, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Conv2d(c2, c3, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2))
+        self.head = nn.Sequential(nn.Flatten(1), nn.Linear(c3 * 3 * 3, fc), nn.ReLU(),
+                                  nn.Linear(fc, 3))
 
     def forward(self, x):
         return self.head(self.features(x - 0.5))
@@ -191,7 +192,7 @@ def augment(x, t, gen):
 def train(crops, targets, args):
     gen = torch.Generator().manual_seed(args.seed)
     torch.manual_seed(args.seed)
-    net = SpotCropNet()
+    net = SpotCropNet(tuple(args.widths))
     if args.init:
         net.load_state_dict(torch.load(args.init))
     n = len(crops)
@@ -364,6 +365,9 @@ def main():
     ap.add_argument("--init", help="start from this saved state_dict (--state of an earlier run) "
                     "instead of random weights")
     ap.add_argument("--lr", type=float, default=3e-3, help="Adam learning rate at the start")
+    ap.add_argument("--widths", type=int, nargs=4, default=[8, 16, 24, 32],
+                    metavar=("C1", "C2", "C3", "FC"),
+                    help="channels of the three conv layers and width of the hidden layer")
     ap.add_argument("--extra-centres", metavar="NAME",
                     help="also crop at the candidates listed in TRAIN_DIR/NAME, an "
                          "`eval-detector --per-frame` file (e.g. of the classical detector)")
