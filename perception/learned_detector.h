@@ -46,10 +46,9 @@ struct LearnedDetectorParams {
 
 /// The "combined" detector's parameters: the classical candidates plus a quarter of the
 /// proposals of "learned" (4 chroma, 2 brightness, 2 any-channel), since the classical
-/// candidates already cover most spots. Chosen on the validation sets only (hard seeds 5002
-/// and 5004): with the shipped network, pooled over both, recall 0.865 and false-positive
-/// rate 0.017, against 0.871 and 0.021 with 8/4/4 proposals at about 20 % more time
-/// (perception/models/README.md).
+/// candidates already cover most spots. Chosen with the shipped network on the validation
+/// sets only (hard seeds 5002 and 5004): pooled over both, recall 0.881 and false-positive
+/// rate 0.004 (perception/models/README.md).
 LearnedDetectorParams combinedDetectorParams(
     const std::string& model_path = defaultLearnedModelPath());
 
