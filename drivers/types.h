@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,6 +29,11 @@ struct ColorImage {
   int width = 0;
   int height = 0;
   std::vector<std::uint8_t> bgr;
+  /// Positive size and exactly 3 * width * height bytes.
+  bool wellFormed() const {
+    return width > 0 && height > 0 &&
+           bgr.size() == 3u * static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  }
 };
 
 /// 16-bit depth image in millimetres, row-major; 0 means "no depth" (a hole).

@@ -231,8 +231,7 @@ CalibrationResult calibrateFromMarker(const drivers::ColorImage& image,
   }
   const cv::Ptr<cv::aruco::Dictionary> dict = dictionaryFor(marker.dictionary);
   CalibrationResult result;
-  if (image.width <= 0 || image.height <= 0 ||
-      image.bgr.size() != static_cast<std::size_t>(image.width) * image.height * 3) {
+  if (!image.wellFormed()) {
     result.status = CalibrationStatus::kInvalidImage;
     return result;
   }

@@ -59,8 +59,7 @@ class ClassicalDetector final : public SpotDetector {
                       std::vector<SpotCandidate>& candidates) override {
     candidates.clear();
     features_.clear();
-    if (image.width <= 0 || image.height <= 0 ||
-        image.bgr.size() != static_cast<std::size_t>(image.width) * image.height * 3) {
+    if (!image.wellFormed()) {
       return DetectStatus::kInvalidImage;
     }
     const cv::Mat bgr(image.height, image.width, CV_8UC3,

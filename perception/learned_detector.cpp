@@ -86,8 +86,7 @@ class LearnedDetector final : public SpotDetector {
   DetectStatus detect(const drivers::ColorImage& image,
                       std::vector<SpotCandidate>& candidates) override {
     candidates.clear();
-    if (image.width <= 0 || image.height <= 0 ||
-        image.bgr.size() != 3u * static_cast<std::size_t>(image.width) * image.height) {
+    if (!image.wellFormed()) {
       return DetectStatus::kInvalidImage;
     }
     centres_.clear();
@@ -305,8 +304,7 @@ class YoloV5Detector final : public SpotDetector {
   DetectStatus detect(const drivers::ColorImage& image,
                       std::vector<SpotCandidate>& candidates) override {
     candidates.clear();
-    if (image.width <= 0 || image.height <= 0 ||
-        image.bgr.size() != 3u * static_cast<std::size_t>(image.width) * image.height) {
+    if (!image.wellFormed()) {
       return DetectStatus::kInvalidImage;
     }
     const LetterboxGeometry g =

@@ -36,8 +36,7 @@ void checkParams(const StripParams& p) {
 }
 
 cv::Mat view(const drivers::ColorImage& image, std::size_t index) {
-  if (image.width <= 0 || image.height <= 0 ||
-      image.bgr.size() != 3u * static_cast<std::size_t>(image.width) * image.height) {
+  if (!image.wellFormed()) {
     throw std::invalid_argument("camera strip: tile " + std::to_string(index) + " has a " +
                                 std::to_string(image.width) + "x" + std::to_string(image.height) +
                                 " image with " + std::to_string(image.bgr.size()) +
