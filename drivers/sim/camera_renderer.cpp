@@ -143,6 +143,7 @@ Eigen::Isometry3d CameraParams::referenceCameraPose() {
 struct CameraRenderer::Impl {
   CameraParams params;
   SensorNoise noise;
+  bool measure_contrast = false;  // setMeasureSpotContrast
   Eigen::Isometry3d X_CameraBase;
   double inv_fx = 1.0;
   double inv_fy = 1.0;
@@ -851,6 +852,8 @@ CameraRenderer& CameraRenderer::operator=(CameraRenderer&&) noexcept = default;
 const CameraParams& CameraRenderer::params() const { return impl_->params; }
 const SensorNoise& CameraRenderer::noise() const { return impl_->noise; }
 
+void CameraRenderer::setMeasureSpotContrast(bool on) { impl_->measure_contrast = on; }
+
 void CameraRenderer::setPose(const Eigen::Isometry3d& X_BaseCamera) {
   impl_->params.X_BaseCamera = X_BaseCamera;
   impl_->X_CameraBase = X_BaseCamera.inverse();
@@ -880,18 +883,20 @@ void CameraRenderer::render(const Scene& scene, const std::optional<LaserSpot>& 
     }
   };
   Window spot_win{0, 0, -1, -1};
+  bool measure = false;
   if (spot) {
     out.spot = im.labelFor(*spot);
     // The frame without the spot, for the label's contrast (only worth it when the centre is
     // in view: a hidden spot's contrast stays 0).
-    if (out.spot.visible) im.unlit = im.radiance;
+    measure = im.measure_contrast && out.spot.visible;
+    if (measure) im.unlit = im.radiance;
     spot_win = im.drawSpot(*spot);
     im.bloom(spot_win, bloom_margin);
   }
   bloomEmitters();
   const FastRng noise_state = color_rng;
   im.toColor(scene, color_rng, out.frame.color);
-  if (out.spot.visible && !spot_win.empty()) {
+  if (measure && !spot_win.empty()) {
     im.radiance.swap(im.unlit);
     bloomEmitters();
     FastRng same_noise = noise_state;

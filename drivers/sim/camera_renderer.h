@@ -78,7 +78,8 @@ struct SpotLabel {
   /// What the spot changes in the colour image: the largest rise it causes in any channel of
   /// any pixel, in 8-bit levels, measured against the same frame rendered without the spot
   /// (same noise). Near 0 when the camera cannot record it, e.g. a core on paper that is
-  /// already at the white level. 0 when no spot was rendered or its centre is hidden.
+  /// already at the white level. 0 when no spot was rendered or its centre is hidden, and
+  /// when the renderer does not measure it (CameraRenderer::setMeasureSpotContrast).
   double contrast = 0.0;
 };
 
@@ -104,6 +105,10 @@ class CameraRenderer {
   const SensorNoise& noise() const;
   /// Moves the camera (the rest of the parameters stay).
   void setPose(const Eigen::Isometry3d& X_BaseCamera);
+  /// Whether render() fills SpotLabel::contrast (default: off). Measuring it renders the
+  /// colour pass a second time, without the spot, for frames whose spot centre is in view:
+  /// labelled datasets need it, a simulated camera does not.
+  void setMeasureSpotContrast(bool on);
 
   /// Renders one frame. `spot` = nullopt: laser off. Draws from `rng` (noise and holes).
   /// Throws std::invalid_argument when a Pattern::kImage material names a missing image.

@@ -502,6 +502,7 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
   CameraParams camera;
   camera.intrinsics = options.intrinsics;
   CameraRenderer renderer(camera, options.noise);
+  renderer.setMeasureSpotContrast(true);  // the labels need it
   for (int i = 0; i < options.frames; ++i) {
     // Each frame has its own generator, so frame i is the same whatever the set size.
     std::seed_seq seq{static_cast<std::uint32_t>(options.seed),

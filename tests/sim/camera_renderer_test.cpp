@@ -210,6 +210,7 @@ TEST(CameraRenderer, SpotLabelMatchesSaturatedCoreOnPlainSurface) {
 TEST(CameraRenderer, SpotContrastIsTheLargestRiseTheSpotCauses) {
   const Scene scene = plainPlane(2.0, 2.0);
   CameraRenderer renderer(downward(0.9));
+  renderer.setMeasureSpotContrast(true);
   std::mt19937_64 lit_rng(21), unlit_rng(21);
   const RenderedFrame lit = renderer.render(scene, spotAt({0.1, -0.05, 0.0}), lit_rng);
   const RenderedFrame unlit = renderer.render(scene, std::nullopt, unlit_rng);
@@ -221,6 +222,13 @@ TEST(CameraRenderer, SpotContrastIsTheLargestRiseTheSpotCauses) {
   EXPECT_GT(rise, 50);  // a saturated core on a light grey surface
   EXPECT_DOUBLE_EQ(lit.spot.contrast, rise);
   EXPECT_EQ(unlit.spot.contrast, 0.0);
+  // Not measured unless asked for: a simulated camera does not pay the second colour pass.
+  CameraRenderer plain(downward(0.9));
+  std::mt19937_64 plain_rng(21);
+  const RenderedFrame f = plain.render(scene, spotAt({0.1, -0.05, 0.0}), plain_rng);
+  EXPECT_TRUE(f.spot.visible);
+  EXPECT_EQ(f.spot.contrast, 0.0);
+  EXPECT_EQ(f.frame.color.bgr, lit.frame.color.bgr);
 }
 
 // On a surface already at the white level the camera cannot record the spot: its centre is in
@@ -232,6 +240,7 @@ TEST(CameraRenderer, SpotOnAnOverexposedSurfaceHasNoContrast) {
   SensorNoise quiet;
   quiet.color_noise_sigma = 0.0;
   CameraRenderer renderer(params, quiet);
+  renderer.setMeasureSpotContrast(true);
   std::mt19937_64 rng(3);
   const RenderedFrame f = renderer.render(scene, spotAt({0.0, 0.0, 0.0}), rng);
   EXPECT_TRUE(f.spot.visible);
@@ -262,6 +271,7 @@ TEST(CameraRenderer, SpotHiddenBehindObjectIsNotVisible) {
   X.translation() = Eigen::Vector3d(0, 0, 0.3);
   scene.add(Primitive::box(X, {0.1, 0.1, 0.01}, Material::white()));
   CameraRenderer renderer(downward(0.9));
+  renderer.setMeasureSpotContrast(true);
   std::mt19937_64 rng(1);
   LaserSpot spot = spotAt({0.0, 0.0, 0.0});
   spot.emitter = Eigen::Vector3d(1.0, 0.0, 0.1);
