@@ -15,10 +15,12 @@ add_library(laserbt_perception
   hsv_baseline_detector.cpp
   keyboard_layout.cpp
   learned_detector.cpp
+  proposal_ranker_model.cpp
   occupancy_map.cpp
   pixel_to_point.cpp
   spot_detector.cpp
   spot_pipeline.cpp
+  spot_proposals.cpp
   spot_smoother.cpp
   temporal_gate.cpp
 )

@@ -1,5 +1,7 @@
 #include "perception/learned_detector.h"
 
+#include "perception/spot_proposals.h"
+
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
@@ -62,16 +64,22 @@ cv::dnn::Net loadOnnx(const std::string& what, const std::string& path) {
   return net;
 }
 
-struct Proposal {
-  int x = 0, y = 0;  // half-resolution pixel
-};
+// Proposal parameters of the learned detector's; throws for an even or too small window
+// with the detector's own message (the proposer checks the rest).
+SpotProposalParams proposalParams(const LearnedDetectorParams& p) {
+  if (p.background_window_px < 3 || p.background_window_px % 2 == 0) {
+    throw std::invalid_argument("learned detector: background_window_px must be odd and >= 3, got " +
+                                std::to_string(p.background_window_px));
+  }
+  return {p.background_window_px, p.min_peak, p.suppress_radius_px};
+}
 
 // ---------------------------------------------------------------------------------------------
-// "learned" / "combined": proposals + crop network. proposeSpots() mirrors propose() in
-// tools/train_learned_detector.py; keep them identical.
+// "learned" / "combined": ranked proposals (perception/spot_proposals.h) + crop network.
 class LearnedDetector final : public SpotDetector {
  public:
-  explicit LearnedDetector(const LearnedDetectorParams& params) : p_(params) {
+  explicit LearnedDetector(const LearnedDetectorParams& params)
+      : p_(params), proposer_(defaultProposalRankerModel(), proposalParams(params)) {
     validate();
     net_ = loadOnnx("learned detector", p_.model_path);
     checkLayout();
@@ -112,14 +120,9 @@ class LearnedDetector final : public SpotDetector {
     if (p_.crop_px < 4 || p_.crop_px % 2 != 0) {
       bad("crop_px must be even and >= 4, got " + std::to_string(p_.crop_px));
     }
-    if (p_.background_window_px < 3 || p_.background_window_px % 2 == 0) {
-      bad("background_window_px must be odd and >= 3, got " +
-          std::to_string(p_.background_window_px));
-    }
-    if (p_.chroma_proposals < 0 || p_.brightness_proposals < 0 || p_.any_channel_proposals < 0 ||
-        p_.suppress_radius_px < 0 || p_.max_candidates < 1) {
-      bad("chroma_proposals, brightness_proposals, any_channel_proposals, suppress_radius_px "
-          "must be >= 0 and max_candidates >= 1");
+    if (p_.proposals < 0 || p_.max_candidates < 1) {
+      bad("proposals must be >= 0 and max_candidates >= 1, got " + std::to_string(p_.proposals) +
+          " and " + std::to_string(p_.max_candidates));
     }
   }
 
@@ -153,63 +156,9 @@ class LearnedDetector final : public SpotDetector {
     centres_.push_back({cx, cy, prior});
   }
 
-  // Appends up to `count` 3x3 local maxima of the uint8 map `score`, strongest first (ties in
-  // row-major order: a stable bucket sort by value), away from the proposals already taken.
-  void takeMaxima(const cv::Mat& score, int count, std::vector<Proposal>& taken) {
-    cv::dilate(score, dilated_, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
-    for (auto& bucket : buckets_) bucket.clear();
-    const int min_score = std::clamp(static_cast<int>(std::ceil(p_.min_proposal_score)), 0, 255);
-    for (int y = 0; y < score.rows; ++y) {
-      const std::uint8_t* s = score.ptr<std::uint8_t>(y);
-      const std::uint8_t* d = dilated_.ptr<std::uint8_t>(y);
-      for (int x = 0; x < score.cols; ++x) {
-        if (s[x] >= d[x] && s[x] >= min_score) buckets_[s[x]].push_back({x, y});
-      }
-    }
-    int n = 0;
-    for (int value = 255; value >= min_score && n < count; --value) {
-      for (const Proposal& m : buckets_[static_cast<std::size_t>(value)]) {
-        if (n >= count) break;
-        const bool near = std::any_of(taken.begin(), taken.end(), [&](const Proposal& t) {
-          return std::abs(m.x - t.x) <= p_.suppress_radius_px &&
-                 std::abs(m.y - t.y) <= p_.suppress_radius_px;
-        });
-        if (near) continue;
-        taken.push_back(m);
-        ++n;
-      }
-    }
-  }
-
-  // Maps in uint8 with saturation, exactly as propose() in the training tool.
   void proposeSpots(const drivers::ColorImage& image) {
-    const cv::Mat bgr(image.height, image.width, CV_8UC3,
-                      const_cast<std::uint8_t*>(image.bgr.data()));
-    cv::resize(bgr, half_, cv::Size(image.width / 2, image.height / 2), 0, 0, cv::INTER_AREA);
-    cv::split(half_, channels_);
-    const cv::Mat& b = channels_[0];
-    const cv::Mat& g = channels_[1];
-    const cv::Mat& r = channels_[2];
-    cv::min(g, b, tmp_);
-    cv::addWeighted(r, 2.0 / 3.0, tmp_, 1.0 / 3.0, 0.0, v_);
-    cv::max(g, b, tmp_);
-    cv::subtract(r, tmp_, c_);
-    const cv::Mat k = cv::getStructuringElement(
-        cv::MORPH_RECT, cv::Size(p_.background_window_px, p_.background_window_px));
-    proposals_.clear();
-    cv::morphologyEx(c_, score_, cv::MORPH_TOPHAT, k);
-    takeMaxima(score_, p_.chroma_proposals, proposals_);
-    cv::morphologyEx(v_, score_, cv::MORPH_TOPHAT, k);
-    takeMaxima(score_, p_.brightness_proposals, proposals_);
-    if (p_.any_channel_proposals > 0) {
-      cv::morphologyEx(b, score_, cv::MORPH_TOPHAT, k);
-      for (int i = 1; i < 3; ++i) {
-        cv::morphologyEx(channels_[static_cast<std::size_t>(i)], tmp_, cv::MORPH_TOPHAT, k);
-        cv::max(score_, tmp_, score_);
-      }
-      takeMaxima(score_, p_.any_channel_proposals, proposals_);
-    }
-    for (const Proposal& q : proposals_) addCentre(2 * q.x + 1, 2 * q.y + 1);
+    proposer_.propose(image, p_.proposals, proposals_);
+    for (const auto& q : proposals_) addCentre(q[0], q[1]);
   }
 
   void runNetwork(const drivers::ColorImage& image) {
@@ -276,10 +225,9 @@ class LearnedDetector final : public SpotDetector {
     double prior = -1.0;  // classical confidence, or negative for a proposal
   };
   std::vector<Centre> centres_;
-  std::vector<Proposal> proposals_;
-  std::array<std::vector<Proposal>, 256> buckets_;  // local maxima by score value
-  cv::Mat half_, v_, c_, tmp_, score_, dilated_, blob_, out_;
-  std::vector<cv::Mat> channels_;
+  SpotProposer proposer_;
+  std::vector<std::array<int, 2>> proposals_;
+  cv::Mat blob_, out_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -500,9 +448,7 @@ LearnedDetectorParams combinedDetectorParams(const std::string& model_path) {
   LearnedDetectorParams p;
   p.model_path = model_path;
   p.add_classical_candidates = true;
-  p.chroma_proposals = 4;
-  p.brightness_proposals = 2;
-  p.any_channel_proposals = 2;
+  p.proposals = 8;
   return p;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // Learned spot detectors run with OpenCV DNN on ONNX models (perception/models/README.md):
-//  - "learned": bright or red local maxima proposed at half resolution, each verified by a small
-//    CNN on a 24x24 full-resolution crop that outputs a spot logit and a sub-pixel offset;
+//  - "learned": local maxima of half-resolution top-hat maps, ranked by a small MLP
+//    (perception/spot_proposals.h), the best verified by a small CNN on a 24x24
+//    full-resolution crop that outputs a spot logit and a sub-pixel offset;
 //  - "combined": the same network, also fed the classical detector's candidates;
 //  - "yolov5:PATH": a YOLOv5-layout detection model (e.g. the reference's weights exported to
 //    ONNX): letterboxed input, rows (cx, cy, w, h, objectness, class scores...), threshold, NMS.
@@ -27,13 +28,13 @@ struct LearnedDetectorParams {
   /// Crop side [px]; the network's input is [N, 3, crop, crop] BGR in 0..1, crop centred at an
   /// integer pixel (cx, cy) covering x in [cx - crop/2, cx + crop/2 - 1] (edges replicated).
   int crop_px = 24;
-  int background_window_px = 5;     ///< top-hat (opening) square side at half resolution [px], odd
-  double min_proposal_score = 2.0;  ///< smallest top-hat value of a proposal [0..255 units]
-  int chroma_proposals = 16;     ///< strongest maxima of the top-hat of the red excess R - max(G,B)
-  int brightness_proposals = 8;  ///< then of the top-hat of v = (2 R + min(G, B)) / 3
-  /// then of the largest of the three channels' own top-hats: a small dot brighter than its
-  /// surroundings in any colour (a red dot on a dark surface in bright light, a streak)
-  int any_channel_proposals = 8;
+  int background_window_px = 5;  ///< top-hat (opening) square side at half resolution [px], odd
+  /// Proposals: every peak (local maximum) of at least `min_peak` of the half-resolution
+  /// top-hats of the red excess R - max(G, B), of v = (2 R + min(G, B)) / 3 and of the largest
+  /// of the three channels' own top-hats is scored by the proposal ranker (a small MLP,
+  /// perception/spot_proposals.h); the `proposals` best are cropped.
+  int min_peak = 6;
+  int proposals = 16;
   int suppress_radius_px = 3;    ///< proposals closer than this (half res, Chebyshev) merge [px]
   double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
   double merge_radius_px = 3.0;  ///< refined candidates closer than this merge [px]
@@ -44,11 +45,9 @@ struct LearnedDetectorParams {
   ClassicalDetectorParams classical{};  ///< used when combined
 };
 
-/// The "combined" detector's parameters: the classical candidates plus a quarter of the
-/// proposals of "learned" (4 chroma, 2 brightness, 2 any-channel), since the classical
-/// candidates already cover most spots. Chosen with the shipped network on the validation
-/// sets only (hard seeds 5002 and 5004): pooled over both, recall 0.881 and false-positive
-/// rate 0.004 (perception/models/README.md).
+/// The "combined" detector's parameters: the classical candidates plus fewer ranked proposals
+/// than "learned", since the classical candidates already cover most spots. Chosen on the
+/// validation sets only (hard seeds 5002 and 5004; perception/models/README.md).
 LearnedDetectorParams combinedDetectorParams(
     const std::string& model_path = defaultLearnedModelPath());
 

@@ -2,12 +2,12 @@
 """Trains laserbt's learned spot detector and exports it (and a tiny YOLOv5-layout test model)
 to ONNX for OpenCV DNN (perception/learned_detector.h).
 
-The detector proposes bright or red local maxima at half resolution and verifies each with a
-small CNN on a 24x24 crop at full resolution; the CNN outputs a spot logit and the sub-pixel
-offset of the spot centre from the crop centre (perception/models/README.md explains why).
-The proposal step below must stay identical to proposeSpots() in
-perception/learned_detector.cpp (both work on uint8 maps with saturation). After export the
-tool checks that OpenCV DNN reads the file and agrees with PyTorch.
+The detector ranks the local maxima of half-resolution top-hat maps with a small MLP
+(tools/spot_proposals.py, the mirror of perception/spot_proposals.cpp; fitted by
+tools/train_proposal_ranker.py) and verifies the best with a small CNN on a 24x24 crop at
+full resolution; the CNN outputs a spot logit and the sub-pixel offset of the spot centre
+from the crop centre (perception/models/README.md explains why). After export the tool
+checks that OpenCV DNN reads the file and agrees with PyTorch.
 
 Data: folders written by `laserbt render` (images + labels.csv); pass training folders only.
 Evaluation seeds are kept apart (README.md lists them) and never passed here.
@@ -34,55 +34,10 @@ import numpy as np
 import torch
 from torch import nn
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import spot_proposals  # noqa: E402
+
 CROP = 24  # crop side [px] at full resolution; crop covers x in [cx - 12, cx + 11]
-
-
-class ProposalParams:
-    """Mirror of LearnedDetectorParams' proposal fields (same defaults)."""
-
-    def __init__(self):
-        self.background_window = 5  # opening square side at half resolution [px]
-        self.min_score = 2  # smallest top-hat value of a proposal [0..255 units]
-        self.chroma_proposals = 16  # strongest maxima of the top-hat of R - max(G, B)
-        self.brightness_proposals = 8  # then of the top-hat of v = (2 R + min(G, B)) / 3
-        self.any_channel_proposals = 8  # then of the largest of the channels' own top-hats
-        self.suppress_radius = 3  # half-resolution Chebyshev distance between proposals [px]
-
-
-def _take_maxima(s, count, p, out):
-    """Appends up to `count` local maxima (3x3) of the uint8 map `s`, strongest first (ties in
-    row-major order), away from the proposals already in `out`."""
-    mx = cv2.dilate(s, cv2.getStructuringElement(cv2.MORPH_RECT, (3, 3)))
-    ys, xs = np.nonzero((s >= mx) & (s >= p.min_score))
-    order = np.argsort(-s[ys, xs].astype(np.int32), kind="stable")
-    taken = 0
-    for i in order:
-        if taken >= count:
-            break
-        x, y = int(xs[i]), int(ys[i])
-        if any(abs(x - ax) <= p.suppress_radius and abs(y - ay) <= p.suppress_radius
-               for ax, ay in out):
-            continue
-        out.append((x, y))
-        taken += 1
-
-
-def propose(bgr, p):
-    """Returns a list of integer full-resolution crop centres (cx, cy). All maps are uint8
-    (saturating), as in the C++ detector, so that both give the same proposals."""
-    h, w = bgr.shape[:2]
-    half = cv2.resize(bgr, (w // 2, h // 2), interpolation=cv2.INTER_AREA)
-    b, g, r = cv2.split(half)
-    v = cv2.addWeighted(r, 2.0 / 3.0, cv2.min(g, b), 1.0 / 3.0, 0.0)
-    c = cv2.subtract(r, cv2.max(g, b))
-    k = cv2.getStructuringElement(cv2.MORPH_RECT, (p.background_window, p.background_window))
-    out = []
-    _take_maxima(cv2.morphologyEx(c, cv2.MORPH_TOPHAT, k), p.chroma_proposals, p, out)
-    _take_maxima(cv2.morphologyEx(v, cv2.MORPH_TOPHAT, k), p.brightness_proposals, p, out)
-    if p.any_channel_proposals > 0:
-        tops = [cv2.morphologyEx(ch, cv2.MORPH_TOPHAT, k) for ch in (b, g, r)]
-        _take_maxima(cv2.max(cv2.max(tops[0], tops[1]), tops[2]), p.any_channel_proposals, p, out)
-    return [(2 * x + 1, 2 * y + 1) for x, y in out]
 
 
 def crop_at(padded, cx, cy):
@@ -114,12 +69,12 @@ def read_extra_centres(path):
     return out
 
 
-def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies, extra_name=None):
+def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies, ranker, count,
+                  extra_name=None):
     """Crops (uint8 N x 24 x 24 x 3), targets (N x 3: is_spot, dx, dy), proposal statistics.
     With `extra_name`, a folder's FOLDER/extra_name (an `eval-detector --per-frame` file, e.g.
     of the classical detector) adds crops at that detector's candidates: what "combined"
     shows the network besides its own proposals."""
-    p = ProposalParams()
     crops, targets = [], []
     frames = with_spot = covered = 0
     for folder in folders:
@@ -130,7 +85,7 @@ def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies, extra_nam
             frames += 1
             with_spot += int(visible)
             hit = False
-            for cx, cy in propose(bgr, p) + extra.get(image, []):
+            for cx, cy in spot_proposals.propose(bgr, ranker, count) + extra.get(image, []):
                 d = np.hypot(lx - cx, ly - cy) if visible else 1e9
                 if d <= pos_radius:
                     hit = True
@@ -237,17 +192,16 @@ def train(crops, targets, args):
     return net, {"val_tpr": tpr, "val_fpr": fpr, "val_offset_px": off}
 
 
-def frame_scores(net, folders):
+def frame_scores(net, folders, ranker, count):
     """Per validation frame: best logit among proposals, and whether its refined position is
     within 8 px of a visible spot (the eval-detector rule)."""
-    p = ProposalParams()
     best, correct, visible = [], [], []
     net.eval()
     for folder in folders:
         for image, vis, lx, ly in read_labels(folder):
             bgr = cv2.imread(os.path.join(folder, image), cv2.IMREAD_COLOR)
             padded = cv2.copyMakeBorder(bgr, CROP, CROP, CROP, CROP, cv2.BORDER_REPLICATE)
-            centres = propose(bgr, p)
+            centres = spot_proposals.propose(bgr, ranker, count)
             visible.append(vis)
             if not centres:
                 best.append(-1e9)
@@ -262,10 +216,10 @@ def frame_scores(net, folders):
     return np.array(best), np.array(correct), np.array(visible)
 
 
-def calibrate(net, folders, target_fpr, gate=0.55):
+def calibrate(net, folders, target_fpr, ranker, count, gate=0.55):
     """Shifts the output logit so that frames without a spot (and wrong best candidates) reach
     the gate at most at `target_fpr` on the validation frames; returns the shift and figures."""
-    best, correct, visible = frame_scores(net, folders)
+    best, correct, visible = frame_scores(net, folders, ranker, count)
     gate_logit = float(np.log(gate / (1.0 - gate)))
     wrong = best[~visible]
     # Smallest shift s >= 0 with (wrong + s >= gate_logit) rate <= target_fpr.
@@ -371,6 +325,13 @@ def main():
     ap.add_argument("--extra-centres", metavar="NAME",
                     help="also crop at the candidates listed in TRAIN_DIR/NAME, an "
                          "`eval-detector --per-frame` file (e.g. of the classical detector)")
+    ap.add_argument("--ranker", default=os.path.join(
+        os.path.dirname(os.path.abspath(__file__)), "..", "perception", "models",
+        "proposal_ranker.json"), help="proposal ranker (tools/train_proposal_ranker.py --json)")
+    ap.add_argument("--train-proposals", type=int, default=32,
+                    help="ranked proposals cropped per training frame")
+    ap.add_argument("--proposals", type=int, default=16,
+                    help="ranked proposals per frame for the --val figures (as `learned`)")
     ap.add_argument("--yolo-only", action="store_true",
                     help="only export the tiny YOLOv5-layout model (--yolo-out); no training")
     args = ap.parse_args()
@@ -384,13 +345,16 @@ def main():
     if not args.train or not args.out:
         ap.error("--train (at least one) and --out are required")
     rng = np.random.default_rng(args.seed)
+    ranker = spot_proposals.Ranker.load(args.ranker)
     t0 = time.time()
     if args.cache and os.path.exists(args.cache):
         z = np.load(args.cache, allow_pickle=True)
         crops, targets, stats = z["crops"], z["targets"], dict(z["stats"].item())
     else:
         crops, targets, stats = build_samples(args.train, rng, pos_radius=6.0, neg_radius=10.0,
-                                              jitter_copies=3, extra_name=args.extra_centres)
+                                              jitter_copies=3, ranker=ranker,
+                                              count=args.train_proposals,
+                                              extra_name=args.extra_centres)
         if args.cache:
             np.savez(args.cache, crops=crops, targets=targets, stats=np.array(stats))
     print(f"{stats['frames']} frames ({stats['with_spot']} with a spot), proposal recall "
@@ -398,7 +362,7 @@ def main():
           f"{int(targets[:, 0].sum())} positive ({time.time() - t0:.0f} s)", flush=True)
     net, figures = train(crops, targets, args)
     if args.val:
-        shift, cal = calibrate(net, args.val, args.target_fpr)
+        shift, cal = calibrate(net, args.val, args.target_fpr, ranker, args.proposals)
         print(f"calibration on {args.val}: {cal}", flush=True)
         figures["calibration"] = cal
         with torch.no_grad():

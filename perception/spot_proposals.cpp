@@ -1,0 +1,323 @@
+#include "perception/spot_proposals.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace laserbt::perception {
+
+// Feature order: keep identical to FEATURE_NAMES in tools/spot_proposals.py.
+//  0-2  top-hats (half res, opening of background_window_px) of the red excess
+//       c = R - max(G, B), of v = (2 R + min(G, B)) / 3, and the largest of B's, G's, R's own
+//  3-5  the same three, largest within 5x5 half-res pixels
+//  6-8  R, G, B of the half-res pixel
+//  9    opening of v (v minus its top-hat), 10 opening of c
+//  11   2x2 blocks with a red-clipped full-res pixel (R >= 248, min(G, B) <= R - 6), 5x5 sum
+//  12   full-res pixels with R, G, B >= 245, in 5x5 half-res pixels; 13 the same in 9x9
+//  14   largest full-resolution red excess in the 2x2 block
+struct SpotProposer::Impl {
+  ProposalRankerModel model;
+  SpotProposalParams p;
+  // Per feature, (log1p(value) - mean) / scale for every integer value a feature can take
+  // (all features are integers: uint8 maps and counts up to 9 * 9 * 4).
+  static constexpr int kMaxValue = 9 * 9 * 4;
+  std::vector<float> table;  // kProposalFeatures x (kMaxValue + 1)
+  cv::Mat half, v, c, tmp, tc, tv, ta, dc, dv, da, bg_v, bg_c, clip2, sat2, chroma2, clip_sums,
+      sat_sums, peaks, dilated, is_max, tall, ftmp, fchroma, fmask, fclip, fsat;
+  std::vector<cv::Mat> channels, full;
+  struct Candidate {
+    int x = 0, y = 0;
+    float score = 0.0f;
+  };
+  std::vector<Candidate> candidates;
+  std::vector<std::array<int, 2>> taken;
+  int last_count = 0;
+
+  static constexpr int kMaxWidth = 64;  // widest layer the constructor accepts
+  using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<RowMatrix> weights_t;  // per layer, inputs x outputs
+  std::vector<Eigen::RowVectorXf> biases;
+  RowMatrix z, hidden_a, hidden_b;
+
+  void prepareLayers() {
+    for (const ProposalRankerModel::Layer& l : model.layers) {
+      weights_t.push_back(
+          Eigen::Map<const RowMatrix>(l.weights.data(), l.outputs, l.inputs).transpose());
+      biases.push_back(Eigen::Map<const Eigen::RowVectorXf>(l.bias.data(), l.outputs));
+    }
+  }
+
+  // The MLP on all rows of z at once (one matrix product per layer).
+  void scoreRows() {
+    const RowMatrix* in = &z;
+    for (std::size_t l = 0; l < weights_t.size(); ++l) {
+      RowMatrix& out = l % 2 == 0 ? hidden_a : hidden_b;
+      out.noalias() = *in * weights_t[l];
+      out.rowwise() += biases[l];
+      if (l + 1 < weights_t.size()) out = out.cwiseMax(0.0f);
+      in = &out;
+    }
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      candidates[i].score = (*in)(static_cast<Eigen::Index>(i), 0);
+    }
+  }
+
+  // Peak of `s`: >= min_peak, > the 4 neighbours before it in row-major order, >= the 4 after
+  // (one pixel per plateau); marks 1 in `peaks`. Only pixels equal to their 3x3 maximum (a
+  // vectorised dilation) and >= min_peak get the exact test.
+  void markPeaks(const cv::Mat& s) {
+    cv::dilate(s, dilated, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    cv::compare(s, dilated, is_max, cv::CMP_GE);
+    cv::compare(s, p.min_peak, tall, cv::CMP_GE);
+    cv::bitwise_and(is_max, tall, is_max);
+    const int rows = s.rows, cols = s.cols;
+    for (int y = 0; y < rows; ++y) {
+      const std::uint8_t* maybe = is_max.ptr<std::uint8_t>(y);
+      const std::uint8_t* row = s.ptr<std::uint8_t>(y);
+      const std::uint8_t* up = y > 0 ? s.ptr<std::uint8_t>(y - 1) : nullptr;
+      std::uint8_t* mark = peaks.ptr<std::uint8_t>(y);
+      int x = 0;
+      for (; x < cols; ++x) {
+        // Skip 8 candidates-free pixels at a time (most of the map).
+        if (x + 8 <= cols) {
+          std::uint64_t word;
+          std::memcpy(&word, maybe + x, 8);
+          if (word == 0) {
+            x += 7;
+            continue;
+          }
+        }
+        if (!maybe[x]) continue;
+        // s >= all 8 neighbours here; ties before it in row-major order lose the plateau.
+        const int v0 = row[x];
+        const bool left = x > 0, right = x + 1 < cols;
+        if (left && row[x - 1] == v0) continue;
+        if (up && (up[x] == v0 || (left && up[x - 1] == v0) || (right && up[x + 1] == v0))) {
+          continue;
+        }
+        mark[x] = 1;
+      }
+    }
+  }
+
+  // Sum of the uint8 map `src` over the (2 radius + 1)^2 window at (x, y), with reflect-101
+  // borders (what cv::boxFilter(..., normalize = false) in the Python mirror gives). Inside
+  // the image from the integral image `sums`, near the border pixel by pixel.
+  static int windowSum(const cv::Mat& src, const cv::Mat& sums, int x, int y, int radius) {
+    if (x - radius >= 0 && y - radius >= 0 && x + radius < src.cols && y + radius < src.rows) {
+      const int x0 = x - radius, y0 = y - radius, x1 = x + radius + 1, y1 = y + radius + 1;
+      return sums.ptr<int>(y1)[x1] - sums.ptr<int>(y0)[x1] - sums.ptr<int>(y1)[x0] +
+             sums.ptr<int>(y0)[x0];
+    }
+    const auto reflect = [](int i, int n) {
+      if (n == 1) return 0;
+      while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;
+      return i;
+    };
+    int sum = 0;
+    for (int dy = -radius; dy <= radius; ++dy) {
+      const std::uint8_t* row = src.ptr<std::uint8_t>(reflect(y + dy, src.rows));
+      for (int dx = -radius; dx <= radius; ++dx) sum += row[reflect(x + dx, src.cols)];
+    }
+    return sum;
+  }
+
+  void computeMaps(const drivers::ColorImage& image) {
+    const cv::Mat bgr(image.height, image.width, CV_8UC3,
+                      const_cast<std::uint8_t*>(image.bgr.data()));
+    const int w = image.width / 2, h = image.height / 2;
+    cv::resize(bgr, half, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    cv::split(half, channels);
+    const cv::Mat& b = channels[0];
+    const cv::Mat& g = channels[1];
+    const cv::Mat& r = channels[2];
+    cv::min(g, b, tmp);
+    cv::addWeighted(r, 2.0 / 3.0, tmp, 1.0 / 3.0, 0.0, v);
+    cv::max(g, b, tmp);
+    cv::subtract(r, tmp, c);
+    const cv::Mat k = cv::getStructuringElement(
+        cv::MORPH_RECT, cv::Size(p.background_window_px, p.background_window_px));
+    cv::morphologyEx(c, tc, cv::MORPH_TOPHAT, k);
+    cv::morphologyEx(v, tv, cv::MORPH_TOPHAT, k);
+    cv::morphologyEx(b, ta, cv::MORPH_TOPHAT, k);
+    for (int i = 1; i < 3; ++i) {
+      cv::morphologyEx(channels[static_cast<std::size_t>(i)], tmp, cv::MORPH_TOPHAT, k);
+      cv::max(ta, tmp, ta);
+    }
+    const cv::Mat k5 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5));
+    cv::dilate(tc, dc, k5);
+    cv::dilate(tv, dv, k5);
+    cv::dilate(ta, da, k5);
+    cv::subtract(v, tv, bg_v);
+    cv::subtract(c, tc, bg_c);
+    // Full-resolution maps (vectorised), then their 2x2 blocks.
+    cv::split(bgr, full);
+    const cv::Mat& fb = full[0];
+    const cv::Mat& fg = full[1];
+    const cv::Mat& fr = full[2];
+    cv::max(fg, fb, ftmp);
+    cv::subtract(fr, ftmp, fchroma);  // red excess, saturating at 0
+    cv::min(fg, fb, ftmp);
+    cv::subtract(fr, ftmp, fmask);  // R - min(G, B), saturating at 0
+    cv::compare(fmask, 6, fmask, cv::CMP_GE);
+    cv::compare(fr, 248, fclip, cv::CMP_GE);
+    cv::bitwise_and(fclip, fmask, fclip);  // red-clipped: R >= 248 and min(G, B) <= R - 6
+    cv::min(ftmp, fr, ftmp);
+    cv::compare(ftmp, 245, fsat, cv::CMP_GE);  // R, G, B >= 245
+    clip2.create(h, w, CV_8U);
+    sat2.create(h, w, CV_8U);
+    chroma2.create(h, w, CV_8U);
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* c0 = fclip.ptr<std::uint8_t>(2 * y);
+      const std::uint8_t* c1 = fclip.ptr<std::uint8_t>(2 * y + 1);
+      const std::uint8_t* s0 = fsat.ptr<std::uint8_t>(2 * y);
+      const std::uint8_t* s1 = fsat.ptr<std::uint8_t>(2 * y + 1);
+      const std::uint8_t* r0 = fchroma.ptr<std::uint8_t>(2 * y);
+      const std::uint8_t* r1 = fchroma.ptr<std::uint8_t>(2 * y + 1);
+      std::uint8_t* cl = clip2.ptr<std::uint8_t>(y);
+      std::uint8_t* sa = sat2.ptr<std::uint8_t>(y);
+      std::uint8_t* ch = chroma2.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x) {
+        const int i = 2 * x;
+        cl[x] = static_cast<std::uint8_t>((c0[i] | c0[i + 1] | c1[i] | c1[i + 1]) & 1);
+        sa[x] = static_cast<std::uint8_t>((s0[i] & 1) + (s0[i + 1] & 1) + (s1[i] & 1) +
+                                          (s1[i + 1] & 1));
+        ch[x] = std::max(std::max(r0[i], r0[i + 1]), std::max(r1[i], r1[i + 1]));
+      }
+    }
+    cv::integral(clip2, clip_sums, CV_32S);
+    cv::integral(sat2, sat_sums, CV_32S);
+    peaks.create(h, w, CV_8U);
+    peaks.setTo(0);
+    markPeaks(tc);
+    markPeaks(tv);
+    markPeaks(ta);
+  }
+
+  void scoreCandidates() {
+    candidates.clear();
+    for (int y = 0; y < peaks.rows; ++y) {
+      const std::uint8_t* mark = peaks.ptr<std::uint8_t>(y);
+      for (int x = 0; x < peaks.cols; ++x) {
+        if (mark[x]) candidates.push_back({x, y, 0.0f});
+      }
+    }
+    z.resize(static_cast<Eigen::Index>(candidates.size()), kProposalFeatures);
+    const auto u8 = [](const cv::Mat& m, int y, int x) {
+      return static_cast<int>(m.ptr<std::uint8_t>(y)[x]);
+    };
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const int x = candidates[i].x, y = candidates[i].y;
+      const std::array<int, kProposalFeatures> f = {
+          u8(tc, y, x),          u8(tv, y, x),          u8(ta, y, x),
+          u8(dc, y, x),          u8(dv, y, x),          u8(da, y, x),
+          u8(channels[2], y, x), u8(channels[1], y, x), u8(channels[0], y, x),
+          u8(bg_v, y, x),        u8(bg_c, y, x),        windowSum(clip2, clip_sums, x, y, 2),
+          windowSum(sat2, sat_sums, x, y, 2),       windowSum(sat2, sat_sums, x, y, 4),       u8(chroma2, y, x)};
+      float* row = z.row(static_cast<Eigen::Index>(i)).data();
+      for (int k = 0; k < kProposalFeatures; ++k) {
+        const int value = std::clamp(f[static_cast<std::size_t>(k)], 0, kMaxValue);
+        row[k] = table[static_cast<std::size_t>(k) * (kMaxValue + 1) +
+                       static_cast<std::size_t>(value)];
+      }
+    }
+    if (!candidates.empty()) scoreRows();
+  }
+};
+
+SpotProposer::SpotProposer(ProposalRankerModel model, const SpotProposalParams& params)
+    : impl_(std::make_unique<Impl>()) {
+  const auto bad = [](const std::string& what) {
+    throw std::invalid_argument("spot proposals: " + what);
+  };
+  if (params.background_window_px < 3 || params.background_window_px % 2 == 0) {
+    bad("background_window_px must be odd and >= 3, got " +
+        std::to_string(params.background_window_px));
+  }
+  if (params.min_peak < 1 || params.suppress_radius_px < 0) {
+    bad("min_peak must be >= 1 and suppress_radius_px >= 0");
+  }
+  if (model.mean.size() != kProposalFeatures || model.scale.size() != kProposalFeatures) {
+    bad("ranker model needs " + std::to_string(kProposalFeatures) + " means and scales, got " +
+        std::to_string(model.mean.size()) + " and " + std::to_string(model.scale.size()));
+  }
+  int inputs = kProposalFeatures;
+  for (const ProposalRankerModel::Layer& l : model.layers) {
+    if (l.inputs != inputs || l.outputs < 1 || l.outputs > Impl::kMaxWidth ||
+        l.weights.size() != static_cast<std::size_t>(l.inputs) * l.outputs ||
+        l.bias.size() != static_cast<std::size_t>(l.outputs)) {
+      bad("ranker model layer shapes are inconsistent (a layer of " + std::to_string(l.inputs) +
+          " -> " + std::to_string(l.outputs) + " after " + std::to_string(inputs) + " values)");
+    }
+    inputs = l.outputs;
+  }
+  if (model.layers.empty() || inputs != 1) bad("ranker model must end in one output");
+  for (const float s : model.scale) {
+    if (!(s > 0.0f)) bad("ranker model scales must be > 0");
+  }
+  impl_->model = std::move(model);
+  impl_->p = params;
+  impl_->prepareLayers();
+  impl_->table.resize(static_cast<std::size_t>(kProposalFeatures) * (Impl::kMaxValue + 1));
+  for (int i = 0; i < kProposalFeatures; ++i) {
+    for (int v = 0; v <= Impl::kMaxValue; ++v) {
+      impl_->table[static_cast<std::size_t>(i) * (Impl::kMaxValue + 1) +
+                   static_cast<std::size_t>(v)] =
+          (static_cast<float>(std::log1p(static_cast<double>(v))) -
+           impl_->model.mean[static_cast<std::size_t>(i)]) /
+          impl_->model.scale[static_cast<std::size_t>(i)];
+    }
+  }
+}
+
+SpotProposer::~SpotProposer() = default;
+
+int SpotProposer::lastCandidateCount() const { return impl_->last_count; }
+
+void SpotProposer::propose(const drivers::ColorImage& image, int count,
+                           std::vector<std::array<int, 2>>& out) {
+  out.clear();
+  impl_->last_count = 0;
+  if (count <= 0 || !image.wellFormed() || image.width < 2 || image.height < 2) return;
+  impl_->computeMaps(image);
+  impl_->scoreCandidates();
+  auto& cands = impl_->candidates;
+  impl_->last_count = static_cast<int>(cands.size());
+  // Best score first, ties in row-major order (candidates are in row-major order). Only the
+  // head is sorted; the rest only when suppression used the head up.
+  const auto better = [&](const Impl::Candidate& a, const Impl::Candidate& b) {
+    return a.score > b.score || (a.score == b.score && (a.y < b.y || (a.y == b.y && a.x < b.x)));
+  };
+  const int r = impl_->p.suppress_radius_px;
+  auto& taken = impl_->taken;
+  taken.clear();
+  std::size_t sorted = std::min(cands.size(), static_cast<std::size_t>(8 * count + 64));
+  std::partial_sort(cands.begin(), cands.begin() + static_cast<std::ptrdiff_t>(sorted),
+                    cands.end(), better);
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    if (i == sorted) {
+      std::sort(cands.begin() + static_cast<std::ptrdiff_t>(sorted), cands.end(), better);
+      sorted = cands.size();
+    }
+    const Impl::Candidate& cand = cands[i];
+    const bool near = std::any_of(taken.begin(), taken.end(), [&](const std::array<int, 2>& t) {
+      return std::abs(cand.x - t[0]) <= r && std::abs(cand.y - t[1]) <= r;
+    });
+    if (near) continue;
+    taken.push_back({cand.x, cand.y});
+    if (static_cast<int>(taken.size()) >= count) break;
+  }
+  for (const auto& t : taken) out.push_back({2 * t[0] + 1, 2 * t[1] + 1});
+}
+
+}  // namespace laserbt::perception

@@ -1,0 +1,64 @@
+#pragma once
+// Ranked spot proposals for the learned detector (perception/models/README.md): every local
+// maximum of three half-resolution top-hat maps is a candidate, a small MLP scores it from 15
+// cheap measurements around it, and the best-scored candidates, kept apart, are where the crop
+// network looks. The Python mirror is tools/spot_proposals.py; the model is fitted by
+// tools/train_proposal_ranker.py. OpenCV stays inside the .cpp.
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "drivers/types.h"
+
+namespace laserbt::perception {
+
+/// The candidate-scoring MLP: z = (log1p(feature) - mean) / scale, dense layers with ReLU
+/// between them, one output (a logit; only its order matters).
+struct ProposalRankerModel {
+  struct Layer {
+    int inputs = 0;
+    int outputs = 0;
+    std::vector<float> weights;  ///< row-major, outputs x inputs
+    std::vector<float> bias;     ///< outputs
+  };
+  std::vector<float> mean;   ///< per feature
+  std::vector<float> scale;  ///< per feature, > 0
+  std::vector<Layer> layers;
+};
+
+/// The shipped ranker (perception/proposal_ranker_model.cpp, generated).
+ProposalRankerModel defaultProposalRankerModel();
+
+/// Number of features per candidate (tools/spot_proposals.py, FEATURE_NAMES).
+inline constexpr int kProposalFeatures = 15;
+
+struct SpotProposalParams {
+  int background_window_px = 5;  ///< top-hat (opening) square side at half resolution [px], odd
+  int min_peak = 6;              ///< a candidate's own top-hat value at least this [0..255]
+  int suppress_radius_px = 3;    ///< half-res Chebyshev distance between proposals [px]
+};
+
+/// Scores candidates and returns the best ones. One instance per thread (it keeps buffers).
+class SpotProposer {
+ public:
+  /// Throws std::invalid_argument for inconsistent model shapes or invalid parameters.
+  SpotProposer(ProposalRankerModel model, const SpotProposalParams& params);
+  ~SpotProposer();
+  SpotProposer(const SpotProposer&) = delete;
+  SpotProposer& operator=(const SpotProposer&) = delete;
+
+  /// Up to `count` full-resolution crop centres (2x + 1, 2y + 1 of a half-resolution pixel),
+  /// best score first (ties in row-major order), each more than suppress_radius_px half-res
+  /// pixels (Chebyshev) from those before. `image` must be well formed and at least 2x2.
+  void propose(const drivers::ColorImage& image, int count, std::vector<std::array<int, 2>>& out);
+
+  /// Candidates of the last propose() call (before ranking and suppression).
+  int lastCandidateCount() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace laserbt::perception

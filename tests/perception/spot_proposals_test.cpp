@@ -1,0 +1,134 @@
+#include "perception/spot_proposals.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "drivers/sim/camera_renderer.h"
+#include "drivers/sim/dataset.h"
+#include "synthetic_images.h"
+
+namespace laserbt::perception {
+namespace {
+
+using namespace laserbt::perception::testing;
+
+std::string errorOf(ProposalRankerModel m, SpotProposalParams p = {}) {
+  try {
+    SpotProposer proposer(std::move(m), p);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SpotProposer, RejectsInconsistentModelsAndParameters) {
+  EXPECT_EQ(errorOf(defaultProposalRankerModel()), "");
+  ProposalRankerModel m = defaultProposalRankerModel();
+  m.mean.pop_back();
+  EXPECT_EQ(errorOf(m), "spot proposals: ranker model needs 15 means and scales, got 14 and 15");
+  m = defaultProposalRankerModel();
+  m.layers[0].weights.pop_back();
+  EXPECT_EQ(errorOf(m).rfind("spot proposals: ranker model layer shapes are inconsistent", 0), 0u);
+  m = defaultProposalRankerModel();
+  m.layers.pop_back();
+  EXPECT_EQ(errorOf(m), "spot proposals: ranker model must end in one output");
+  m = defaultProposalRankerModel();
+  m.scale[3] = 0.0f;
+  EXPECT_EQ(errorOf(m), "spot proposals: ranker model scales must be > 0");
+  EXPECT_EQ(errorOf(defaultProposalRankerModel(), {.background_window_px = 4}),
+            "spot proposals: background_window_px must be odd and >= 3, got 4");
+}
+
+TEST(SpotProposer, FlatOrInvalidImageGivesNothing) {
+  SpotProposer proposer(defaultProposalRankerModel(), {});
+  std::vector<std::array<int, 2>> out{{1, 1}};
+  proposer.propose(uniformImage(640, 480, 90, 100, 110), 8, out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(proposer.lastCandidateCount(), 0);
+  drivers::ColorImage bad = uniformImage(8, 8, 0, 0, 0);
+  bad.bgr.pop_back();
+  out = {{1, 1}};
+  proposer.propose(bad, 8, out);
+  EXPECT_TRUE(out.empty());
+}
+
+// A laser spot among distractors a top-hat also responds to: white squares (large bright
+// areas), red printed dots, small grey-white glints, all on a noisy table.
+TEST(SpotProposer, LaserSpotAmongDistractorsIsTheFirstProposal) {
+  auto img = uniformImage(640, 480, 70, 85, 100);
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> px(30, 610), py(30, 450);
+  for (int i = 0; i < 12; ++i) {
+    const int x = px(rng), y = py(rng);
+    fillRect(img, x - 10, y - 10, x + 10, y + 10, 235, 235, 235);
+  }
+  for (int i = 0; i < 12; ++i) addGaussian(img, px(rng), py(rng), 3.0, 20, 20, 110);
+  for (int i = 0; i < 12; ++i) addGaussian(img, px(rng), py(rng), 1.0, 60, 60, 60);
+  addNoise(img, 4, 5);
+  const double sx = 401.0, sy = 233.0;
+  drawLaserSpot(img, sx, sy);
+  SpotProposer proposer(defaultProposalRankerModel(), {});
+  std::vector<std::array<int, 2>> out;
+  proposer.propose(img, 8, out);
+  ASSERT_EQ(out.size(), 8u);
+  EXPECT_GT(proposer.lastCandidateCount(), 8);
+  EXPECT_LE(std::hypot(out[0][0] - sx, out[0][1] - sy), 3.0)
+      << out[0][0] << ", " << out[0][1];
+}
+
+TEST(SpotProposer, ProposalsAreCountedSeparatedAndOnHalfResolutionCentres) {
+  auto img = uniformImage(320, 240, 120, 120, 120);
+  addNoise(img, 40, 3);  // peaks everywhere
+  for (const int radius : {0, 3, 5}) {
+    SpotProposer proposer(defaultProposalRankerModel(), {.suppress_radius_px = radius});
+    std::vector<std::array<int, 2>> out;
+    proposer.propose(img, 20, out);
+    ASSERT_EQ(out.size(), 20u);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      EXPECT_EQ(out[i][0] % 2, 1);
+      EXPECT_EQ(out[i][1] % 2, 1);
+      EXPECT_LT(out[i][0], 320);
+      EXPECT_LT(out[i][1], 240);
+      for (std::size_t j = 0; j < i; ++j) {
+        const int d = std::max(std::abs(out[i][0] - out[j][0]), std::abs(out[i][1] - out[j][1]));
+        EXPECT_GT(d, 2 * radius) << i << " vs " << j;
+      }
+    }
+    std::vector<std::array<int, 2>> again;
+    proposer.propose(img, 20, again);
+    EXPECT_EQ(again, out);
+  }
+}
+
+// Frames of the simulated camera (seed 24680, not a training seed): nearly every visible spot
+// has a proposal within 6 px (the crop network's reach) among the best 8.
+TEST(SpotProposer, RenderedSpotsAreAmongTheBestEightProposals) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(24680);
+  SpotProposer proposer(defaultProposalRankerModel(), {});
+  std::vector<std::array<int, 2>> out;
+  int visible = 0, covered = 0;
+  for (int i = 0; i < 12; ++i) {
+    const DatasetKind kind = i < 6 ? DatasetKind::kEasy : DatasetKind::kHard;
+    const RenderedFrame f = renderConditions(sampleConditions(kind, 0.0, rng), renderer, rng);
+    if (!f.spot.visible) continue;
+    ++visible;
+    proposer.propose(f.frame.color, 8, out);
+    for (const auto& c : out) {
+      if (std::hypot(c[0] - f.spot.x, c[1] - f.spot.y) <= 6.0) {
+        ++covered;
+        break;
+      }
+    }
+  }
+  ASSERT_GE(visible, 10);
+  EXPECT_GE(covered, visible - 1);
+}
+
+}  // namespace
+}  // namespace laserbt::perception
