@@ -448,7 +448,7 @@ LearnedDetectorParams combinedDetectorParams(const std::string& model_path) {
   LearnedDetectorParams p;
   p.model_path = model_path;
   p.add_classical_candidates = true;
-  p.proposals = 8;
+  p.proposals = 6;
   return p;
 }
 

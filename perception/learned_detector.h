@@ -22,7 +22,7 @@ namespace laserbt::perception {
 std::string defaultLearnedModelPath();
 
 /// Parameters of the "learned" / "combined" detectors. The proposal fields must match the
-/// training tool (tools/train_learned_detector.py, class ProposalParams) for the shipped model.
+/// training tools (tools/spot_proposals.py, class ProposalParams) for the shipped models.
 struct LearnedDetectorParams {
   std::string model_path = defaultLearnedModelPath();  ///< ONNX file, crop-network layout
   /// Crop side [px]; the network's input is [N, 3, crop, crop] BGR in 0..1, crop centred at an

@@ -33,7 +33,7 @@ struct SpotProposer::Impl {
   static constexpr int kMaxValue = 9 * 9 * 4;
   std::vector<float> table;  // kProposalFeatures x (kMaxValue + 1)
   cv::Mat half, v, c, tmp, tc, tv, ta, dc, dv, da, bg_v, bg_c, clip2, sat2, chroma2, clip_sums,
-      sat_sums, peaks, dilated, is_max, tall, ftmp, fchroma, fmask, fclip, fsat;
+      sat_sums, peaks, dilated, is_max, tall, pair_clip, pair_sat, pair_chroma, ftmp, fchroma, fmask, fclip, fsat;
   std::vector<cv::Mat> channels, full;
   struct Candidate {
     int x = 0, y = 0;
@@ -43,7 +43,7 @@ struct SpotProposer::Impl {
   std::vector<std::array<int, 2>> taken;
   int last_count = 0;
 
-  static constexpr int kMaxWidth = 64;  // widest layer the constructor accepts
+  static constexpr int kMaxWidth = 256;  // widest layer accepted (a ranker is small)
   using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   std::vector<RowMatrix> weights_t;  // per layer, inputs x outputs
   std::vector<Eigen::RowVectorXf> biases;
@@ -174,25 +174,29 @@ struct SpotProposer::Impl {
     cv::bitwise_and(fclip, fmask, fclip);  // red-clipped: R >= 248 and min(G, B) <= R - 6
     cv::min(ftmp, fr, ftmp);
     cv::compare(ftmp, 245, fsat, cv::CMP_GE);  // R, G, B >= 245
+    // 2x2 blocks: first the row pairs (even and odd rows as views), then the column pairs.
+    const auto rows_of = [&](const cv::Mat& m, int first) {
+      return cv::Mat(h, image.width, CV_8U, const_cast<std::uint8_t*>(m.ptr<std::uint8_t>(first)),
+                     2 * m.step);
+    };
+    cv::bitwise_or(rows_of(fclip, 0), rows_of(fclip, 1), pair_clip);
+    cv::max(rows_of(fchroma, 0), rows_of(fchroma, 1), pair_chroma);
+    cv::bitwise_and(fsat, 1, fsat);  // 0 / 1
+    cv::add(rows_of(fsat, 0), rows_of(fsat, 1), pair_sat);
     clip2.create(h, w, CV_8U);
     sat2.create(h, w, CV_8U);
     chroma2.create(h, w, CV_8U);
     for (int y = 0; y < h; ++y) {
-      const std::uint8_t* c0 = fclip.ptr<std::uint8_t>(2 * y);
-      const std::uint8_t* c1 = fclip.ptr<std::uint8_t>(2 * y + 1);
-      const std::uint8_t* s0 = fsat.ptr<std::uint8_t>(2 * y);
-      const std::uint8_t* s1 = fsat.ptr<std::uint8_t>(2 * y + 1);
-      const std::uint8_t* r0 = fchroma.ptr<std::uint8_t>(2 * y);
-      const std::uint8_t* r1 = fchroma.ptr<std::uint8_t>(2 * y + 1);
+      const std::uint8_t* pc = pair_clip.ptr<std::uint8_t>(y);
+      const std::uint8_t* ps = pair_sat.ptr<std::uint8_t>(y);
+      const std::uint8_t* pr = pair_chroma.ptr<std::uint8_t>(y);
       std::uint8_t* cl = clip2.ptr<std::uint8_t>(y);
       std::uint8_t* sa = sat2.ptr<std::uint8_t>(y);
       std::uint8_t* ch = chroma2.ptr<std::uint8_t>(y);
       for (int x = 0; x < w; ++x) {
-        const int i = 2 * x;
-        cl[x] = static_cast<std::uint8_t>((c0[i] | c0[i + 1] | c1[i] | c1[i + 1]) & 1);
-        sa[x] = static_cast<std::uint8_t>((s0[i] & 1) + (s0[i + 1] & 1) + (s1[i] & 1) +
-                                          (s1[i + 1] & 1));
-        ch[x] = std::max(std::max(r0[i], r0[i + 1]), std::max(r1[i], r1[i + 1]));
+        cl[x] = static_cast<std::uint8_t>((pc[2 * x] | pc[2 * x + 1]) & 1);
+        sa[x] = static_cast<std::uint8_t>(ps[2 * x] + ps[2 * x + 1]);
+        ch[x] = std::max(pr[2 * x], pr[2 * x + 1]);
       }
     }
     cv::integral(clip2, clip_sums, CV_32S);

@@ -271,6 +271,10 @@ TEST(LearnedDetector, InvalidParametersThrowWithTheValue) {
             "learned detector: crop_px must be even and >= 4, got 23");
   EXPECT_EQ(errorOf([] { makeLearnedDetector({.background_window_px = 4}); }),
             "learned detector: background_window_px must be odd and >= 3, got 4");
+  EXPECT_EQ(errorOf([] { makeLearnedDetector({.proposals = -1}); }),
+            "learned detector: proposals must be >= 0 and max_candidates >= 1, got -1 and 8");
+  EXPECT_EQ(errorOf([] { makeLearnedDetector({.min_peak = 0}); }),
+            "spot proposals: min_peak must be >= 1 and suppress_radius_px >= 0");
 }
 
 TEST(LearnedDetector, NamesAndInvalidImage) {
