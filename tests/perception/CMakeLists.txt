@@ -25,6 +25,8 @@ if(TARGET laserbt::sim)
   laserbt_perception_test(classical_detector_test laserbt::sim ${OpenCV_LIBS})
   laserbt_perception_test(spot_pipeline_test laserbt::sim ${OpenCV_LIBS})
   laserbt_perception_test(spot_proposals_test laserbt::sim)
+  target_compile_definitions(perception_spot_proposals_test PRIVATE
+    LASERBT_PERCEPTION_MODELS_DIR="${PROJECT_SOURCE_DIR}/perception/models")
   # The checked-in ONNX models (perception/models/) are the test's data.
   laserbt_perception_test(learned_detector_test laserbt::sim GTest::gmock)
   target_compile_definitions(perception_learned_detector_test PRIVATE

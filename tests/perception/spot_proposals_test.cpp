@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -41,6 +44,42 @@ TEST(SpotProposer, RejectsInconsistentModelsAndParameters) {
   EXPECT_EQ(errorOf(m), "spot proposals: ranker model scales must be > 0");
   EXPECT_EQ(errorOf(defaultProposalRankerModel(), {.background_window_px = 4}),
             "spot proposals: background_window_px must be odd and >= 3, got 4");
+}
+
+// tools/train_proposal_ranker.py writes the model twice, as JSON for the Python tools and as
+// C++ source; both must hold the same numbers (mean, scale, then each layer's weights and bias,
+// in the order the JSON lists them).
+TEST(SpotProposer, CompiledRankerEqualsTheCheckedInJson) {
+  const std::string path = std::string(LASERBT_PERCEPTION_MODELS_DIR) + "/proposal_ranker.json";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string json = text.str();
+  const std::size_t begin = json.find("\"mean\"");
+  const std::size_t end = json.find("\"min_peak\"");
+  ASSERT_NE(begin, std::string::npos);
+  ASSERT_NE(end, std::string::npos);
+  std::vector<double> numbers;
+  for (std::size_t i = begin; i < end; ++i) {
+    const char c = json[i];
+    if ((c >= '0' && c <= '9') || c == '-') {
+      char* stop = nullptr;
+      numbers.push_back(std::strtod(json.c_str() + i, &stop));
+      i = static_cast<std::size_t>(stop - json.c_str()) - 1;
+    }
+  }
+  const ProposalRankerModel m = defaultProposalRankerModel();
+  std::vector<float> compiled(m.mean.begin(), m.mean.end());
+  compiled.insert(compiled.end(), m.scale.begin(), m.scale.end());
+  for (const auto& l : m.layers) {
+    compiled.insert(compiled.end(), l.weights.begin(), l.weights.end());
+    compiled.insert(compiled.end(), l.bias.begin(), l.bias.end());
+  }
+  ASSERT_EQ(numbers.size(), compiled.size());
+  for (std::size_t i = 0; i < compiled.size(); ++i) {
+    ASSERT_EQ(static_cast<float>(numbers[i]), compiled[i]) << "value " << i;
+  }
 }
 
 TEST(SpotProposer, FlatOrInvalidImageGivesNothing) {
