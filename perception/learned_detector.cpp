@@ -448,7 +448,10 @@ LearnedDetectorParams combinedDetectorParams(const std::string& model_path) {
   LearnedDetectorParams p;
   p.model_path = model_path;
   p.add_classical_candidates = true;
-  p.proposals = 6;
+  p.proposals = 8;
+  // The ranked proposals already cover what the classical stage's later seeds found: its 12
+  // strongest seeds (of 48 when it runs alone) lose nothing on validation and save 0.3 ms.
+  p.classical.max_seeds = 12;
   return p;
 }
 

@@ -45,10 +45,10 @@ struct LearnedDetectorParams {
   ClassicalDetectorParams classical{};  ///< used when combined
 };
 
-/// The "combined" detector's parameters: the classical candidates plus the 6 best ranked
-/// proposals (16 for "learned"), since the classical candidates already cover most spots.
-/// Chosen on the validation sets only (hard seeds 5002 and 5004: pooled recall 0.918,
-/// false positives in 3 of 242 frames; perception/models/README.md).
+/// The "combined" detector's parameters: the candidates of the classical detector limited to
+/// its 12 strongest seeds, plus the 8 best ranked proposals (16 for "learned"). Chosen on the
+/// validation sets only (hard seeds 5002 and 5004: pooled recall 0.921, false positives in 2
+/// of 242 frames; perception/models/README.md).
 LearnedDetectorParams combinedDetectorParams(
     const std::string& model_path = defaultLearnedModelPath());
 
