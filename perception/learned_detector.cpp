@@ -64,23 +64,14 @@ cv::dnn::Net loadOnnx(const std::string& what, const std::string& path) {
   return net;
 }
 
-// Proposal parameters of the learned detector's; throws for an even or too small window
-// with the detector's own message (the proposer checks the rest).
-SpotProposalParams proposalParams(const LearnedDetectorParams& p) {
-  if (p.background_window_px < 3 || p.background_window_px % 2 == 0) {
-    throw std::invalid_argument("learned detector: background_window_px must be odd and >= 3, got " +
-                                std::to_string(p.background_window_px));
-  }
-  return {p.background_window_px, p.min_peak, p.suppress_radius_px};
-}
-
 // ---------------------------------------------------------------------------------------------
 // "learned" / "combined": ranked proposals (perception/spot_proposals.h) + crop network.
 class LearnedDetector final : public SpotDetector {
  public:
   explicit LearnedDetector(const LearnedDetectorParams& params)
-      : p_(params), proposer_(defaultProposalRankerModel(), proposalParams(params)) {
-    validate();
+      : p_(validated(params)),
+        proposer_(defaultProposalRankerModel(),
+                  {p_.background_window_px, p_.min_peak, p_.suppress_radius_px}) {
     net_ = loadOnnx("learned detector", p_.model_path);
     checkLayout();
     if (p_.add_classical_candidates) classical_ = makeClassicalDetector(p_.classical);
@@ -105,7 +96,7 @@ class LearnedDetector final : public SpotDetector {
                   static_cast<int>(std::lround(c.pixel.y())), c.confidence);
       }
     }
-    if (image.width >= 2 && image.height >= 2) proposeSpots(image);
+    proposeSpots(image);  // none for an image smaller than 2x2
     if (centres_.empty()) return DetectStatus::kOk;
     runNetwork(image);
     refine(candidates);
@@ -113,17 +104,24 @@ class LearnedDetector final : public SpotDetector {
   }
 
  private:
-  void validate() const {
+  // The parameters, checked before any member is built from them (the proposer checks its
+  // own again: it is usable alone).
+  static const LearnedDetectorParams& validated(const LearnedDetectorParams& p) {
     const auto bad = [](const std::string& what) {
       throw std::invalid_argument("learned detector: " + what);
     };
-    if (p_.crop_px < 4 || p_.crop_px % 2 != 0) {
-      bad("crop_px must be even and >= 4, got " + std::to_string(p_.crop_px));
+    if (p.crop_px < 4 || p.crop_px % 2 != 0) {
+      bad("crop_px must be even and >= 4, got " + std::to_string(p.crop_px));
     }
-    if (p_.proposals < 0 || p_.max_candidates < 1) {
-      bad("proposals must be >= 0 and max_candidates >= 1, got " + std::to_string(p_.proposals) +
-          " and " + std::to_string(p_.max_candidates));
+    if (p.background_window_px < 3 || p.background_window_px % 2 == 0) {
+      bad("background_window_px must be odd and >= 3, got " +
+          std::to_string(p.background_window_px));
     }
+    if (p.proposals < 0 || p.max_candidates < 1) {
+      bad("proposals must be >= 0 and max_candidates >= 1, got " + std::to_string(p.proposals) +
+          " and " + std::to_string(p.max_candidates));
+    }
+    return p;
   }
 
   // A forward pass on two blank crops must give [2, 3]: (logit, dx, dy) per crop.

@@ -33,14 +33,14 @@ struct SpotProposer::Impl {
   static constexpr int kMaxValue = 9 * 9 * 4;
   std::vector<float> table;  // kProposalFeatures x (kMaxValue + 1)
   cv::Mat half, v, c, tmp, tc, tv, ta, dc, dv, da, bg_v, bg_c, clip2, sat2, chroma2, clip_sums,
-      sat_sums, peaks, dilated, is_max, tall, pair_clip, pair_sat, pair_chroma, ftmp, fchroma, fmask, fclip, fsat;
+      sat_sums, peaks, dilated, is_max, tall, pair_clip, pair_sat, pair_chroma, ftmp, fchroma,
+      fmask, fclip, fsat;
   std::vector<cv::Mat> channels, full;
   struct Candidate {
     int x = 0, y = 0;
     float score = 0.0f;
   };
   std::vector<Candidate> candidates;
-  std::vector<std::array<int, 2>> taken;
   int last_count = 0;
 
   static constexpr int kMaxWidth = 256;  // widest layer accepted (a ranker is small)
@@ -86,9 +86,8 @@ struct SpotProposer::Impl {
       const std::uint8_t* row = s.ptr<std::uint8_t>(y);
       const std::uint8_t* up = y > 0 ? s.ptr<std::uint8_t>(y - 1) : nullptr;
       std::uint8_t* mark = peaks.ptr<std::uint8_t>(y);
-      int x = 0;
-      for (; x < cols; ++x) {
-        // Skip 8 candidates-free pixels at a time (most of the map).
+      for (int x = 0; x < cols; ++x) {
+        // Skip 8 candidate-free pixels at a time (most of the map).
         if (x + 8 <= cols) {
           std::uint64_t word;
           std::memcpy(&word, maybe + x, 8);
@@ -119,15 +118,13 @@ struct SpotProposer::Impl {
       return sums.ptr<int>(y1)[x1] - sums.ptr<int>(y0)[x1] - sums.ptr<int>(y1)[x0] +
              sums.ptr<int>(y0)[x0];
     }
-    const auto reflect = [](int i, int n) {
-      if (n == 1) return 0;
-      while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;
-      return i;
-    };
     int sum = 0;
     for (int dy = -radius; dy <= radius; ++dy) {
-      const std::uint8_t* row = src.ptr<std::uint8_t>(reflect(y + dy, src.rows));
-      for (int dx = -radius; dx <= radius; ++dx) sum += row[reflect(x + dx, src.cols)];
+      const std::uint8_t* row =
+          src.ptr<std::uint8_t>(cv::borderInterpolate(y + dy, src.rows, cv::BORDER_REFLECT_101));
+      for (int dx = -radius; dx <= radius; ++dx) {
+        sum += row[cv::borderInterpolate(x + dx, src.cols, cv::BORDER_REFLECT_101)];
+      }
     }
     return sum;
   }
@@ -222,17 +219,26 @@ struct SpotProposer::Impl {
     };
     for (std::size_t i = 0; i < candidates.size(); ++i) {
       const int x = candidates[i].x, y = candidates[i].y;
-      const std::array<int, kProposalFeatures> f = {
-          u8(tc, y, x),          u8(tv, y, x),          u8(ta, y, x),
-          u8(dc, y, x),          u8(dv, y, x),          u8(da, y, x),
-          u8(channels[2], y, x), u8(channels[1], y, x), u8(channels[0], y, x),
-          u8(bg_v, y, x),        u8(bg_c, y, x),        windowSum(clip2, clip_sums, x, y, 2),
-          windowSum(sat2, sat_sums, x, y, 2),       windowSum(sat2, sat_sums, x, y, 4),       u8(chroma2, y, x)};
+      const std::array<int, kProposalFeatures> f = {u8(tc, y, x),
+                                                    u8(tv, y, x),
+                                                    u8(ta, y, x),
+                                                    u8(dc, y, x),
+                                                    u8(dv, y, x),
+                                                    u8(da, y, x),
+                                                    u8(channels[2], y, x),
+                                                    u8(channels[1], y, x),
+                                                    u8(channels[0], y, x),
+                                                    u8(bg_v, y, x),
+                                                    u8(bg_c, y, x),
+                                                    windowSum(clip2, clip_sums, x, y, 2),
+                                                    windowSum(sat2, sat_sums, x, y, 2),
+                                                    windowSum(sat2, sat_sums, x, y, 4),
+                                                    u8(chroma2, y, x)};
       float* row = z.row(static_cast<Eigen::Index>(i)).data();
       for (int k = 0; k < kProposalFeatures; ++k) {
         const int value = std::clamp(f[static_cast<std::size_t>(k)], 0, kMaxValue);
-        row[k] = table[static_cast<std::size_t>(k) * (kMaxValue + 1) +
-                       static_cast<std::size_t>(value)];
+        row[k] =
+            table[static_cast<std::size_t>(k) * (kMaxValue + 1) + static_cast<std::size_t>(value)];
       }
     }
     if (!candidates.empty()) scoreRows();
@@ -302,26 +308,25 @@ void SpotProposer::propose(const drivers::ColorImage& image, int count,
   const auto better = [&](const Impl::Candidate& a, const Impl::Candidate& b) {
     return a.score > b.score || (a.score == b.score && (a.y < b.y || (a.y == b.y && a.x < b.x)));
   };
-  const int r = impl_->p.suppress_radius_px;
-  auto& taken = impl_->taken;
-  taken.clear();
+  // r half-resolution pixels between proposals are 2 r between their centres 2x + 1.
+  const int r = 2 * impl_->p.suppress_radius_px;
   std::size_t sorted = std::min(cands.size(), static_cast<std::size_t>(8 * count + 64));
-  std::partial_sort(cands.begin(), cands.begin() + static_cast<std::ptrdiff_t>(sorted),
-                    cands.end(), better);
+  std::partial_sort(cands.begin(), cands.begin() + static_cast<std::ptrdiff_t>(sorted), cands.end(),
+                    better);
   for (std::size_t i = 0; i < cands.size(); ++i) {
     if (i == sorted) {
       std::sort(cands.begin() + static_cast<std::ptrdiff_t>(sorted), cands.end(), better);
       sorted = cands.size();
     }
     const Impl::Candidate& cand = cands[i];
-    const bool near = std::any_of(taken.begin(), taken.end(), [&](const std::array<int, 2>& t) {
-      return std::abs(cand.x - t[0]) <= r && std::abs(cand.y - t[1]) <= r;
+    const int cx = 2 * cand.x + 1, cy = 2 * cand.y + 1;
+    const bool near = std::any_of(out.begin(), out.end(), [&](const std::array<int, 2>& t) {
+      return std::abs(cx - t[0]) <= r && std::abs(cy - t[1]) <= r;
     });
     if (near) continue;
-    taken.push_back({cand.x, cand.y});
-    if (static_cast<int>(taken.size()) >= count) break;
+    out.push_back({cx, cy});
+    if (static_cast<int>(out.size()) >= count) break;
   }
-  for (const auto& t : taken) out.push_back({2 * t[0] + 1, 2 * t[1] + 1});
 }
 
 }  // namespace laserbt::perception

@@ -115,8 +115,7 @@ TEST(SpotProposer, LaserSpotAmongDistractorsIsTheFirstProposal) {
   proposer.propose(img, 8, out);
   ASSERT_EQ(out.size(), 8u);
   EXPECT_GT(proposer.lastCandidateCount(), 8);
-  EXPECT_LE(std::hypot(out[0][0] - sx, out[0][1] - sy), 3.0)
-      << out[0][0] << ", " << out[0][1];
+  EXPECT_LE(std::hypot(out[0][0] - sx, out[0][1] - sy), 3.0) << out[0][0] << ", " << out[0][1];
 }
 
 TEST(SpotProposer, ProposalsAreCountedSeparatedAndOnHalfResolutionCentres) {
