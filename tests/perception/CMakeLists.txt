@@ -24,7 +24,8 @@ if(TARGET laserbt::sim)
   laserbt_perception_test(aruco_calibration_test laserbt::sim ${OpenCV_LIBS})
   laserbt_perception_test(classical_detector_test laserbt::sim ${OpenCV_LIBS})
   laserbt_perception_test(spot_pipeline_test laserbt::sim ${OpenCV_LIBS})
-  laserbt_perception_test(spot_proposals_test laserbt::sim)
+  find_package(nlohmann_json REQUIRED)
+  laserbt_perception_test(spot_proposals_test laserbt::sim nlohmann_json::nlohmann_json)
   target_compile_definitions(perception_spot_proposals_test PRIVATE
     LASERBT_PERCEPTION_MODELS_DIR="${PROJECT_SOURCE_DIR}/perception/models")
   # The checked-in ONNX models (perception/models/) are the test's data.

@@ -6,6 +6,7 @@
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
 #include "drivers/sim/reference_scene.h"
+#include "error_message.h"
 #include "perception/detector_features.h"
 #include "perception/spot_detector.h"
 #include "synthetic_images.h"
@@ -87,41 +88,23 @@ TEST(ClassicalDetector, SpotAtTheImageBorderIsFound) {
 }
 
 TEST(ClassicalDetector, RejectsBadParameters) {
-  ClassicalDetectorParams p;
-  p.background_window_px = 4;
-  try {
-    makeClassicalDetector(p);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "ClassicalDetector: background_window_px must be odd and >= 3, got 4");
-  }
-  ClassicalDetectorParams q;
-  q.max_seeds = 0;
-  try {
-    makeClassicalDetector(q);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "ClassicalDetector: max_seeds must be >= 1, got 0");
-  }
-  ClassicalDetectorParams r;
-  r.max_radius_px = 2000.0;
-  try {
-    makeClassicalDetector(r);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(),
-                 "ClassicalDetector: need 0 < min_radius_px < max_radius_px <= 1000, got "
-                 "0.800000 and 2000.000000");
-  }
-  ClassicalDetectorParams t;
-  t.model = {ScoreTree{}};
-  t.model[0].above_feature = 23;
-  try {
-    makeClassicalDetector(t);
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "ClassicalDetector: model tree uses feature 23, features are 0..22");
-  }
+  const auto errorWith = [](const auto& change) {
+    ClassicalDetectorParams p;
+    change(p);
+    return errorOf([&] { makeClassicalDetector(p); });
+  };
+  EXPECT_EQ(errorWith([](auto& p) { p.background_window_px = 4; }),
+            "ClassicalDetector: background_window_px must be odd and >= 3, got 4");
+  EXPECT_EQ(errorWith([](auto& p) { p.max_seeds = 0; }),
+            "ClassicalDetector: max_seeds must be >= 1, got 0");
+  EXPECT_EQ(errorWith([](auto& p) { p.max_radius_px = 2000.0; }),
+            "ClassicalDetector: need 0 < min_radius_px < max_radius_px <= 1000, got "
+            "0.800000 and 2000.000000");
+  EXPECT_EQ(errorWith([](auto& p) {
+              p.model = {ScoreTree{}};
+              p.model[0].above_feature = 23;
+            }),
+            "ClassicalDetector: model tree uses feature 23, features are 0..22");
 }
 
 // The confidence is sigmoid(bias + the leaf each depth-2 tree reaches): a one-tree model that

@@ -11,6 +11,7 @@
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
+#include "error_message.h"
 #include "synthetic_images.h"
 
 namespace laserbt::perception {
@@ -22,17 +23,6 @@ using namespace laserbt::perception::testing;
 
 const std::string kModels = LASERBT_PERCEPTION_MODELS_DIR;
 const std::string kTinyYolo = kModels + "/tiny_yolov5_layout.onnx";
-
-// Message of the std::invalid_argument thrown by `make`, or "" when nothing was thrown.
-template <typename F>
-std::string errorOf(F&& make) {
-  try {
-    make();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // Pure red disc of radius r [px] centred at (cx, cy) (pixel centres at integers).
 void drawRedDisc(drivers::ColorImage& img, double cx, double cy, double r) {

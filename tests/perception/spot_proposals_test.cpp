@@ -1,17 +1,16 @@
 #include "perception/spot_proposals.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <random>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
+#include "error_message.h"
 #include "synthetic_images.h"
 
 namespace laserbt::perception {
@@ -19,13 +18,8 @@ namespace {
 
 using namespace laserbt::perception::testing;
 
-std::string errorOf(ProposalRankerModel m, SpotProposalParams p = {}) {
-  try {
-    SpotProposer proposer(std::move(m), p);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
+std::string errorOf(const ProposalRankerModel& m, const SpotProposalParams& p = {}) {
+  return testing::errorOf([&] { SpotProposer proposer(m, p); });
 }
 
 TEST(SpotProposer, RejectsInconsistentModelsAndParameters) {
@@ -47,27 +41,22 @@ TEST(SpotProposer, RejectsInconsistentModelsAndParameters) {
 }
 
 // tools/train_proposal_ranker.py writes the model twice, as JSON for the Python tools and as
-// C++ source; both must hold the same numbers (mean, scale, then each layer's weights and bias,
-// in the order the JSON lists them).
+// C++ source; both must hold the same numbers (mean, scale, then each layer's weights row by
+// row and its bias).
 TEST(SpotProposer, CompiledRankerEqualsTheCheckedInJson) {
   const std::string path = std::string(LASERBT_PERCEPTION_MODELS_DIR) + "/proposal_ranker.json";
   std::ifstream in(path);
   ASSERT_TRUE(in) << path;
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string json = text.str();
-  const std::size_t begin = json.find("\"mean\"");
-  const std::size_t end = json.find("\"min_peak\"");
-  ASSERT_NE(begin, std::string::npos);
-  ASSERT_NE(end, std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(in);
   std::vector<double> numbers;
-  for (std::size_t i = begin; i < end; ++i) {
-    const char c = json[i];
-    if ((c >= '0' && c <= '9') || c == '-') {
-      char* stop = nullptr;
-      numbers.push_back(std::strtod(json.c_str() + i, &stop));
-      i = static_cast<std::size_t>(stop - json.c_str()) - 1;
-    }
+  const auto append = [&](const nlohmann::json& values) {
+    for (const auto& v : values) numbers.push_back(v.get<double>());
+  };
+  append(j.at("mean"));
+  append(j.at("scale"));
+  for (const auto& layer : j.at("layers")) {
+    for (const auto& row : layer.at("weights")) append(row);
+    append(layer.at("bias"));
   }
   const ProposalRankerModel m = defaultProposalRankerModel();
   std::vector<float> compiled(m.mean.begin(), m.mean.end());
