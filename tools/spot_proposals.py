@@ -128,18 +128,11 @@ class Ranker:
         return z[:, 0]
 
 
-def propose(bgr, ranker, count, p=None):
-    """Up to `count` full-resolution crop centres (2x + 1, 2y + 1), best score first (ties in
-    row-major order), each more than p.suppress_radius half-res pixels (Chebyshev) from those
-    taken before."""
-    p = p or ProposalParams()
-    xs, ys, feats = candidates(bgr, p)
-    if len(xs) == 0 or count <= 0:
-        return []
-    s = ranker.score(feats)
-    order = np.argsort(-s, kind="stable")
+def select(xs, ys, scores, count, p):
+    """Half-resolution pixels of up to `count` candidates, best score first (ties in row-major
+    order), each more than p.suppress_radius (Chebyshev) from those taken before."""
     taken = []
-    for i in order:
+    for i in np.argsort(-scores, kind="stable"):
         x, y = int(xs[i]), int(ys[i])
         if any(abs(x - a) <= p.suppress_radius and abs(y - b) <= p.suppress_radius
                for a, b in taken):
@@ -147,4 +140,13 @@ def propose(bgr, ranker, count, p=None):
         taken.append((x, y))
         if len(taken) >= count:
             break
-    return [(2 * x + 1, 2 * y + 1) for x, y in taken]
+    return taken
+
+
+def propose(bgr, ranker, count, p=None):
+    """Up to `count` full-resolution crop centres (2x + 1, 2y + 1) of select()."""
+    p = p or ProposalParams()
+    xs, ys, feats = candidates(bgr, p)
+    if len(xs) == 0 or count <= 0:
+        return []
+    return [(2 * x + 1, 2 * y + 1) for x, y in select(xs, ys, ranker.score(feats), count, p)]

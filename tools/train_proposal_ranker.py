@@ -95,19 +95,9 @@ def coverage(ranker, feats, frames, p, ks=(2, 4, 8, 16)):
         if not vis:
             continue
         visible += 1
-        order = a + np.argsort(-s[a:b], kind="stable")
-        taken, rank = [], None
-        for i in order:
-            x, y = int(xs[i - a]), int(ys[i - a])
-            if any(abs(x - u) <= p.suppress_radius and abs(y - v) <= p.suppress_radius
-                   for u, v in taken):
-                continue
-            taken.append((x, y))
-            if np.hypot(2 * x + 1 - lx, 2 * y + 1 - ly) <= REACH:
-                rank = len(taken)
-                break
-            if len(taken) >= max(ks):
-                break
+        taken = sp.select(xs, ys, s[a:b], max(ks), p)
+        rank = next((i + 1 for i, (x, y) in enumerate(taken)
+                     if np.hypot(2 * x + 1 - lx, 2 * y + 1 - ly) <= REACH), None)
         for k in ks:
             hits[k] += rank is not None and rank <= k
     return {k: round(v / max(visible, 1), 4) for k, v in hits.items()}
