@@ -92,8 +92,8 @@ class LearnedDetector final : public SpotDetector {
     if (classical_) {
       classical_->detect(image, classical_candidates_);
       for (const SpotCandidate& c : classical_candidates_) {
-        addCentre(static_cast<int>(std::lround(c.pixel.x())),
-                  static_cast<int>(std::lround(c.pixel.y())), c.confidence);
+        addClassicalCentre(static_cast<int>(std::lround(c.pixel.x())),
+                           static_cast<int>(std::lround(c.pixel.y())), c.confidence);
       }
     }
     proposeSpots(image);  // none for an image smaller than 2x2
@@ -143,20 +143,25 @@ class LearnedDetector final : public SpotDetector {
     }
   }
 
-  // `prior` is the classical confidence of a classical candidate, negative for a proposal.
-  void addCentre(int cx, int cy, double prior = -1.0) {
+  // Classical candidates closer than the proposals' own separation share one crop. A ranked
+  // proposal gets a crop of its own even beside a classical candidate: the network alone
+  // judges it, as in "learned"; only a place no proposal reached must also convince the
+  // classical model (the geometric mean in refine()). Dropping proposals beside classical
+  // candidates instead cost 9 of 958 validation spots (perception/models/README.md).
+  void addClassicalCentre(int cx, int cy, double confidence) {
     for (const Centre& c : centres_) {
       if (std::abs(c.x - cx) <= 2 * p_.suppress_radius_px &&
           std::abs(c.y - cy) <= 2 * p_.suppress_radius_px) {
         return;
       }
     }
-    centres_.push_back({cx, cy, prior});
+    centres_.push_back({cx, cy, confidence});
   }
 
+  // The proposer already keeps its proposals apart (suppress_radius_px).
   void proposeSpots(const drivers::ColorImage& image) {
     proposer_.propose(image, p_.proposals, proposals_);
-    for (const auto& q : proposals_) addCentre(q[0], q[1]);
+    for (const auto& q : proposals_) centres_.push_back({q[0], q[1], -1.0});
   }
 
   void runNetwork(const drivers::ColorImage& image) {

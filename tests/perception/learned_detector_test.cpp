@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -328,6 +329,41 @@ TEST(LearnedDetector, CheckedInModelFindsRenderedSpots) {
     EXPECT_LE(wrong, 1);
     EXPECT_LT(error_sum / std::max(correct, 1), 1.5);
   }
+}
+
+// "combined" adds the classical candidates to the crops of "learned" with the same number of
+// proposals; it must not lose what those proposals find: every candidate of "learned" has a
+// candidate of "combined" within the merge radius at least as confident (a proposal beside a
+// classical candidate keeps its own crop, judged by the network alone).
+TEST(LearnedDetector, CombinedKeepsEveryCandidateOfItsProposals) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(86420);
+  const LearnedDetectorParams combined_params = combinedDetectorParams();
+  LearnedDetectorParams learned_params;
+  learned_params.proposals = combined_params.proposals;
+  auto learned = makeLearnedDetector(learned_params);
+  auto combined = makeLearnedDetector(combined_params);
+  std::vector<SpotCandidate> from_learned, from_combined;
+  int compared = 0;
+  for (int i = 0; i < 24; ++i) {
+    SCOPED_TRACE(i);
+    const RenderedFrame f =
+        renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
+    ASSERT_EQ(learned->detect(f.frame.color, from_learned), DetectStatus::kOk);
+    ASSERT_EQ(combined->detect(f.frame.color, from_combined), DetectStatus::kOk);
+    if (static_cast<int>(from_combined.size()) == combined_params.max_candidates) continue;
+    for (const SpotCandidate& l : from_learned) {
+      ++compared;
+      const bool kept = std::any_of(from_combined.begin(), from_combined.end(), [&](const auto& c) {
+        return (c.pixel - l.pixel).norm() <= combined_params.merge_radius_px &&
+               c.confidence >= l.confidence - 1e-9;
+      });
+      EXPECT_TRUE(kept) << "learned candidate at (" << l.pixel.x() << ", " << l.pixel.y()
+                        << ") confidence " << l.confidence << " is missing from combined";
+    }
+  }
+  EXPECT_GE(compared, 12);
 }
 
 }  // namespace
