@@ -1,6 +1,9 @@
-// `laserbt eval-detector --dataset DIR [--detector NAME]... [--per-frame CSV] [--json]`: detection
-// metrics on a labelled image folder (DESIGN.md: images, optional depth/, labels.csv
-// "image,x,y,visible"), for one or several detectors side by side on the same frames.
+// `laserbt eval-detector --dataset DIR... [--detector NAME]... [--per-frame CSV] [--json]`:
+// detection metrics on one or several labelled image folders (DESIGN.md: images, optional depth/,
+// labels.csv "image,x,y,visible"), pooled over the folders in the given order, for one or several
+// detectors side by side on the same frames. Several folders let a held-out set with spots and a
+// large set without spots be judged as one (false-positive rates need thousands of empty frames).
+// The per-frame file starts each row with the folder as given, then the image.
 // Every image is judged on its own (no tracking); the detector's best candidate counts when its
 // confidence reaches the gate (0.55, as the reference) and it is correct within 8 px.
 
@@ -86,11 +89,13 @@ bool readLabels(const std::filesystem::path& path, std::vector<Label>& labels, s
   return true;
 }
 
+// Per image: (surface, placement) condition names.
+using Conditions = std::map<std::string, std::pair<std::string, std::string>>;
+
 // Optional conditions.csv of rendered sets (image, surface, ..., placement, ...): per-image
 // condition names used to break recall and false positives down. Empty when absent or unusable.
-std::map<std::string, std::pair<std::string, std::string>> readConditions(
-    const std::filesystem::path& path) {
-  std::map<std::string, std::pair<std::string, std::string>> out;
+Conditions readConditions(const std::filesystem::path& path) {
+  Conditions out;
   std::ifstream in(path);
   std::string line;
   if (!in || !std::getline(in, line)) return out;
@@ -116,6 +121,13 @@ std::map<std::string, std::pair<std::string, std::string>> readConditions(
   return out;
 }
 
+// One labelled folder, read in full before any detector runs.
+struct Dataset {
+  std::string dir;  // as given on the command line
+  std::vector<Label> labels;
+  Conditions conditions;
+};
+
 struct Tally {
   int with_spot = 0, correct = 0, without_spot = 0, false_positives = 0;
 };
@@ -140,7 +152,7 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(i, v.size() - 1)];
 }
 
-// One detector's counts over the folder.
+// One detector's counts over all folders.
 struct DetectorRun {
   std::unique_ptr<perception::SpotDetector> detector;
   int with_spot = 0, without_spot = 0, correct = 0, reported = 0, false_positives = 0;
@@ -155,7 +167,43 @@ const char* outcome(bool visible, bool report, bool correct) {
   return report ? "false_positive" : "rejected";
 }
 
-nlohmann::json summary(const std::string& dataset, const DetectorRun& run, bool with_conditions) {
+// One row of the per-frame file; `error_px` < 0 when no position error applies.
+void writeRow(std::ostream& out, const std::string& dataset, const Label& l,
+              const std::string& detector, const std::vector<perception::SpotCandidate>& candidates,
+              bool report, double error_px, bool correct) {
+  out << dataset << ',' << l.image << ',' << detector << ',' << (l.visible ? 1 : 0) << ',';
+  if (l.visible)
+    out << l.x << ',' << l.y;
+  else
+    out << ',';
+  out << ',' << candidates.size() << ',' << (report ? 1 : 0) << ',';
+  if (!candidates.empty()) {
+    out << candidates.front().pixel.x() << ',' << candidates.front().pixel.y() << ','
+        << candidates.front().confidence;
+  } else {
+    out << ",,";
+  }
+  out << ',';
+  if (error_px >= 0.0) out << error_px;
+  out << ',' << outcome(l.visible, report, correct) << ',';
+  // Every candidate, best first: "x y confidence" separated by ';'.
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    out << (i ? ";" : "") << candidates[i].pixel.x() << ' ' << candidates[i].pixel.y() << ' '
+        << candidates[i].confidence;
+  }
+  out << '\n';
+}
+
+// One folder: its name, as before; several: the list of names, in the given order.
+nlohmann::json datasetJson(const std::vector<Dataset>& datasets) {
+  if (datasets.size() == 1) return datasets.front().dir;
+  nlohmann::json out = nlohmann::json::array();
+  for (const Dataset& d : datasets) out.push_back(d.dir);
+  return out;
+}
+
+nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
+                       bool with_conditions) {
   const int frames = run.with_spot + run.without_spot;
   nlohmann::json out;
   out["dataset"] = dataset;
@@ -179,8 +227,9 @@ nlohmann::json summary(const std::string& dataset, const DetectorRun& run, bool 
   return out;
 }
 
-int evalDetector(const std::string& dataset, const std::vector<std::string>& detector_names,
-                 const std::string& per_frame_path, bool json) {
+int evalDetector(const std::vector<std::string>& dirs,
+                 const std::vector<std::string>& detector_names, const std::string& per_frame_path,
+                 bool json) {
   std::vector<DetectorRun> runs;
   for (const std::string& name : detector_names) {
     DetectorRun run;
@@ -192,11 +241,20 @@ int evalDetector(const std::string& dataset, const std::vector<std::string>& det
     }
     runs.push_back(std::move(run));
   }
-  std::vector<Label> labels;
-  std::string error;
-  if (!readLabels(std::filesystem::path(dataset) / "labels.csv", labels, error)) {
-    std::cerr << error << "\n";
-    return 2;
+  // Every labels.csv up front: a broken last folder must not cost a run over the first ones.
+  std::vector<Dataset> datasets;
+  bool with_conditions = false;
+  for (const std::string& dir : dirs) {
+    Dataset d;
+    d.dir = dir;
+    std::string error;
+    if (!readLabels(std::filesystem::path(dir) / "labels.csv", d.labels, error)) {
+      std::cerr << error << "\n";
+      return 2;
+    }
+    d.conditions = readConditions(std::filesystem::path(dir) / "conditions.csv");
+    with_conditions = with_conditions || !d.conditions.empty();
+    datasets.push_back(std::move(d));
   }
   std::ofstream per_frame;
   if (!per_frame_path.empty()) {
@@ -205,82 +263,65 @@ int evalDetector(const std::string& dataset, const std::vector<std::string>& det
       std::cerr << "laserbt eval-detector: error: cannot write " << per_frame_path << "\n";
       return 2;
     }
-    per_frame << "image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,"
-                 "error_px,outcome,all_candidates\n";
+    per_frame
+        << "dataset,image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,"
+           "error_px,outcome,all_candidates\n";
   }
-  const auto conditions = readConditions(std::filesystem::path(dataset) / "conditions.csv");
   SteadyClock clock;  // benchmark timing in an app: the one allowed use of wall time
   std::vector<perception::SpotCandidate> candidates;
   drivers::ColorImage image;
-  for (const Label& l : labels) {
-    const cv::Mat bgr =
-        cv::imread((std::filesystem::path(dataset) / l.image).string(), cv::IMREAD_COLOR);
-    if (bgr.empty()) {
-      std::cerr << "laserbt eval-detector: error: cannot read image " << l.image << "\n";
-      return 2;
-    }
-    image.width = bgr.cols;
-    image.height = bgr.rows;
-    image.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
-    const auto cond = conditions.find(l.image);
-    for (DetectorRun& run : runs) {
-      const Timestamp t0 = clock.now();
-      run.detector->detect(image, candidates);
-      run.detect_time += clock.now() - t0;
-      const bool report = !candidates.empty() && candidates.front().confidence >= kGate;
-      run.reported += report ? 1 : 0;
-      Tally frame;
-      double e = -1.0;
-      if (report) {
-        e = l.visible
-                ? std::hypot(candidates.front().pixel.x() - l.x, candidates.front().pixel.y() - l.y)
-                : -1.0;
+  for (const Dataset& d : datasets) {
+    for (const Label& l : d.labels) {
+      const std::string path = (std::filesystem::path(d.dir) / l.image).string();
+      const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
+      if (bgr.empty()) {
+        std::cerr << "laserbt eval-detector: error: cannot read image " << path << "\n";
+        return 2;
       }
-      if (l.visible) {
-        ++run.with_spot;
-        frame.with_spot = 1;
-        if (report && e <= kCorrectPx) {
-          ++run.correct;
-          frame.correct = 1;
-          run.errors.push_back(e);
+      image.width = bgr.cols;
+      image.height = bgr.rows;
+      image.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
+      const auto cond = d.conditions.find(l.image);
+      for (DetectorRun& run : runs) {
+        const Timestamp t0 = clock.now();
+        run.detector->detect(image, candidates);
+        run.detect_time += clock.now() - t0;
+        const bool report = !candidates.empty() && candidates.front().confidence >= kGate;
+        run.reported += report ? 1 : 0;
+        Tally frame;
+        double e = -1.0;
+        if (report) {
+          e = l.visible ? std::hypot(candidates.front().pixel.x() - l.x,
+                                     candidates.front().pixel.y() - l.y)
+                        : -1.0;
         }
-      } else {
-        ++run.without_spot;
-        frame.without_spot = 1;
-        if (report) ++run.false_positives;
-        frame.false_positives = report ? 1 : 0;
-      }
-      if (cond != conditions.end()) {
-        for (auto* t :
-             {&run.by_surface[cond->second.first], &run.by_placement[cond->second.second]}) {
-          t->with_spot += frame.with_spot;
-          t->correct += frame.correct;
-          t->without_spot += frame.without_spot;
-          t->false_positives += frame.false_positives;
-        }
-      }
-      if (per_frame.is_open()) {
-        per_frame << l.image << ',' << run.detector->name() << ',' << (l.visible ? 1 : 0) << ',';
-        if (l.visible)
-          per_frame << l.x << ',' << l.y;
-        else
-          per_frame << ',';
-        per_frame << ',' << candidates.size() << ',' << (report ? 1 : 0) << ',';
-        if (!candidates.empty()) {
-          per_frame << candidates.front().pixel.x() << ',' << candidates.front().pixel.y() << ','
-                    << candidates.front().confidence;
+        if (l.visible) {
+          ++run.with_spot;
+          frame.with_spot = 1;
+          if (report && e <= kCorrectPx) {
+            ++run.correct;
+            frame.correct = 1;
+            run.errors.push_back(e);
+          }
         } else {
-          per_frame << ",,";
+          ++run.without_spot;
+          frame.without_spot = 1;
+          if (report) ++run.false_positives;
+          frame.false_positives = report ? 1 : 0;
         }
-        per_frame << ',';
-        if (e >= 0.0) per_frame << e;
-        per_frame << ',' << outcome(l.visible, report, frame.correct == 1) << ',';
-        // Every candidate, best first: "x y confidence" separated by ';'.
-        for (std::size_t i = 0; i < candidates.size(); ++i) {
-          per_frame << (i ? ";" : "") << candidates[i].pixel.x() << ' ' << candidates[i].pixel.y()
-                    << ' ' << candidates[i].confidence;
+        if (cond != d.conditions.end()) {
+          for (auto* t :
+               {&run.by_surface[cond->second.first], &run.by_placement[cond->second.second]}) {
+            t->with_spot += frame.with_spot;
+            t->correct += frame.correct;
+            t->without_spot += frame.without_spot;
+            t->false_positives += frame.false_positives;
+          }
         }
-        per_frame << '\n';
+        if (per_frame.is_open()) {
+          writeRow(per_frame, d.dir, l, run.detector->name(), candidates, report, e,
+                   frame.correct == 1);
+        }
       }
     }
   }
@@ -291,10 +332,13 @@ int evalDetector(const std::string& dataset, const std::vector<std::string>& det
       return 2;
     }
   }
+  const nlohmann::json dataset = datasetJson(datasets);
+  std::string names;
+  for (const Dataset& d : datasets) names += (names.empty() ? "" : " + ") + d.dir;
   nlohmann::json all = nlohmann::json::array();
   for (const DetectorRun& run : runs) {
-    const nlohmann::json out = summary(dataset, run, !conditions.empty());
-    std::cout << "eval-detector " << run.detector->name() << " on " << dataset << ": "
+    const nlohmann::json out = summary(dataset, run, with_conditions);
+    std::cout << "eval-detector " << run.detector->name() << " on " << names << ": "
               << out["frames"].get<int>() << " frames (" << run.with_spot << " with a spot)\n"
               << "  recall " << out["recall"].get<double>() << ", precision "
               << out["precision"].get<double>() << ", false positive rate "
@@ -334,24 +378,29 @@ int evalDetector(const std::string& dataset, const std::vector<std::string>& det
 }  // namespace
 
 void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
-  auto* cmd = app.add_subcommand("eval-detector", "Detection metrics on a labelled image folder");
-  auto dataset = std::make_shared<std::string>();
+  auto* cmd =
+      app.add_subcommand("eval-detector", "Detection metrics on labelled image folders, pooled");
+  auto datasets = std::make_shared<std::vector<std::string>>();
   auto detectors = std::make_shared<std::vector<std::string>>();
   auto per_frame = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  cmd->add_option("--dataset", *dataset, "Folder with images and labels.csv")->required();
+  cmd->add_option("--dataset", *datasets,
+                  "Folder with images and labels.csv; repeat it to pool the metrics over several "
+                  "folders, in the given order")
+      ->required();
   cmd->add_option("--detector", *detectors,
                   "Detector name (classical, learned, combined, hsv_baseline, yolov5:PATH); "
                   "repeat it to compare several on the same frames (default: classical)")
       ->take_all();
   cmd->add_option("--per-frame", *per_frame,
-                  "Write one CSV row per image and detector: candidates, best guess, error, "
-                  "outcome (hit, miss, wrong_place, false_positive, rejected) and every "
-                  "candidate as 'x y confidence' separated by ';'");
+                  "Write one CSV row per image and detector: folder (as given), image, "
+                  "candidates, best guess, error, outcome (hit, miss, wrong_place, "
+                  "false_positive, rejected) and every candidate as 'x y confidence' separated "
+                  "by ';'");
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
-  cmd->callback([dataset, detectors, per_frame, json, &result] {
+  cmd->callback([datasets, detectors, per_frame, json, &result] {
     if (detectors->empty()) detectors->push_back("classical");
-    result.exit_code = evalDetector(*dataset, *detectors, *per_frame, *json);
+    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *json);
   });
 }
 

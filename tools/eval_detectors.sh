@@ -1,19 +1,22 @@
 #!/usr/bin/env bash
-# Runs `laserbt eval-detector` once with several detectors on the same labelled folder (every
+# Runs `laserbt eval-detector` once with several detectors on the same labelled folders (every
 # image is read once and given to each detector in turn) and prints one Markdown table row per
 # detector, plus the JSON result in OUT.json when given.
 #   tools/eval_detectors.sh LASERBT DATASET "classical learned combined" [OUT.json]
+# DATASET may be several folders separated by spaces in one quoted argument, e.g.
+# "/tmp/heldout /tmp/no_spot": the metrics are pooled over all of them, in that order.
 # Timing is per frame on one core: the run is pinned to one CPU and OpenCV to one thread.
 set -euo pipefail
 laserbt=$1
-dataset=$2
+datasets=$2
 detectors=$3
 out=${4:-/dev/null}
 args=()
+for d in $datasets; do args+=(--dataset "$d"); done
 for d in $detectors; do args+=(--detector "$d"); done
 cpu=$(( $(nproc) - 1 ))
-line=$(OPENCV_FOR_THREADS_NUM=1 taskset -c "$cpu" "$laserbt" eval-detector --dataset "$dataset" \
-         "${args[@]}" --json | tail -n 1)
+line=$(OPENCV_FOR_THREADS_NUM=1 taskset -c "$cpu" "$laserbt" eval-detector "${args[@]}" --json |
+         tail -n 1)
 echo "$line" > "$out"
 /usr/bin/python3 -c '
 import json, sys

@@ -12,6 +12,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -55,6 +56,22 @@ std::string writeTemp(const std::string& name, const std::string& text) {
   const auto path = dir / name;
   std::ofstream(path) << text;
   return path.string();
+}
+
+// The cells of one CSV row (no quoting), a trailing empty cell included.
+std::vector<std::string> csvCells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+// A fresh folder for one test under the shared temp dir.
+std::filesystem::path tempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "laserbt_cli_test" / name;
+  std::filesystem::remove_all(dir);
+  return dir;
 }
 
 const std::string kSource = LASERBT_SOURCE_DIR;
@@ -208,8 +225,7 @@ TEST(CliBench, TickPrintsTheFiguresAsJson) {
 // eval-detector on a small rendered folder: several detectors side by side on the same frames,
 // and a per-frame file whose outcomes add up to the summary.
 TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
-  const auto dir = std::filesystem::temp_directory_path() / "laserbt_cli_test" / "eval_set";
-  std::filesystem::remove_all(dir);
+  const auto dir = tempDir("eval_set");
   const RunResult render =
       laserbt("render --out " + dir.string() + " --set hard --frames 10 --seed 31 --no-depth");
   ASSERT_EQ(render.exit_code, 0) << render.out;
@@ -227,27 +243,25 @@ TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
   std::string line;
   std::getline(in, line);
   EXPECT_EQ(line,
-            "image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,error_px,"
-            "outcome,all_candidates");
+            "dataset,image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,"
+            "error_px,outcome,all_candidates");
   std::map<std::string, std::map<std::string, int>> outcomes;  // detector -> outcome -> count
   int rows = 0;
   while (std::getline(in, line)) {
     ++rows;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (line.back() == ',') cells.emplace_back();
-    ASSERT_EQ(cells.size(), 13u) << line;
-    outcomes[cells[1]][cells[11]]++;
+    const std::vector<std::string> cells = csvCells(line);
+    ASSERT_EQ(cells.size(), 14u) << line;
+    EXPECT_EQ(cells[0], dir.string()) << line;
+    outcomes[cells[2]][cells[12]]++;
     // As many "x y confidence" entries as candidates, the first one the best guess.
-    const int n = std::stoi(cells[5]);
-    EXPECT_EQ(n == 0 ? 0 : std::count(cells[12].begin(), cells[12].end(), ';') + 1, n) << line;
+    const int n = std::stoi(cells[6]);
+    EXPECT_EQ(n == 0 ? 0 : std::count(cells[13].begin(), cells[13].end(), ';') + 1, n) << line;
     if (n > 0) {
-      std::stringstream first(cells[12]);
+      std::stringstream first(cells[13]);
       double x = 0.0, y = 0.0;
       first >> x >> y;
-      EXPECT_NEAR(x, std::stod(cells[7]), 1e-3) << line;
-      EXPECT_NEAR(y, std::stod(cells[8]), 1e-3) << line;
+      EXPECT_NEAR(x, std::stod(cells[8]), 1e-3) << line;
+      EXPECT_NEAR(y, std::stod(cells[9]), 1e-3) << line;
     }
   }
   EXPECT_EQ(rows, 20);
@@ -271,6 +285,67 @@ TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.out.find("labels.csv:2: error: visible must be 0 or 1, got '3'"), std::string::npos)
       << bad.out;
+}
+
+// Several --dataset folders are one pooled set: a folder with spots and one without, counted as
+// the sum of the two runs alone, the per-frame rows in the order the folders were given.
+TEST(CliEvalDetector, PoolsSeveralDatasets) {
+  const std::string a = tempDir("pool_with_spots").string();
+  const std::string b = tempDir("pool_without_spots").string();
+  RunResult r = laserbt("render --out " + a + " --set hard --frames 6 --seed 41 --no-depth");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = laserbt("render --out " + b +
+              " --set hard --no-spot-fraction 1.0 --frames 5 --seed 43 --no-depth");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto evaluate = [](const std::string& args) {
+    // The HSV baseline reports something in most frames without a spot, so the false-positive
+    // sums below are not 0 = 0 + 0.
+    const RunResult run = laserbt("eval-detector " + args + " --detector hsv_baseline --json");
+    EXPECT_EQ(run.exit_code, 0) << run.out;
+    return nlohmann::json::parse(lastLine(run.out));
+  };
+  const auto ja = evaluate("--dataset " + a);
+  const auto jb = evaluate("--dataset " + b);
+  EXPECT_EQ(ja["dataset"], a);  // one folder: a string, as before
+  EXPECT_EQ(jb["frames_with_spot"], 0);
+  EXPECT_GT(jb["false_positives"].get<int>(), 0);
+  const std::string csv = (std::filesystem::path(b) / "pooled.csv").string();
+  const auto j = evaluate("--dataset " + a + " --dataset " + b + " --per-frame " + csv);
+  EXPECT_EQ(j["dataset"], nlohmann::json::array({a, b}));
+  EXPECT_EQ(j["frames"], 11);
+  for (const char* key : {"frames_with_spot", "false_positives", "misses"}) {
+    EXPECT_EQ(j[key].get<int>(), ja[key].get<int>() + jb[key].get<int>()) << key;
+  }
+  const int spots = j["frames_with_spot"].get<int>();
+  ASSERT_GT(spots, 0);
+  const int hits = spots - j["misses"].get<int>();
+  EXPECT_NEAR(j["recall"].get<double>(), static_cast<double>(hits) / spots, 1e-9);
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> folders;
+  while (std::getline(in, line)) folders.push_back(csvCells(line).at(0));
+  const std::vector<std::string> expected = {a, a, a, a, a, a, b, b, b, b, b};
+  EXPECT_EQ(folders, expected);
+}
+
+// Every labels.csv is read before any detector runs: a later folder without one stops the run
+// with the file named, and nothing is evaluated or written.
+TEST(CliEvalDetector, MissingLabelsInALaterFolderStopsBeforeEvaluating) {
+  const std::string a = tempDir("labels_present").string();
+  const auto b = tempDir("labels_missing");
+  std::filesystem::create_directories(b);
+  const RunResult render =
+      laserbt("render --out " + a + " --set hard --frames 2 --seed 47 --no-depth");
+  ASSERT_EQ(render.exit_code, 0) << render.out;
+  const std::string csv = (b / "per_frame.csv").string();
+  const RunResult r =
+      laserbt("eval-detector --dataset " + a + " --dataset " + b.string() + " --per-frame " + csv);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find((b / "labels.csv").string() + ": error: cannot open"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("eval-detector classical on"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(csv));
 }
 
 }  // namespace
