@@ -5,7 +5,9 @@
 // large set without spots be judged as one (false-positive rates need thousands of empty frames).
 // The per-frame file starts each row with the folder as given, then the image.
 // Every image is judged on its own (no tracking); the detector's best candidate counts when its
-// confidence reaches the gate (0.55, as the reference) and it is correct within 8 px.
+// confidence reaches the gate (0.55, as the reference) and it is correct within 8 px. The JSON
+// also gives recall and false-positive rate at other gates ("operating_points"); a gate below a
+// detector's own minimum confidence gives the figures of that minimum.
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -33,6 +35,9 @@ namespace {
 
 constexpr double kCorrectPx = 8.0;
 constexpr double kGate = 0.55;
+// Gates at which recall and false-positive rate are also given ("operating_points"): what a
+// stricter or looser gate in the daemon's config would trade.
+constexpr double kOperatingGates[] = {0.3, 0.4, 0.5, 0.55, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.98};
 
 struct Label {
   std::string image;
@@ -157,6 +162,13 @@ struct DetectorRun {
   std::unique_ptr<perception::SpotDetector> detector;
   int with_spot = 0, without_spot = 0, correct = 0, reported = 0, false_positives = 0;
   std::vector<double> errors;
+  // Per frame: the best candidate's confidence (0 without one), whether the frame has a spot and
+  // whether the best candidate is within kCorrectPx of it: enough for any gate.
+  struct BestGuess {
+    double confidence = 0.0;
+    bool visible = false, at_spot = false;
+  };
+  std::vector<BestGuess> best;
   Duration detect_time{0};
   std::map<std::string, Tally> by_surface, by_placement;
 };
@@ -202,6 +214,27 @@ nlohmann::json datasetJson(const std::vector<Dataset>& datasets) {
   return out;
 }
 
+// Recall and false-positive rate at each of kOperatingGates (the best candidate reported when
+// its confidence reaches the gate).
+nlohmann::json operatingPoints(const DetectorRun& run) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const double gate : kOperatingGates) {
+    int hits = 0, false_positives = 0;
+    for (const DetectorRun::BestGuess& b : run.best) {
+      if (b.confidence < gate) continue;
+      hits += b.visible && b.at_spot ? 1 : 0;
+      false_positives += b.visible ? 0 : 1;
+    }
+    nlohmann::json p;
+    p["gate"] = gate;
+    p["recall"] = run.with_spot > 0 ? static_cast<double>(hits) / run.with_spot : 0.0;
+    p["false_positive_rate"] =
+        run.without_spot > 0 ? static_cast<double>(false_positives) / run.without_spot : 0.0;
+    out.push_back(p);
+  }
+  return out;
+}
+
 nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
                        bool with_conditions) {
   const int frames = run.with_spot + run.without_spot;
@@ -219,6 +252,7 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
   out["median_px_error"] = percentile(run.errors, 0.5);
   out["p95_px_error"] = percentile(run.errors, 0.95);
   out["ms_per_frame"] = frames > 0 ? toSeconds(run.detect_time) * 1000.0 / frames : 0.0;
+  out["operating_points"] = operatingPoints(run);
   if (with_conditions) {
     // Rendered sets carry their conditions: where the misses and false positives are.
     out["by_surface"] = toJson(run.by_surface);
@@ -286,15 +320,22 @@ int evalDetector(const std::vector<std::string>& dirs,
         const Timestamp t0 = clock.now();
         run.detector->detect(image, candidates);
         run.detect_time += clock.now() - t0;
-        const bool report = !candidates.empty() && candidates.front().confidence >= kGate;
+        DetectorRun::BestGuess best;
+        best.visible = l.visible;
+        double best_error = -1.0;
+        if (!candidates.empty()) {
+          best.confidence = candidates.front().confidence;
+          if (l.visible) {
+            best_error = std::hypot(candidates.front().pixel.x() - l.x,
+                                    candidates.front().pixel.y() - l.y);
+            best.at_spot = best_error <= kCorrectPx;
+          }
+        }
+        run.best.push_back(best);
+        const bool report = best.confidence >= kGate;
         run.reported += report ? 1 : 0;
         Tally frame;
-        double e = -1.0;
-        if (report) {
-          e = l.visible ? std::hypot(candidates.front().pixel.x() - l.x,
-                                     candidates.front().pixel.y() - l.y)
-                        : -1.0;
-        }
+        const double e = report ? best_error : -1.0;
         if (l.visible) {
           ++run.with_spot;
           frame.with_spot = 1;

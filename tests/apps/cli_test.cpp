@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <cmath>
 #include <map>
 #include <sstream>
 #include <string>
@@ -275,6 +276,23 @@ TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
     EXPECT_EQ(count("false_positive"), d["false_positives"].get<int>());
     EXPECT_NEAR(d["recall"].get<double>(), with_spot ? count("hit") / double(with_spot) : 0.0,
                 1e-9);
+    // Other gates: the reference's 0.55 gives the summary, a stricter gate never reports more.
+    const auto& points = d["operating_points"];
+    ASSERT_GE(points.size(), 5u);
+    int at_reference_gate = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (std::abs(points[i]["gate"].get<double>() - 0.55) < 1e-12) {
+        ++at_reference_gate;
+        EXPECT_EQ(points[i]["recall"], d["recall"]);
+        EXPECT_EQ(points[i]["false_positive_rate"], d["false_positive_rate"]);
+      }
+      if (i == 0) continue;
+      EXPECT_GT(points[i]["gate"].get<double>(), points[i - 1]["gate"].get<double>());
+      EXPECT_LE(points[i]["recall"].get<double>(), points[i - 1]["recall"].get<double>());
+      EXPECT_LE(points[i]["false_positive_rate"].get<double>(),
+                points[i - 1]["false_positive_rate"].get<double>());
+    }
+    EXPECT_EQ(at_reference_gate, 1);
   }
   const RunResult unknown =
       laserbt("eval-detector --dataset " + dir.string() + " --detector nothing");
