@@ -89,6 +89,7 @@ class LearnedDetector final : public SpotDetector {
       return DetectStatus::kInvalidImage;
     }
     centres_.clear();
+    proposeSpots(image);  // none for an image smaller than 2x2
     if (classical_) {
       classical_->detect(image, classical_candidates_);
       for (const SpotCandidate& c : classical_candidates_) {
@@ -96,7 +97,6 @@ class LearnedDetector final : public SpotDetector {
                            static_cast<int>(std::lround(c.pixel.y())), c.confidence);
       }
     }
-    proposeSpots(image);  // none for an image smaller than 2x2
     if (centres_.empty()) return DetectStatus::kOk;
     runNetwork(image);
     refine(candidates);
@@ -143,25 +143,30 @@ class LearnedDetector final : public SpotDetector {
     }
   }
 
-  // Classical candidates closer than the proposals' own separation share one crop. A ranked
-  // proposal gets a crop of its own even beside a classical candidate: the network alone
-  // judges it, as in "learned"; only a place no proposal reached must also convince the
-  // classical model (the geometric mean in refine()). Dropping proposals beside classical
-  // candidates instead cost 9 of 958 validation spots (perception/models/README.md).
+  // A ranked proposal is judged by the network alone, as in "learned", even beside a classical
+  // candidate; only a place no proposal reached must also convince the classical model (the
+  // geometric mean in refine()). Dropping proposals beside classical candidates instead cost 9
+  // of 958 validation spots (perception/models/README.md). A classical candidate within 1 px of
+  // a proposal (the proposals sit on every other pixel) shares its crop and may only raise its
+  // confidence; classical candidates closer than the proposals' separation share one crop.
   void addClassicalCentre(int cx, int cy, double confidence) {
-    for (const Centre& c : centres_) {
-      if (std::abs(c.x - cx) <= 2 * p_.suppress_radius_px &&
-          std::abs(c.y - cy) <= 2 * p_.suppress_radius_px) {
+    for (Centre& c : centres_) {
+      const int dx = std::abs(c.x - cx), dy = std::abs(c.y - cy);
+      if (c.proposal && dx <= 1 && dy <= 1) {
+        c.prior = std::max(c.prior, confidence);
+        return;
+      }
+      if (!c.proposal && dx <= 2 * p_.suppress_radius_px && dy <= 2 * p_.suppress_radius_px) {
         return;
       }
     }
-    centres_.push_back({cx, cy, confidence});
+    centres_.push_back({cx, cy, confidence, false});
   }
 
   // The proposer already keeps its proposals apart (suppress_radius_px).
   void proposeSpots(const drivers::ColorImage& image) {
     proposer_.propose(image, p_.proposals, proposals_);
-    for (const auto& q : proposals_) centres_.push_back({q[0], q[1], -1.0});
+    for (const auto& q : proposals_) centres_.push_back({q[0], q[1], -1.0, true});
   }
 
   void runNetwork(const drivers::ColorImage& image) {
@@ -197,9 +202,14 @@ class LearnedDetector final : public SpotDetector {
     for (int i = 0; i < out_.size[0]; ++i) {
       const float* o = out_.ptr<float>(i);
       const Centre& centre = centres_[static_cast<std::size_t>(i)];
-      double confidence = 1.0 / (1.0 + std::exp(-static_cast<double>(o[0])));
-      // Combined: a classical candidate must convince both models (geometric mean).
-      if (centre.prior >= 0.0) confidence = std::sqrt(confidence * centre.prior);
+      const double network = 1.0 / (1.0 + std::exp(-static_cast<double>(o[0])));
+      double confidence = network;
+      if (centre.prior >= 0.0) {
+        // Combined: a classical candidate must convince both models (geometric mean); at a
+        // proposal the network's own confidence stands.
+        const double both = std::sqrt(network * centre.prior);
+        confidence = centre.proposal ? std::max(network, both) : both;
+      }
       if (confidence < p_.min_confidence) continue;
       SpotCandidate c;
       c.pixel = Eigen::Vector2d(centre.x + o[1], centre.y + o[2]);
@@ -225,7 +235,8 @@ class LearnedDetector final : public SpotDetector {
   std::vector<SpotCandidate> classical_candidates_, refined_;
   struct Centre {
     int x = 0, y = 0;     // full-resolution crop centre [px]
-    double prior = -1.0;  // classical confidence, or negative for a proposal
+    double prior = -1.0;    // classical confidence, negative without a classical candidate
+    bool proposal = false;  // a ranked proposal (else a classical candidate's own crop)
   };
   std::vector<Centre> centres_;
   SpotProposer proposer_;
