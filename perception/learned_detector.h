@@ -39,16 +39,19 @@ struct LearnedDetectorParams {
   double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
   double merge_radius_px = 3.0;  ///< refined candidates closer than this merge [px]
   int max_candidates = 8;        ///< at most this many candidates are returned
-  /// Also verify the classical detector's candidates (the "combined" detector); their
-  /// confidence is the geometric mean of the network's and the classical one.
+  /// Also verify the classical detector's candidates (the "combined" detector); where no
+  /// ranked proposal is, their confidence is the geometric mean of the network's and the
+  /// classical one.
   bool add_classical_candidates = false;
   ClassicalDetectorParams classical{};  ///< used when combined
 };
 
 /// The "combined" detector's parameters: the candidates of the classical detector limited to
 /// its 12 strongest seeds, plus the 8 best ranked proposals (16 for "learned"). Chosen on the
-/// validation sets only (hard seeds 5002 and 5004: pooled recall 0.921, false positives in 2
-/// of 242 frames; perception/models/README.md).
+/// validation sets only (hard seeds 5002 and 5004 with the 2000 frames without a spot of 5006:
+/// pooled recall 0.934, false-positive rate 0.0129; perception/models/README.md). A ranked
+/// proposal is judged by the network alone; a place only the classical detector found by the
+/// geometric mean of both confidences.
 LearnedDetectorParams combinedDetectorParams(
     const std::string& model_path = defaultLearnedModelPath());
 
