@@ -165,7 +165,8 @@ int runDaemon(const RunOptions& opts) {
     if (!cfg.calibration.empty()) {
       const perception::Calibration calibration =
           perception::loadCalibration(cfg.calibration.string());
-      options.processor = daemon::makePerceptionProcessor(cfg.detector, calibration.X_BaseCamera);
+      options.processor =
+          daemon::makePerceptionProcessor(cfg.detector, calibration.X_BaseCamera, cfg.spot_gate);
     } else {
       std::cerr << "laserbt run: warning: " << cfg.file.string()
                 << ": no <calibration file>: the spot cannot be placed, detection is off\n";

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -58,9 +59,10 @@ class Parser {
         checkAttributes(e, {"file"});
         config.robot_model = path(e, "file", true);
       } else if (name == "perception") {
-        checkAttributes(e, {"detector"});
+        checkAttributes(e, {"detector", "gate"});
         config.detector = text(e, "detector", "combined");
         if (config.detector.empty()) fail(e->GetLineNum(), "attribute 'detector' is empty");
+        config.spot_gate = fraction(e, "gate", config.spot_gate);
       } else if (name == "run_log") {
         checkAttributes(e, {"file"});
         config.run_log = path(e, "file", true);
@@ -130,18 +132,28 @@ class Parser {
          std::string("attribute '") + attr + "': '" + s + "' is not a boolean (true/false/1/0)");
   }
 
-  double positive(const tinyxml2::XMLElement* e, const char* attr, double fallback) const {
+  // A number above 0 and, when `max` is given, at most `max`; `fallback` when absent.
+  double number(const tinyxml2::XMLElement* e, const char* attr, double fallback,
+                std::optional<double> max, const char* allowed) const {
     const char* v = e->Attribute(attr);
     if (v == nullptr) return fallback;
     const std::string s = v;
     double out = 0.0;
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
     if (s.empty() || ec != std::errc{} || end != s.data() + s.size() || !std::isfinite(out) ||
-        out <= 0.0) {
-      fail(e->GetLineNum(),
-           std::string("attribute '") + attr + "': '" + s + "' is not a positive number");
+        out <= 0.0 || (max && out > *max)) {
+      fail(e->GetLineNum(), std::string("attribute '") + attr + "': '" + s + "' is not " + allowed);
     }
     return out;
+  }
+
+  double positive(const tinyxml2::XMLElement* e, const char* attr, double fallback) const {
+    return number(e, attr, fallback, std::nullopt, "a positive number");
+  }
+
+  // A number in (0, 1]: 0 is excluded because a gate of 0 would accept every candidate.
+  double fraction(const tinyxml2::XMLElement* e, const char* attr, double fallback) const {
+    return number(e, attr, fallback, 1.0, "a number in (0, 1]");
   }
 
   void parseDevices(const tinyxml2::XMLElement* devices, DaemonConfig& config) const {

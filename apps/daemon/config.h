@@ -58,7 +58,11 @@ struct DaemonConfig {
   std::filesystem::path calibration;
   std::filesystem::path robot_model;  ///< URDF (an SRDF of the same stem beside it is read too)
   std::string detector = "combined";  ///< spot detector name (perception::makeSpotDetector)
-  std::filesystem::path run_log;          ///< JSON-lines run log (empty = none)
+  /// The temporal gate's minimum detector confidence (perception::TemporalGateParams::
+  /// min_confidence), 0 < gate <= 1. Higher: fewer false spots, more dropouts (see the
+  /// operating points in perception/models/README.md).
+  double spot_gate = 0.55;
+  std::filesystem::path run_log;  ///< JSON-lines run log (empty = none)
   RateConfig rates;
   ApiConfig api;
 };

@@ -10,8 +10,9 @@ namespace {
 class PerceptionProcessor final : public FrameProcessor {
  public:
   PerceptionProcessor(std::unique_ptr<perception::SpotDetector> detector,
-                      const Eigen::Isometry3d& X_BaseCamera)
-      : pipeline_(std::move(detector), X_BaseCamera) {}
+                      const Eigen::Isometry3d& X_BaseCamera,
+                      const perception::SpotPipelineParams& params)
+      : pipeline_(std::move(detector), X_BaseCamera, params) {}
   perception::SpotObservation process(const drivers::RgbdFrame& frame) override {
     return pipeline_.process(frame);
   }
@@ -23,9 +24,12 @@ class PerceptionProcessor final : public FrameProcessor {
 }  // namespace
 
 std::unique_ptr<FrameProcessor> makePerceptionProcessor(const std::string& detector,
-                                                        const Eigen::Isometry3d& X_BaseCamera) {
-  return std::make_unique<PerceptionProcessor>(perception::makeSpotDetector(detector),
-                                               X_BaseCamera);
+                                                        const Eigen::Isometry3d& X_BaseCamera,
+                                                        double spot_gate) {
+  perception::SpotPipelineParams params;
+  params.gate.min_confidence = spot_gate;
+  return std::make_unique<PerceptionProcessor>(perception::makeSpotDetector(detector), X_BaseCamera,
+                                               params);
 }
 
 }  // namespace laserbt::daemon

@@ -262,8 +262,9 @@ SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>
     dopts.processor = std::make_unique<SampleProcessor>(d.sample_shared);
   } else {
     devices.camera = std::make_unique<CameraForward>(d.world->camera());
-    dopts.processor = daemon::makePerceptionProcessor(daemon::DaemonConfig{}.detector,
-                                                      d.world->cameraParams().X_BaseCamera);
+    const daemon::DaemonConfig defaults;
+    dopts.processor = daemon::makePerceptionProcessor(
+        defaults.detector, d.world->cameraParams().X_BaseCamera, defaults.spot_gate);
   }
   dopts.robot = std::move(robot);
   dopts.include_roots.push_back(shippedTreesDirectory());

@@ -44,6 +44,8 @@ TEST(ConfigTest, MinimalConfigHasDocumentedDefaults) {
   EXPECT_EQ(c.arm->library, "/opt/lab/libarm.so");
   EXPECT_EQ(c.tree_file, "/base/trees/main.xml");
   EXPECT_FALSE(c.autostart);
+  EXPECT_EQ(c.detector, "combined");
+  EXPECT_EQ(c.spot_gate, 0.55);
   EXPECT_EQ(c.rates.tree_hz, 50.0);
   EXPECT_EQ(c.rates.control_hz, 250.0);
   EXPECT_EQ(c.rates.camera_timeout, 500ms);
@@ -58,7 +60,7 @@ TEST(ConfigTest, EveryElementIsRead) {
   const DaemonConfig c = parseDaemonConfig(
       withBody("  <keyboard_layout file=\"k.xml\"/>\n  <calibration file=\"cal.xml\"/>\n"
                "  <robot_model file=\"/r.urdf\"/>\n  <run_log file=\"run.jsonl\"/>\n"
-               "  <perception detector=\"hsv_baseline\"/>\n"
+               "  <perception detector=\"hsv_baseline\" gate=\"0.85\"/>\n"
                "  <rates tree_hz=\"20\" control_hz=\"100\" camera_timeout_s=\"0.25\" "
                "command_timeout_s=\"0.2\" reload_poll_s=\"1\" run_log_period_s=\"0.05\"/>\n"
                "  <api listen=\"0.0.0.0:8000\" token=\"abc\"/>\n"),
@@ -67,6 +69,7 @@ TEST(ConfigTest, EveryElementIsRead) {
   EXPECT_EQ(c.calibration, "/base/cal.xml");
   EXPECT_EQ(c.robot_model, "/r.urdf");
   EXPECT_EQ(c.detector, "hsv_baseline");
+  EXPECT_EQ(c.spot_gate, 0.85);
   EXPECT_EQ(c.run_log, "/base/run.jsonl");
   EXPECT_EQ(c.rates.tree_hz, 20.0);
   EXPECT_EQ(c.rates.control_hz, 100.0);
@@ -112,6 +115,18 @@ TEST(ConfigTest, ErrorsNameFileAndLine) {
             "cfg.xml:4: error: <tree> is given twice");
   EXPECT_EQ(errorOf("<laserbt_daemon version=\"2\"/>"),
             "cfg.xml:1: error: unsupported version '2' (known: 1)");
+}
+
+TEST(ConfigTest, SpotGateMustBeAFractionAboveZero) {
+  EXPECT_EQ(
+      parseDaemonConfig(withBody("  <perception gate=\"1\"/>\n"), "cfg.xml", "/base").spot_gate,
+      1.0);
+  for (const std::string bad : {"0", "1.5", "abc", "-0.5", "0.8x", ""}) {
+    EXPECT_EQ(errorOf(withBody("  <perception gate=\"" + bad + "\"/>\n")),
+              "cfg.xml:4: error: attribute 'gate': '" + bad + "' is not a number in (0, 1]");
+  }
+  EXPECT_EQ(errorOf(withBody("  <perception gates=\"0.8\"/>\n")),
+            "cfg.xml:4: error: unknown attribute 'gates' on <perception> (known: detector, gate)");
 }
 
 TEST(ConfigTest, MissingFileIsAnError) {

@@ -21,6 +21,7 @@ using namespace laserbt::perception::testing;
 // (the classical detector's own accuracy is tested in classical_detector_test.cpp).
 class BrightestPixelDetector final : public SpotDetector {
  public:
+  explicit BrightestPixelDetector(double confidence = 0.9) : confidence_(confidence) {}
   std::string name() const override { return "brightest"; }
   DetectStatus detect(const drivers::ColorImage& img, std::vector<SpotCandidate>& c) override {
     c.clear();
@@ -34,11 +35,15 @@ class BrightestPixelDetector final : public SpotDetector {
       }
     }
     if (best >= 3 * 250) {
-      c.push_back(
-          {{static_cast<double>(at % img.width), static_cast<double>(at / img.width)}, 0.9, 2.0});
+      c.push_back({{static_cast<double>(at % img.width), static_cast<double>(at / img.width)},
+                   confidence_,
+                   2.0});
     }
     return DetectStatus::kOk;
   }
+
+ private:
+  double confidence_;
 };
 
 std::unique_ptr<SpotDetector> fake() { return std::make_unique<BrightestPixelDetector>(); }
@@ -69,6 +74,21 @@ TEST(SpotPipeline, ReportsAConfirmedSpotInTheBaseFrame) {
   EXPECT_NEAR(o.point.x(), 0.1, 0.005);
   EXPECT_NEAR(o.point.y(), 0.0, 0.005);
   EXPECT_NEAR(o.point.z(), 1.0, 0.001);
+}
+
+TEST(SpotPipeline, GateParameterDecidesWhichConfidencesPass) {
+  // A 0.7 spot passes the default gate (0.55) and is rejected by a stricter one (0.85), which
+  // is what the daemon's <perception gate="..."/> sets.
+  const auto spotAfterTwoFrames = [](double gate) {
+    SpotPipelineParams params;
+    params.gate.min_confidence = gate;
+    SpotPipeline pipeline(std::make_unique<BrightestPixelDetector>(0.7),
+                          Eigen::Isometry3d::Identity(), params);
+    pipeline.process(syntheticFrame(381.5, 240.0, true, milliseconds(0), 1));
+    return pipeline.process(syntheticFrame(381.5, 240.0, true, milliseconds(33), 2)).present;
+  };
+  EXPECT_TRUE(spotAfterTwoFrames(0.55));
+  EXPECT_FALSE(spotAfterTwoFrames(0.85));
 }
 
 TEST(SpotPipeline, FrozenCameraBecomesNoSpotAfterMaxAge) {
