@@ -326,8 +326,8 @@ int evalDetector(const std::vector<std::string>& dirs,
         if (!candidates.empty()) {
           best.confidence = candidates.front().confidence;
           if (l.visible) {
-            best_error = std::hypot(candidates.front().pixel.x() - l.x,
-                                    candidates.front().pixel.y() - l.y);
+            best_error =
+                std::hypot(candidates.front().pixel.x() - l.x, candidates.front().pixel.y() - l.y);
             best.at_spot = best_error <= kCorrectPx;
           }
         }

@@ -234,7 +234,7 @@ class LearnedDetector final : public SpotDetector {
   std::unique_ptr<SpotDetector> classical_;
   std::vector<SpotCandidate> classical_candidates_, refined_;
   struct Centre {
-    int x = 0, y = 0;     // full-resolution crop centre [px]
+    int x = 0, y = 0;       // full-resolution crop centre [px]
     double prior = -1.0;    // classical confidence, negative without a classical candidate
     bool proposal = false;  // a ranked proposal (else a classical candidate's own crop)
   };
