@@ -3,6 +3,7 @@
 #include "perception/spot_proposals.h"
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -22,6 +23,24 @@
 namespace laserbt::perception {
 
 namespace {
+
+// The crop sides a model of unknown crop size is probed with [px].
+constexpr int kMinCropProbe = 8;
+constexpr int kMaxCropProbe = 64;
+constexpr int kCropProbeStep = 8;
+
+// Silences OpenCV's log while it lives (restores the level it found).
+class SilentOpenCvLog {
+ public:
+  SilentOpenCvLog()
+      : level_(cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT)) {}
+  ~SilentOpenCvLog() { cv::utils::logging::setLogLevel(level_); }
+  SilentOpenCvLog(const SilentOpenCvLog&) = delete;
+  SilentOpenCvLog& operator=(const SilentOpenCvLog&) = delete;
+
+ private:
+  cv::utils::logging::LogLevel level_;
+};
 
 /// Runs `net` once on `probe`. A model that cannot take that input is a setup mistake: the
 /// message is `failure` and OpenCV's reason.
@@ -62,6 +81,71 @@ cv::dnn::Net loadOnnx(const std::string& what, const std::string& path) {
   net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   return net;
+}
+
+// True when a forward pass on two blank crops of side `side` gives [2, 3] (logit, dx, dy per
+// crop); `out` is what it gave (empty when OpenCV refused the input).
+bool acceptsCrops(cv::dnn::Net& net, int side, cv::Mat& out) {
+  const int sizes[] = {2, 3, side, side};
+  const cv::Mat probe(4, sizes, CV_32F, cv::Scalar(0.5));
+  try {
+    net.setInput(probe);
+    out = net.forward();
+  } catch (const cv::Exception&) {
+    out.release();
+    return false;
+  }
+  return out.dims == 2 && out.size[0] == 2 && out.size[1] == 3;
+}
+
+// The crop side of a crop network: `crop_px` when it is given (> 0) and the model takes it,
+// else the one side in 8, 16, ..., 64 the model takes (a network with a dense head fixes its
+// input size). Anything else is a layout error naming the file. OpenCV's own log lines about
+// refused sizes are silenced while probing: the error says what was wrong.
+int checkedCropSide(cv::dnn::Net& net, const std::string& path, int crop_px) {
+  const std::string file =
+      "learned detector: model file '" + path + "' does not have the crop-network layout: ";
+  cv::Mat out;
+  if (crop_px > 0) {
+    const std::string side = std::to_string(crop_px);
+    const std::string expected =
+        "expected input [N, 3, " + side + ", " + side + "] and output [N, 3] (spot logit, dx, dy)";
+    const int sizes[] = {2, 3, crop_px, crop_px};
+    out = probeForward(
+        net, cv::Mat(4, sizes, CV_32F, cv::Scalar(0.5)),
+        file + expected + "; running it on a [2, 3, " + side + ", " + side + "] input failed");
+    if (out.dims != 2 || out.size[0] != 2 || out.size[1] != 3) {
+      throw std::invalid_argument(file + expected + ", found output " + shapeOf(out) +
+                                  " for N = 2");
+    }
+    return crop_px;
+  }
+  std::vector<int> sides;
+  std::string outputs;
+  for (int side = kMinCropProbe; side <= kMaxCropProbe; side += kCropProbeStep) {
+    const SilentOpenCvLog quiet;
+    if (acceptsCrops(net, side, out)) {
+      sides.push_back(side);
+    } else if (!out.empty()) {
+      outputs += (outputs.empty() ? "" : ", ") + shapeOf(out) + " for side " + std::to_string(side);
+    }
+  }
+  if (sides.empty()) {
+    throw std::invalid_argument(
+        file + "expected input [N, 3, S, S] with S one of 8, 16, ..., 64 and output [N, 3] " +
+        "(spot logit, dx, dy); " +
+        (outputs.empty() ? "it refused every such input" : "it gave " + outputs + " for N = 2"));
+  }
+  if (sides.size() > 1) {
+    std::string list;
+    for (int side : sides) list += (list.empty() ? "" : ", ") + std::to_string(side);
+    throw std::invalid_argument("learned detector: model file '" + path +
+                                "' takes crops of several sides (" + list +
+                                "): set LearnedDetectorParams::crop_px to the one it was "
+                                "trained on");
+  }
+  acceptsCrops(net, sides.front(), out);  // leave the network shaped for its own crops
+  return sides.front();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -110,8 +194,8 @@ class LearnedDetector final : public SpotDetector {
     const auto bad = [](const std::string& what) {
       throw std::invalid_argument("learned detector: " + what);
     };
-    if (p.crop_px < 4 || p.crop_px % 2 != 0) {
-      bad("crop_px must be even and >= 4, got " + std::to_string(p.crop_px));
+    if (p.crop_px != 0 && (p.crop_px < 4 || p.crop_px % 2 != 0)) {
+      bad("crop_px must be 0 (from the model) or even and >= 4, got " + std::to_string(p.crop_px));
     }
     if (p.background_window_px < 3 || p.background_window_px % 2 == 0) {
       bad("background_window_px must be odd and >= 3, got " +
@@ -124,24 +208,7 @@ class LearnedDetector final : public SpotDetector {
     return p;
   }
 
-  // A forward pass on two blank crops must give [2, 3]: (logit, dx, dy) per crop.
-  void checkLayout() {
-    const int sizes[] = {2, 3, p_.crop_px, p_.crop_px};
-    cv::Mat probe(4, sizes, CV_32F, cv::Scalar(0.5));
-    const std::string expected = "expected input [N, 3, " + std::to_string(p_.crop_px) + ", " +
-                                 std::to_string(p_.crop_px) +
-                                 "] and output [N, 3] (spot logit, dx, dy)";
-    const cv::Mat out = probeForward(net_, probe,
-                                     "learned detector: model file '" + p_.model_path +
-                                         "' does not have the crop-network layout: " + expected +
-                                         "; running it on a [2, 3, " + std::to_string(p_.crop_px) +
-                                         ", " + std::to_string(p_.crop_px) + "] input failed");
-    if (out.dims != 2 || out.size[0] != 2 || out.size[1] != 3) {
-      throw std::invalid_argument("learned detector: model file '" + p_.model_path +
-                                  "' does not have the crop-network layout: " + expected +
-                                  ", found output " + shapeOf(out) + " for N = 2");
-    }
-  }
+  void checkLayout() { p_.crop_px = checkedCropSide(net_, p_.model_path, p_.crop_px); }
 
   // A ranked proposal is judged by the network alone, as in "learned", even beside a classical
   // candidate; only a place no proposal reached must also convince the classical model (the
@@ -467,6 +534,11 @@ LearnedDetectorParams combinedDetectorParams(const std::string& model_path) {
   // strongest seeds (of 48 when it runs alone) lose nothing on validation and save 0.3 ms.
   p.classical.max_seeds = 12;
   return p;
+}
+
+int learnedModelCropSide(const std::string& model_path) {
+  cv::dnn::Net net = loadOnnx("learned detector", model_path);
+  return checkedCropSide(net, model_path, 0);
 }
 
 std::unique_ptr<SpotDetector> makeLearnedDetector(const LearnedDetectorParams& params) {

@@ -27,7 +27,9 @@ struct LearnedDetectorParams {
   std::string model_path = defaultLearnedModelPath();  ///< ONNX file, crop-network layout
   /// Crop side [px]; the network's input is [N, 3, crop, crop] BGR in 0..1, crop centred at an
   /// integer pixel (cx, cy) covering x in [cx - crop/2, cx + crop/2 - 1] (edges replicated).
-  int crop_px = 24;
+  /// 0: the side the model takes, found at load among 8, 16, ..., 64 (a model that takes none
+  /// of them, or several, is an error); so "learned:PATH" runs a model of any such crop size.
+  int crop_px = 0;
   int background_window_px = 5;  ///< top-hat (opening) square side at half resolution [px], odd
   /// Proposals: every peak (local maximum) of at least `min_peak` of the half-resolution
   /// top-hats of the red excess R - max(G, B), of v = (2 R + min(G, B)) / 3 and of the largest
@@ -101,6 +103,10 @@ YoloV5DetectorParams parseYoloV5Spec(const std::string& spec);
 /// "learned" (or "combined" with add_classical_candidates). Throws std::invalid_argument for a
 /// missing, corrupt or wrong-layout model and for invalid parameters.
 std::unique_ptr<SpotDetector> makeLearnedDetector(const LearnedDetectorParams& params = {});
+
+/// The crop side [px] the crop network in `model_path` takes (one of 8, 16, ..., 64). Throws
+/// std::invalid_argument, naming the file, for a missing or unreadable file or another layout.
+int learnedModelCropSide(const std::string& model_path);
 
 /// "yolov5:PATH". Throws std::invalid_argument for a missing, corrupt or wrong-layout model and
 /// for invalid parameters.

@@ -37,11 +37,11 @@ from torch import nn
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import spot_proposals  # noqa: E402
 
-CROP = 24  # crop side [px] at full resolution; crop covers x in [cx - 12, cx + 11]
+CROP = 24  # crop side [px] at full resolution (--crop); covers x in [cx - CROP/2, cx + CROP/2 - 1]
 
 
 def crop_at(padded, cx, cy):
-    """24x24 crop centred at (cx, cy) of an image padded by CROP on each side (edge replicate)."""
+    """CROPxCROP crop centred at (cx, cy) of an image padded by CROP on each side (edge replicate)."""
     x0 = cx - CROP // 2 + CROP
     y0 = cy - CROP // 2 + CROP
     return padded[y0:y0 + CROP, x0:x0 + CROP].copy()
@@ -108,7 +108,7 @@ def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies, ranker, c
 
 
 class SpotCropNet(nn.Module):
-    """24x24 BGR crop (values 0..1) -> (spot logit, dx, dy [px from the crop centre])."""
+    """CROPxCROP BGR crop (values 0..1) -> (spot logit, dx, dy [px from the crop centre])."""
 
     def __init__(self, widths=(8, 16, 24, 32)):
         super().__init__()
@@ -117,7 +117,7 @@ class SpotCropNet(nn.Module):
             nn.Conv2d(3, c1, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
             nn.Conv2d(c1, c2, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
             nn.Conv2d(c2, c3, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2))
-        self.head = nn.Sequential(nn.Flatten(1), nn.Linear(c3 * 3 * 3, fc), nn.ReLU(),
+        self.head = nn.Sequential(nn.Flatten(1), nn.Linear(c3 * (CROP // 8) ** 2, fc), nn.ReLU(),
                                   nn.Linear(fc, 3))
 
     def forward(self, x):
@@ -133,7 +133,7 @@ def augment(x, t, gen):
     t = t.clone()
     if torch.rand(1, generator=gen).item() < 0.5:
         x = x.flip(3)
-        t[:, 1] = -t[:, 1] - 1.0  # crop x index j -> 23 - j: offset about cx - 0.5
+        t[:, 1] = -t[:, 1] - 1.0  # crop x index j -> CROP - 1 - j: offset about cx - 0.5
     if torch.rand(1, generator=gen).item() < 0.5:
         x = x.flip(2)
         t[:, 2] = -t[:, 2] - 1.0
@@ -322,6 +322,9 @@ def main():
     ap.add_argument("--widths", type=int, nargs=4, default=[8, 16, 24, 32],
                     metavar=("C1", "C2", "C3", "FC"),
                     help="channels of the three conv layers and width of the hidden layer")
+    ap.add_argument("--crop", type=int, default=24,
+                    help="crop side [px], a multiple of 8 from 16 to 64; the C++ detector "
+                         "reads it from the model's input")
     ap.add_argument("--extra-centres", metavar="NAME",
                     help="also crop at the candidates listed in TRAIN_DIR/NAME, an "
                          "`eval-detector --per-frame` file (e.g. of the classical detector)")
@@ -335,6 +338,10 @@ def main():
     ap.add_argument("--yolo-only", action="store_true",
                     help="only export the tiny YOLOv5-layout model (--yolo-out); no training")
     args = ap.parse_args()
+    if args.crop % 8 or not 16 <= args.crop <= 64:
+        ap.error(f"--crop {args.crop}: a multiple of 8 from 16 to 64")
+    global CROP
+    CROP = args.crop
     torch.set_num_threads(args.threads)
     if args.yolo_only:
         if not args.yolo_out:
@@ -350,6 +357,8 @@ def main():
     if args.cache and os.path.exists(args.cache):
         z = np.load(args.cache, allow_pickle=True)
         crops, targets, stats = z["crops"], z["targets"], dict(z["stats"].item())
+        if crops.shape[1] != CROP:
+            sys.exit(f"{args.cache}: crops of {crops.shape[1]} px, not --crop {CROP}")
     else:
         crops, targets, stats = build_samples(args.train, rng, pos_radius=6.0, neg_radius=10.0,
                                               jitter_copies=3, ranker=ranker,

@@ -236,10 +236,33 @@ TEST_F(ModelFileErrors, CorruptFileIsNotReadableOnnx) {
 }
 
 TEST_F(ModelFileErrors, YoloModelIsTheWrongLayoutForTheCropNetwork) {
-  EXPECT_THAT(errorOf([] { makeLearnedDetector({.model_path = kTinyYolo}); }),
+  // Probed for its crop side (crop_px = 0), it takes none of 8, 16, ..., 64.
+  EXPECT_EQ(errorOf([] { makeLearnedDetector({.model_path = kTinyYolo}); }),
+            "learned detector: model file '" + kTinyYolo +
+                "' does not have the crop-network layout: expected input [N, 3, S, S] with S one "
+                "of 8, 16, ..., 64 and output [N, 3] (spot logit, dx, dy); it refused every such "
+                "input");
+  EXPECT_THAT(errorOf([] { makeLearnedDetector({.model_path = kTinyYolo, .crop_px = 24}); }),
               StartsWith("learned detector: model file '" + kTinyYolo +
                          "' does not have the crop-network layout: expected input [N, 3, 24, "
                          "24] and output [N, 3] (spot logit, dx, dy)"));
+}
+
+TEST_F(ModelFileErrors, CropSideTheModelDoesNotTake) {
+  // The checked-in network has a dense head: it takes its own crop side and no other.
+  const std::string crop = defaultLearnedModelPath();
+  const int own = learnedModelCropSide(crop);
+  EXPECT_GE(own, 8);
+  const int other = own + 8;
+  const std::string side = std::to_string(other);
+  EXPECT_THAT(errorOf([&] { makeLearnedDetector({.model_path = crop, .crop_px = other}); }),
+              StartsWith("learned detector: model file '" + crop +
+                         "' does not have the crop-network layout: expected input [N, 3, " + side +
+                         ", " + side +
+                         "] and output [N, 3] (spot logit, dx, dy); running "
+                         "it on a [2, 3, " +
+                         side + ", " + side + "] input failed (OpenCV: "));
+  EXPECT_NO_THROW(makeLearnedDetector({.model_path = crop, .crop_px = own}));
 }
 
 TEST_F(ModelFileErrors, CropNetworkIsTheWrongLayoutForYolo) {
@@ -259,7 +282,7 @@ TEST_F(ModelFileErrors, CropNetworkIsTheWrongLayoutForYolo) {
 
 TEST(LearnedDetector, InvalidParametersThrowWithTheValue) {
   EXPECT_EQ(errorOf([] { makeLearnedDetector({.crop_px = 23}); }),
-            "learned detector: crop_px must be even and >= 4, got 23");
+            "learned detector: crop_px must be 0 (from the model) or even and >= 4, got 23");
   EXPECT_EQ(errorOf([] { makeLearnedDetector({.background_window_px = 4}); }),
             "learned detector: background_window_px must be odd and >= 3, got 4");
   EXPECT_EQ(errorOf([] { makeLearnedDetector({.proposals = -1}); }),
