@@ -182,12 +182,19 @@ class LearnedDetector final : public SpotDetector {
       }
     }
     if (centres_.empty()) return DetectStatus::kOk;
-    runNetwork(image);
+    runNetwork(image, centres_, out_);
+    recentre(image);
     refine(candidates);
     return DetectStatus::kOk;
   }
 
  private:
+  struct Centre {
+    int x = 0, y = 0;       // full-resolution crop centre [px]
+    double prior = -1.0;    // classical confidence, negative without a classical candidate
+    bool proposal = false;  // a ranked proposal (else a classical candidate's own crop)
+  };
+
   // The parameters, checked before any member is built from them (the proposer checks its
   // own again: it is usable alone).
   static const LearnedDetectorParams& validated(const LearnedDetectorParams& p) {
@@ -204,6 +211,13 @@ class LearnedDetector final : public SpotDetector {
     if (p.proposals < 0 || p.max_candidates < 1) {
       bad("proposals must be >= 0 and max_candidates >= 1, got " + std::to_string(p.proposals) +
           " and " + std::to_string(p.max_candidates));
+    }
+    if (!(p.recentre_min_confidence >= 0.0 && p.recentre_min_confidence <= 1.0) ||
+        !(p.recentre_min_offset_px >= 0.0)) {
+      std::ostringstream s;
+      s << "recentre_min_confidence must be in [0, 1] and recentre_min_offset_px >= 0, got "
+        << p.recentre_min_confidence << " and " << p.recentre_min_offset_px;
+      bad(s.str());
     }
     return p;
   }
@@ -236,16 +250,18 @@ class LearnedDetector final : public SpotDetector {
     for (const auto& q : proposals_) centres_.push_back({q[0], q[1], -1.0, true});
   }
 
-  void runNetwork(const drivers::ColorImage& image) {
-    const int n = static_cast<int>(centres_.size());
+  // Crops at `centres` -> out: one row (logit, dx, dy) per centre.
+  void runNetwork(const drivers::ColorImage& image, const std::vector<Centre>& centres,
+                  cv::Mat& out) {
+    const int n = static_cast<int>(centres.size());
     const int s = p_.crop_px;
     const int sizes[] = {n, 3, s, s};
     blob_.create(4, sizes, CV_32F);
     float* dst = blob_.ptr<float>();
     const std::size_t plane = static_cast<std::size_t>(s) * s;
     for (int i = 0; i < n; ++i) {
-      const int cx = centres_[static_cast<std::size_t>(i)].x;
-      const int cy = centres_[static_cast<std::size_t>(i)].y;
+      const int cx = centres[static_cast<std::size_t>(i)].x;
+      const int cy = centres[static_cast<std::size_t>(i)].y;
       float* crop = dst + static_cast<std::size_t>(i) * 3 * plane;
       for (int j = 0; j < s; ++j) {
         const int y = std::clamp(cy - s / 2 + j, 0, image.height - 1);
@@ -261,7 +277,38 @@ class LearnedDetector final : public SpotDetector {
       }
     }
     net_.setInput(blob_);
-    out_ = net_.forward();
+    net_.forward().copyTo(out);
+  }
+
+  // A second look where the network put the spot off the crop centre: the crop is taken again
+  // centred at the refined pixel, and that view's output replaces the first (not the larger of
+  // the two: on validation that added false positives). The network's confidence can swing
+  // from 0.03 to 0.8 between crops a pixel or two apart on a faint or ambiguous spot; the
+  // centred view is the one its training saw most. Validation (perception/models/README.md):
+  // recall 0.934 -> 0.941, false-positive rate 0.0129 -> 0.0103 for "combined".
+  void recentre(const drivers::ColorImage& image) {
+    if (p_.recentre_min_confidence <= 0.0) return;
+    second_.clear();
+    second_rows_.clear();
+    for (int i = 0; i < out_.size[0]; ++i) {
+      const float* o = out_.ptr<float>(i);
+      const double network = 1.0 / (1.0 + std::exp(-static_cast<double>(o[0])));
+      if (network < p_.recentre_min_confidence) continue;
+      if (std::hypot(o[1], o[2]) < p_.recentre_min_offset_px) continue;
+      Centre c = centres_[static_cast<std::size_t>(i)];
+      c.x = std::clamp(c.x + static_cast<int>(std::lround(o[1])), 0, image.width - 1);
+      c.y = std::clamp(c.y + static_cast<int>(std::lround(o[2])), 0, image.height - 1);
+      second_.push_back(c);
+      second_rows_.push_back(i);
+    }
+    if (second_.empty()) return;
+    runNetwork(image, second_, second_out_);
+    for (std::size_t j = 0; j < second_.size(); ++j) {
+      float* first = out_.ptr<float>(second_rows_[j]);
+      const float* again = second_out_.ptr<float>(static_cast<int>(j));
+      centres_[static_cast<std::size_t>(second_rows_[j])] = second_[j];
+      std::copy(again, again + 3, first);
+    }
   }
 
   void refine(std::vector<SpotCandidate>& candidates) {
@@ -300,15 +347,11 @@ class LearnedDetector final : public SpotDetector {
   cv::dnn::Net net_;
   std::unique_ptr<SpotDetector> classical_;
   std::vector<SpotCandidate> classical_candidates_, refined_;
-  struct Centre {
-    int x = 0, y = 0;       // full-resolution crop centre [px]
-    double prior = -1.0;    // classical confidence, negative without a classical candidate
-    bool proposal = false;  // a ranked proposal (else a classical candidate's own crop)
-  };
-  std::vector<Centre> centres_;
+  std::vector<Centre> centres_, second_;
+  std::vector<int> second_rows_;
   SpotProposer proposer_;
   std::vector<std::array<int, 2>> proposals_;
-  cv::Mat blob_, out_;
+  cv::Mat blob_, out_, second_out_;
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -40,7 +40,12 @@ struct LearnedDetectorParams {
   int suppress_radius_px = 3;    ///< proposals closer than this (half res, Chebyshev) merge [px]
   double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
   double merge_radius_px = 3.0;  ///< refined candidates closer than this merge [px]
-  int max_candidates = 8;        ///< at most this many candidates are returned
+  /// Second look: a crop whose network confidence is at least this and whose refined spot is
+  /// at least `recentre_min_offset_px` from its centre is cropped again at the refined pixel,
+  /// and the second output replaces the first. 0 turns it off. Chosen on validation.
+  double recentre_min_confidence = 0.1;
+  double recentre_min_offset_px = 1.0;
+  int max_candidates = 8;  ///< at most this many candidates are returned
   /// Also verify the classical detector's candidates (the "combined" detector); where no
   /// ranked proposal is, their confidence is the geometric mean of the network's and the
   /// classical one.

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
@@ -272,12 +273,14 @@ TEST_F(ModelFileErrors, CropNetworkIsTheWrongLayoutForYolo) {
                          "' does not have the YOLOv5 layout: expected input [1, 3, 640, 640] "
                          "and output [1, boxes, 5 + classes]"));
   // Fed its own crop size, the crop network runs but gives [1, 3]: the output is wrong.
-  YoloV5DetectorParams p{.model_path = crop, .input_width = 24, .input_height = 24};
+  const int side = learnedModelCropSide(crop);
+  YoloV5DetectorParams p{.model_path = crop, .input_width = side, .input_height = side};
+  const std::string s = std::to_string(side);
   EXPECT_EQ(errorOf([&] { makeYoloV5Detector(p); }),
             "yolov5 detector: model file '" + crop +
-                "' does not have the YOLOv5 layout: expected input [1, 3, 24, 24] and output [1, "
-                "boxes, 5 + classes] (cx, cy, w, h, objectness, class scores), found output [1, "
-                "3]");
+                "' does not have the YOLOv5 layout: expected input [1, 3, " + s + ", " + s +
+                "] and output [1, boxes, 5 + classes] (cx, cy, w, h, objectness, class scores), "
+                "found output [1, 3]");
 }
 
 TEST(LearnedDetector, InvalidParametersThrowWithTheValue) {
@@ -289,6 +292,12 @@ TEST(LearnedDetector, InvalidParametersThrowWithTheValue) {
             "learned detector: proposals must be >= 0 and max_candidates >= 1, got -1 and 8");
   EXPECT_EQ(errorOf([] { makeLearnedDetector({.min_peak = 0}); }),
             "spot proposals: min_peak must be >= 1 and suppress_radius_px >= 0");
+  EXPECT_EQ(errorOf([] { makeLearnedDetector({.recentre_min_confidence = 1.5}); }),
+            "learned detector: recentre_min_confidence must be in [0, 1] and "
+            "recentre_min_offset_px >= 0, got 1.5 and 1");
+  EXPECT_EQ(errorOf([] { makeLearnedDetector({.recentre_min_offset_px = -1.0}); }),
+            "learned detector: recentre_min_confidence must be in [0, 1] and "
+            "recentre_min_offset_px >= 0, got 0.1 and -1");
 }
 
 TEST(LearnedDetector, NamesAndInvalidImage) {
@@ -387,6 +396,70 @@ TEST(LearnedDetector, CombinedKeepsEveryCandidateOfItsProposals) {
     }
   }
   EXPECT_GE(compared, 12);
+}
+
+// The image moved by (dx, dy) whole pixels, edges replicated.
+drivers::ColorImage shifted(const drivers::ColorImage& in, int dx, int dy) {
+  drivers::ColorImage out = in;
+  for (int y = 0; y < in.height; ++y) {
+    const int sy = std::clamp(y - dy, 0, in.height - 1);
+    for (int x = 0; x < in.width; ++x) {
+      const int sx = std::clamp(x - dx, 0, in.width - 1);
+      for (int c = 0; c < 3; ++c) {
+        out.bgr[3 * (static_cast<std::size_t>(y) * in.width + x) + c] =
+            in.bgr[3 * (static_cast<std::size_t>(sy) * in.width + sx) + c];
+      }
+    }
+  }
+  return out;
+}
+
+// The second look at the refined pixel makes a spot's confidence depend less on where its
+// proposal landed: the same frames moved by 0-1 px in x and y (the proposals sit on every other
+// pixel, so they land differently on the spot) give confidences at the spot that vary less
+// with it than without it.
+TEST(LearnedDetector, SecondLookMakesTheConfidenceDependLessOnTheProposal) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(24680);
+  LearnedDetectorParams once = combinedDetectorParams();
+  once.recentre_min_confidence = 0.0;
+  auto with = makeLearnedDetector(combinedDetectorParams());
+  auto without = makeLearnedDetector(once);
+  // Confidence of the best candidate within 3 px of the spot, 0 when none.
+  const auto at_spot = [](const std::vector<SpotCandidate>& c, double x, double y) {
+    double best = 0.0;
+    for (const SpotCandidate& k : c) {
+      if (std::hypot(k.pixel.x() - x, k.pixel.y() - y) <= 3.0) best = std::max(best, k.confidence);
+    }
+    return best;
+  };
+  double spread_with = 0.0, spread_without = 0.0;
+  int spots = 0;
+  std::vector<SpotCandidate> c;
+  for (int i = 0; i < 40 && spots < 12; ++i) {
+    const RenderedFrame f =
+        renderConditions(sampleConditions(DatasetKind::kHard, 0.0, rng), renderer, rng);
+    if (!f.spot.visible) continue;
+    ++spots;
+    double lo[2] = {1.0, 1.0}, hi[2] = {0.0, 0.0};
+    for (const auto& [dx, dy] : {std::pair{0, 0}, {1, 0}, {0, 1}, {1, 1}}) {
+      const drivers::ColorImage img = shifted(f.frame.color, dx, dy);
+      int k = 0;
+      for (SpotDetector* d : {with.get(), without.get()}) {
+        ASSERT_EQ(d->detect(img, c), DetectStatus::kOk);
+        const double conf = at_spot(c, f.spot.x + dx, f.spot.y + dy);
+        lo[k] = std::min(lo[k], conf);
+        hi[k] = std::max(hi[k], conf);
+        ++k;
+      }
+    }
+    spread_with += hi[0] - lo[0];
+    spread_without += hi[1] - lo[1];
+  }
+  ASSERT_EQ(spots, 12);
+  EXPECT_LT(spread_with, spread_without)
+      << "summed spread of the confidence over 4 shifts of " << spots << " spots";
 }
 
 }  // namespace
