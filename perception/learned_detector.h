@@ -1,8 +1,9 @@
 #pragma once
 // Learned spot detectors run with OpenCV DNN on ONNX models (perception/models/README.md):
 //  - "learned": local maxima of half-resolution top-hat maps, ranked by a small MLP
-//    (perception/spot_proposals.h), the best verified by a small CNN on a 24x24
-//    full-resolution crop that outputs a spot logit and a sub-pixel offset;
+//    (perception/spot_proposals.h), the best verified by a small CNN on a full-resolution
+//    crop (24x24 for the default model; the side is read from the model) that outputs a spot
+//    logit and a sub-pixel offset, with a second look centred where it put an off-centre spot;
 //  - "combined": the same network, also fed the classical detector's candidates;
 //  - "yolov5:PATH": a YOLOv5-layout detection model (e.g. the reference's weights exported to
 //    ONNX): letterboxed input, rows (cx, cy, w, h, objectness, class scores...), threshold, NMS.
@@ -56,7 +57,7 @@ struct LearnedDetectorParams {
 /// The "combined" detector's parameters: the candidates of the classical detector limited to
 /// its 12 strongest seeds, plus the 8 best ranked proposals (16 for "learned"). Chosen on the
 /// validation sets only (hard seeds 5002 and 5004 with the 2000 frames without a spot of 5006:
-/// pooled recall 0.934, false-positive rate 0.0129; perception/models/README.md). A ranked
+/// pooled recall 0.941, false-positive rate 0.0103; perception/models/README.md). A ranked
 /// proposal is judged by the network alone; a place only the classical detector found by the
 /// geometric mean of both confidences.
 LearnedDetectorParams combinedDetectorParams(

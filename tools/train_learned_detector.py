@@ -4,7 +4,7 @@ to ONNX for OpenCV DNN (perception/learned_detector.h).
 
 The detector ranks the local maxima of half-resolution top-hat maps with a small MLP
 (tools/spot_proposals.py, the mirror of perception/spot_proposals.cpp; fitted by
-tools/train_proposal_ranker.py) and verifies the best with a small CNN on a 24x24 crop at
+tools/train_proposal_ranker.py) and verifies the best with a small CNN on a 24x24 crop (--crop) at
 full resolution; the CNN outputs a spot logit and the sub-pixel offset of the spot centre
 from the crop centre (perception/models/README.md explains why). After export the tool
 checks that OpenCV DNN reads the file and agrees with PyTorch.

@@ -25,6 +25,7 @@ using namespace laserbt::perception::testing;
 
 const std::string kModels = LASERBT_PERCEPTION_MODELS_DIR;
 const std::string kTinyYolo = kModels + "/tiny_yolov5_layout.onnx";
+const std::string kCrop32 = kModels + "/spot_crop_cnn32.onnx";
 
 // Pure red disc of radius r [px] centred at (cx, cy) (pixel centres at integers).
 void drawRedDisc(drivers::ColorImage& img, double cx, double cy, double r) {
@@ -249,6 +250,13 @@ TEST_F(ModelFileErrors, YoloModelIsTheWrongLayoutForTheCropNetwork) {
                          "24] and output [N, 3] (spot logit, dx, dy)"));
 }
 
+TEST(LearnedDetector, CropSideIsReadFromTheModel) {
+  EXPECT_EQ(learnedModelCropSide(defaultLearnedModelPath()), 24);
+  EXPECT_EQ(learnedModelCropSide(kCrop32), 32);
+  EXPECT_THAT(errorOf([] { learnedModelCropSide(kTinyYolo); }),
+              HasSubstr("does not have the crop-network layout"));
+}
+
 TEST_F(ModelFileErrors, CropSideTheModelDoesNotTake) {
   // The checked-in network has a dense head: it takes its own crop side and no other.
   const std::string crop = defaultLearnedModelPath();
@@ -323,7 +331,7 @@ TEST(LearnedDetector, FlatImageGivesNoCandidate) {
   EXPECT_TRUE(c.empty() || c[0].confidence < 0.55);
 }
 
-// The checked-in model on frames of the simulated camera (seed 97531, not a training seed):
+// The checked-in models on frames of the simulated camera (seed 97531, not a training seed):
 // most frames are found to within 8 px (easy-set recall is about 0.93, perception/models/
 // README.md), with at most one wrong report.
 TEST(LearnedDetector, CheckedInModelFindsRenderedSpots) {
@@ -335,7 +343,8 @@ TEST(LearnedDetector, CheckedInModelFindsRenderedSpots) {
     const DatasetKind kind = i < 4 ? DatasetKind::kEasy : DatasetKind::kHard;
     frames.push_back(renderConditions(sampleConditions(kind, 0.2, rng), renderer, rng));
   }
-  for (const std::string name : {"learned", "combined"}) {
+  for (const std::string& name :
+       {std::string("learned"), std::string("combined"), "combined:" + kCrop32}) {
     SCOPED_TRACE(name);
     auto d = makeSpotDetector(name);
     std::vector<SpotCandidate> c;
