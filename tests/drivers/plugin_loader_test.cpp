@@ -5,21 +5,18 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "tests/drivers/drivers_test_support.h"
+#include "tests/error_message.h"
 
 namespace laserbt::drivers {
 namespace {
 
-// The message of the std::runtime_error that `f` throws ("" when it throws nothing).
+// The message of the std::runtime_error that `call` throws ("" when it throws nothing).
 template <class F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
+std::string errorOf(F&& call) {
+  return test_support::errorOf<std::runtime_error>(std::forward<F>(call));
 }
 
 bool isLoaded(const char* path) {

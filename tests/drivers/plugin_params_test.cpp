@@ -6,18 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "tests/error_message.h"
+
 namespace laserbt::drivers::plugin {
 namespace {
 
-template <class F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::errorOf;  // the message of the std::invalid_argument a call throws
 
 TEST(PluginParams, ReadsTypedValuesAndFallbacks) {
   const laserbt_driver_param raw[] = {

@@ -7,8 +7,10 @@
 #include <fstream>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "tests/drivers/drivers_test_support.h"
+#include "tests/error_message.h"
 
 namespace laserbt::drivers {
 namespace {
@@ -36,14 +38,10 @@ void writeText(const fs::path& file, const std::string& text) {
   out << text;
 }
 
+// The message of the std::runtime_error that `call` throws ("" when it throws nothing).
 template <class F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
+std::string errorOf(F&& call) {
+  return test_support::errorOf<std::runtime_error>(std::forward<F>(call));
 }
 
 class RecordingTest : public ::testing::Test {

@@ -6,15 +6,16 @@
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
 #include "drivers/sim/reference_scene.h"
-#include "error_message.h"
 #include "perception/detector_features.h"
 #include "perception/spot_detector.h"
 #include "synthetic_images.h"
+#include "tests/error_message.h"
 
 namespace laserbt::perception {
 namespace {
 
 using namespace laserbt::perception::testing;
+using laserbt::test_support::errorOf;
 
 double bestConfidence(SpotDetector& d, const drivers::ColorImage& img) {
   std::vector<SpotCandidate> c;

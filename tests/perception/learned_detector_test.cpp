@@ -13,8 +13,8 @@
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
-#include "error_message.h"
 #include "synthetic_images.h"
+#include "tests/error_message.h"
 
 namespace laserbt::perception {
 namespace {
@@ -22,6 +22,7 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 using namespace laserbt::perception::testing;
+using laserbt::test_support::errorOf;
 
 const std::string kModels = LASERBT_PERCEPTION_MODELS_DIR;
 const std::string kTinyYolo = kModels + "/tiny_yolov5_layout.onnx";

@@ -10,8 +10,8 @@
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
-#include "error_message.h"
 #include "synthetic_images.h"
+#include "tests/error_message.h"
 
 namespace laserbt::perception {
 namespace {
@@ -19,7 +19,7 @@ namespace {
 using namespace laserbt::perception::testing;
 
 std::string errorOf(const ProposalRankerModel& m, const SpotProposalParams& p = {}) {
-  return testing::errorOf([&] { SpotProposer proposer(m, p); });
+  return test_support::errorOf([&] { SpotProposer proposer(m, p); });
 }
 
 TEST(SpotProposer, RejectsInconsistentModelsAndParameters) {
