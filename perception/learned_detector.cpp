@@ -83,19 +83,30 @@ cv::dnn::Net loadOnnx(const std::string& what, const std::string& path) {
   return net;
 }
 
-// True when a forward pass on two blank crops of side `side` gives [2, 3] (logit, dx, dy per
-// crop); `out` is what it gave (empty when OpenCV refused the input).
-bool acceptsCrops(cv::dnn::Net& net, int side, cv::Mat& out) {
+double sigmoid(float logit) { return 1.0 / (1.0 + std::exp(-static_cast<double>(logit))); }
+
+// Two blank (grey) crops of side `side`: the layout probe of a crop network.
+cv::Mat blankCrops(int side) {
   const int sizes[] = {2, 3, side, side};
-  const cv::Mat probe(4, sizes, CV_32F, cv::Scalar(0.5));
+  return cv::Mat(4, sizes, CV_32F, cv::Scalar(0.5));
+}
+
+// The crop-network output for the two crops of blankCrops(): (logit, dx, dy) per crop.
+bool isCropOutput(const cv::Mat& out) {
+  return out.dims == 2 && out.size[0] == 2 && out.size[1] == 3;
+}
+
+// True when the network takes blank crops of side `side` and gives the crop-network output;
+// `out` is what it gave (empty when OpenCV refused the input).
+bool acceptsCrops(cv::dnn::Net& net, int side, cv::Mat& out) {
   try {
-    net.setInput(probe);
+    net.setInput(blankCrops(side));
     out = net.forward();
   } catch (const cv::Exception&) {
     out.release();
     return false;
   }
-  return out.dims == 2 && out.size[0] == 2 && out.size[1] == 3;
+  return isCropOutput(out);
 }
 
 // The crop side of a crop network: `crop_px` when it is given (> 0) and the model takes it,
@@ -110,11 +121,10 @@ int checkedCropSide(cv::dnn::Net& net, const std::string& path, int crop_px) {
     const std::string side = std::to_string(crop_px);
     const std::string expected =
         "expected input [N, 3, " + side + ", " + side + "] and output [N, 3] (spot logit, dx, dy)";
-    const int sizes[] = {2, 3, crop_px, crop_px};
     out = probeForward(
-        net, cv::Mat(4, sizes, CV_32F, cv::Scalar(0.5)),
+        net, blankCrops(crop_px),
         file + expected + "; running it on a [2, 3, " + side + ", " + side + "] input failed");
-    if (out.dims != 2 || out.size[0] != 2 || out.size[1] != 3) {
+    if (!isCropOutput(out)) {
       throw std::invalid_argument(file + expected + ", found output " + shapeOf(out) +
                                   " for N = 2");
     }
@@ -122,12 +132,15 @@ int checkedCropSide(cv::dnn::Net& net, const std::string& path, int crop_px) {
   }
   std::vector<int> sides;
   std::string outputs;
-  for (int side = kMinCropProbe; side <= kMaxCropProbe; side += kCropProbeStep) {
+  {
     const SilentOpenCvLog quiet;
-    if (acceptsCrops(net, side, out)) {
-      sides.push_back(side);
-    } else if (!out.empty()) {
-      outputs += (outputs.empty() ? "" : ", ") + shapeOf(out) + " for side " + std::to_string(side);
+    for (int side = kMinCropProbe; side <= kMaxCropProbe; side += kCropProbeStep) {
+      if (acceptsCrops(net, side, out)) {
+        sides.push_back(side);
+      } else if (!out.empty()) {
+        outputs +=
+            (outputs.empty() ? "" : ", ") + shapeOf(out) + " for side " + std::to_string(side);
+      }
     }
   }
   if (sides.empty()) {
@@ -144,7 +157,6 @@ int checkedCropSide(cv::dnn::Net& net, const std::string& path, int crop_px) {
                                 "): set LearnedDetectorParams::crop_px to the one it was "
                                 "trained on");
   }
-  acceptsCrops(net, sides.front(), out);  // leave the network shaped for its own crops
   return sides.front();
 }
 
@@ -292,8 +304,7 @@ class LearnedDetector final : public SpotDetector {
     second_rows_.clear();
     for (int i = 0; i < out_.size[0]; ++i) {
       const float* o = out_.ptr<float>(i);
-      const double network = 1.0 / (1.0 + std::exp(-static_cast<double>(o[0])));
-      if (network < p_.recentre_min_confidence) continue;
+      if (sigmoid(o[0]) < p_.recentre_min_confidence) continue;
       if (std::hypot(o[1], o[2]) < p_.recentre_min_offset_px) continue;
       Centre c = centres_[static_cast<std::size_t>(i)];
       c.x = std::clamp(c.x + static_cast<int>(std::lround(o[1])), 0, image.width - 1);
@@ -316,7 +327,7 @@ class LearnedDetector final : public SpotDetector {
     for (int i = 0; i < out_.size[0]; ++i) {
       const float* o = out_.ptr<float>(i);
       const Centre& centre = centres_[static_cast<std::size_t>(i)];
-      const double network = 1.0 / (1.0 + std::exp(-static_cast<double>(o[0])));
+      const double network = sigmoid(o[0]);
       double confidence = network;
       if (centre.prior >= 0.0) {
         // Combined: a classical candidate must convince both models (geometric mean); at a

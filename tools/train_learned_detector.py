@@ -4,9 +4,9 @@ to ONNX for OpenCV DNN (perception/learned_detector.h).
 
 The detector ranks the local maxima of half-resolution top-hat maps with a small MLP
 (tools/spot_proposals.py, the mirror of perception/spot_proposals.cpp; fitted by
-tools/train_proposal_ranker.py) and verifies the best with a small CNN on a 24x24 crop (--crop) at
-full resolution; the CNN outputs a spot logit and the sub-pixel offset of the spot centre
-from the crop centre (perception/models/README.md explains why). After export the tool
+tools/train_proposal_ranker.py) and verifies the best with a small CNN on a 24x24 crop
+(--crop) at full resolution; the CNN outputs a spot logit and the sub-pixel offset of the
+spot centre from the crop centre (perception/models/README.md explains why). After export the tool
 checks that OpenCV DNN reads the file and agrees with PyTorch.
 
 Data: folders written by `laserbt render` (images + labels.csv); pass training folders only.
@@ -37,11 +37,13 @@ from torch import nn
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import spot_proposals  # noqa: E402
 
-CROP = 24  # crop side [px] at full resolution (--crop); covers x in [cx - CROP/2, cx + CROP/2 - 1]
+# Crop side [px] at full resolution (--crop); a crop covers x in [cx - CROP/2, cx + CROP/2 - 1].
+CROP = 24
 
 
 def crop_at(padded, cx, cy):
-    """CROPxCROP crop centred at (cx, cy) of an image padded by CROP on each side (edge replicate)."""
+    """CROP x CROP crop centred at (cx, cy) of an image padded by CROP on each side (edges
+    replicated)."""
     x0 = cx - CROP // 2 + CROP
     y0 = cy - CROP // 2 + CROP
     return padded[y0:y0 + CROP, x0:x0 + CROP].copy()

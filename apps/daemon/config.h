@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/clock.h"
+#include "perception/temporal_gate.h"
 
 namespace laserbt::daemon {
 
@@ -61,7 +62,7 @@ struct DaemonConfig {
   /// The temporal gate's minimum detector confidence (perception::TemporalGateParams::
   /// min_confidence), 0 < gate <= 1. Higher: fewer false spots, more dropouts (see the
   /// operating points in perception/models/README.md).
-  double spot_gate = 0.55;
+  double spot_gate = perception::TemporalGateParams{}.min_confidence;
   std::filesystem::path run_log;  ///< JSON-lines run log (empty = none)
   RateConfig rates;
   ApiConfig api;
