@@ -15,6 +15,7 @@
 #include "drivers/sim/dataset.h"
 #include "synthetic_images.h"
 #include "tests/error_message.h"
+#include "tests/scratch_dir.h"
 
 namespace laserbt::perception {
 namespace {
@@ -209,12 +210,8 @@ TEST(YoloV5Spec, DetectorByNameUsesTheSpec) {
 
 class ModelFileErrors : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / "laserbt_learned_detector_test";
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
+  test_support::ScratchDir scratch_;  // one per test: ctest runs these tests in parallel
+  const std::filesystem::path& dir_ = scratch_.path();
 };
 
 TEST_F(ModelFileErrors, MissingFileIsNamed) {
