@@ -28,6 +28,7 @@ add_executable(laserbt
   bench_perception.cpp
   bench_daemon.cpp
   cmd_eval_detector.cpp
+  eval_clips.cpp
   cmd_calibrate.cpp
   cmd_run.cpp
   cmd_demo.cpp
@@ -38,6 +39,7 @@ target_link_libraries(laserbt PRIVATE
   laserbt::bt
   laserbt::motion
   laserbt::sim
+  laserbt::sim_world
   laserbt::perception
   laserbt::daemon
   laserbt::demo

@@ -8,6 +8,9 @@
 // confidence reaches the gate (0.55, as the reference) and it is correct within 8 px. The JSON
 // also gives recall and false-positive rate at other gates ("operating_points"); a gate below a
 // detector's own minimum confidence gives the figures of that minimum.
+// A folder with clips.csv (`laserbt render --set dwell_clips`) is also judged clip by clip
+// through the temporal gate, depth and the dwell trackers (apps/eval_clips.h): the JSON of each
+// detector then has "clips".
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -21,11 +24,13 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/eval_clips.h"
 #include "core/clock.h"
 #include "perception/spot_detector.h"
 
@@ -131,7 +136,33 @@ struct Dataset {
   std::string dir;  // as given on the command line
   std::vector<Label> labels;
   Conditions conditions;
+  std::vector<ClipRow> clips;        // from clips.csv, when the folder has one
+  std::vector<int> clip_first_label;  // index in labels of each clip's first image
 };
+
+// Reads clips.csv when present and ties each clip to its run of labels; false with a message
+// naming the file when a clip does not match the images.
+bool readDatasetClips(Dataset& d, std::string& error) {
+  const std::filesystem::path path = std::filesystem::path(d.dir) / "clips.csv";
+  if (!std::filesystem::exists(path)) return true;
+  if (!readClips(path, d.clips, error)) return false;
+  std::map<std::string, int> index;
+  for (std::size_t i = 0; i < d.labels.size(); ++i) index[d.labels[i].image] = static_cast<int>(i);
+  int next_free = 0;
+  for (const ClipRow& c : d.clips) {
+    const auto it = index.find(c.first_image);
+    if (it == index.end() || it->second < next_free ||
+        it->second + c.frames > static_cast<int>(d.labels.size())) {
+      error = path.string() + ": error: clip " + std::to_string(c.clip) + " (" + c.first_image +
+              ", " + std::to_string(c.frames) +
+              " frames) is not a run of images of labels.csv after the previous clip";
+      return false;
+    }
+    d.clip_first_label.push_back(it->second);
+    next_free = it->second + c.frames;
+  }
+  return true;
+}
 
 struct Tally {
   int with_spot = 0, correct = 0, without_spot = 0, false_positives = 0;
@@ -171,6 +202,8 @@ struct DetectorRun {
   std::vector<BestGuess> best;
   Duration detect_time{0};
   std::map<std::string, Tally> by_surface, by_placement;
+  ClipTally clips;
+  std::optional<ClipJudge> clip;  // the clip under way
 };
 
 // What became of one frame for one detector, for the per-frame file.
@@ -253,6 +286,7 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
   out["p95_px_error"] = percentile(run.errors, 0.95);
   out["ms_per_frame"] = frames > 0 ? toSeconds(run.detect_time) * 1000.0 / frames : 0.0;
   out["operating_points"] = operatingPoints(run);
+  if (run.clips.clips() > 0) out["clips"] = run.clips.json();
   if (with_conditions) {
     // Rendered sets carry their conditions: where the misses and false positives are.
     out["by_surface"] = toJson(run.by_surface);
@@ -287,6 +321,10 @@ int evalDetector(const std::vector<std::string>& dirs,
       return 2;
     }
     d.conditions = readConditions(std::filesystem::path(dir) / "conditions.csv");
+    if (!readDatasetClips(d, error)) {
+      std::cerr << error << "\n";
+      return 2;
+    }
     with_conditions = with_conditions || !d.conditions.empty();
     datasets.push_back(std::move(d));
   }
@@ -304,8 +342,17 @@ int evalDetector(const std::vector<std::string>& dirs,
   SteadyClock clock;  // benchmark timing in an app: the one allowed use of wall time
   std::vector<perception::SpotCandidate> candidates;
   drivers::ColorImage image;
+  drivers::DepthImage depth;
   for (const Dataset& d : datasets) {
-    for (const Label& l : d.labels) {
+    std::size_t next_clip = 0;
+    int clip_frame = -1;  // index in the clip under way, -1 outside clips
+    for (std::size_t li = 0; li < d.labels.size(); ++li) {
+      const Label& l = d.labels[li];
+      if (next_clip < d.clips.size() && d.clip_first_label[next_clip] == static_cast<int>(li)) {
+        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], kGate);
+        clip_frame = 0;
+        ++next_clip;
+      }
       const std::string path = (std::filesystem::path(d.dir) / l.image).string();
       const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
       if (bgr.empty()) {
@@ -315,6 +362,18 @@ int evalDetector(const std::vector<std::string>& dirs,
       image.width = bgr.cols;
       image.height = bgr.rows;
       image.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
+      if (clip_frame >= 0) {
+        const std::string depth_path = (std::filesystem::path(d.dir) / "depth" / l.image).string();
+        const cv::Mat mm = cv::imread(depth_path, cv::IMREAD_ANYDEPTH);
+        if (mm.empty() || mm.type() != CV_16UC1 || mm.size() != bgr.size()) {
+          std::cerr << "laserbt eval-detector: error: cannot read 16-bit depth image "
+                    << depth_path << " of the size of its colour image (clips need depth)\n";
+          return 2;
+        }
+        depth.width = mm.cols;
+        depth.height = mm.rows;
+        depth.mm.assign(mm.ptr<std::uint16_t>(), mm.ptr<std::uint16_t>() + mm.total());
+      }
       const auto cond = d.conditions.find(l.image);
       for (DetectorRun& run : runs) {
         const Timestamp t0 = clock.now();
@@ -363,6 +422,14 @@ int evalDetector(const std::vector<std::string>& dirs,
           writeRow(per_frame, d.dir, l, run.detector->name(), candidates, report, e,
                    frame.correct == 1);
         }
+        if (clip_frame >= 0) run.clip->frame(clip_frame, candidates, image, depth);
+      }
+      if (clip_frame >= 0 && ++clip_frame == d.clips[next_clip - 1].frames) {
+        for (DetectorRun& run : runs) {
+          run.clips.add(d.clips[next_clip - 1], *run.clip);
+          run.clip.reset();
+        }
+        clip_frame = -1;
       }
     }
   }
@@ -387,6 +454,18 @@ int evalDetector(const std::vector<std::string>& dirs,
               << "  pixel error median " << out["median_px_error"].get<double>() << ", p95 "
               << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
               << " ms per frame\n";
+    if (out.contains("clips")) {
+      const nlohmann::json& c = out["clips"];
+      for (const char* key : {"dwell_3s", "dwell_1s"}) {
+        const nlohmann::json& t = c[key];
+        std::cout << "  clips, " << key << ": selected " << t["selected"].get<int>() << " of "
+                  << c["spot_clips"].get<int>() << " (median "
+                  << t["median_s_after_arrival"].get<double>() << " s after arrival), wrong place "
+                  << t["wrong_place"].get<int>() << ", false selections "
+                  << t["false_selections"].get<int>() << " in " << c["laser_off_clips"].get<int>()
+                  << " clips with the laser off\n";
+      }
+    }
     all.push_back(out);
   }
   if (runs.size() > 1) {

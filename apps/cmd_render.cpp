@@ -1,5 +1,7 @@
 // `laserbt render --out DIR --frames N --seed S [--set easy|hard|no_spot_mix] [--json]`:
 // writes a labelled image folder (DESIGN.md format) from the simulated camera.
+// `laserbt render --out DIR --set dwell_clips --clips N [--clip-frames F] --seed S`: clips of a
+// user resting the spot on a target in the hard conditions (drivers/sim/world/dwell_clips.h).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -14,6 +16,7 @@
 #include "core/clock.h"
 #include "drivers/sim/dataset.h"
 #include "drivers/sim/reference_scene.h"
+#include "drivers/sim/world/dwell_clips.h"
 
 namespace laserbt::apps {
 
@@ -28,7 +31,58 @@ struct RenderArgs {
   double no_spot_fraction = 0.2;
   bool json = false;
   bool bench = false;
+  int clips = -1;  // dwell_clips: number of clips (required there, refused elsewhere)
+  int clip_frames = drivers::sim::world::ClipSetOptions{}.frames_per_clip;
+  bool frames_given = false;
 };
+
+int runRenderClips(const RenderArgs& args) {
+  if (args.clips < 0 || args.frames_given) {
+    std::cerr << "laserbt render: --set dwell_clips takes --clips N (>= 0) and --clip-frames F "
+                 "instead of --frames\n";
+    return 2;
+  }
+  drivers::sim::world::ClipSetOptions options;
+  options.clips = args.clips;
+  options.frames_per_clip = args.clip_frames;
+  options.seed = args.seed;
+  options.no_spot_fraction = args.no_spot_fraction;
+  if (args.no_depth) {
+    std::cerr << "laserbt render: dwell clips always carry depth (the spot pipeline needs it)\n";
+    return 2;
+  }
+  const SteadyClock clock;
+  const Timestamp start = clock.now();
+  drivers::sim::world::ClipSetResult result;
+  try {
+    result = drivers::sim::world::writeClipSet(options, args.out);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "laserbt render: " << e.what() << "\n";
+    return 2;
+  }
+  const double seconds = toSeconds(clock.now() - start);
+  if (!result.frames.ok) {
+    std::cerr << "laserbt render: " << result.frames.error << "\n";
+    return 1;
+  }
+  std::cout << "wrote " << result.clips << " clips (" << result.spot_clips
+            << " with the user pointing, " << (result.clips - result.spot_clips)
+            << " with the laser off) of " << options.frames_per_clip << " frames at "
+            << options.fps << " Hz, seed " << args.seed << ", to " << args.out << " in "
+            << seconds << " s; " << result.frames.with_spot << " of " << result.frames.frames
+            << " frames show the spot\n";
+  if (args.json) {
+    const nlohmann::json j = {{"out", args.out},
+                              {"set", args.set},
+                              {"seed", args.seed},
+                              {"clips", result.clips},
+                              {"spot_clips", result.spot_clips},
+                              {"frames", result.frames.frames},
+                              {"with_spot", result.frames.with_spot}};
+    std::cout << j.dump() << "\n";
+  }
+  return 0;
+}
 
 // Render-only timing (no PNG writing): the reference table with 20 primitives and a spot,
 // then hard-set frames (scene building included).
@@ -93,11 +147,16 @@ int runRender(const RenderArgs& args) {
     std::cerr << "laserbt render: --out DIR is required\n";
     return 2;
   }
+  if (args.set == "dwell_clips") return runRenderClips(args);
+  if (args.clips >= 0) {
+    std::cerr << "laserbt render: --clips is for --set dwell_clips\n";
+    return 2;
+  }
   drivers::sim::DatasetOptions options;
   try {
     options.kind = drivers::sim::parseDatasetKind(args.set);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "laserbt render: " << e.what() << "\n";
+    std::cerr << "laserbt render: " << e.what() << " or dwell_clips\n";
     return 2;
   }
   options.frames = args.frames;
@@ -151,16 +210,24 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
   cmd->add_option("--frames", args->frames, "Number of images")->capture_default_str();
   cmd->add_option("--seed", args->seed, "Seed: each frame is a function of (seed, index)")
       ->capture_default_str();
-  cmd->add_option("--set", args->set, "Conditions: easy, hard or no_spot_mix")
+  cmd->add_option("--set", args->set,
+                  "Conditions: easy, hard, no_spot_mix, or dwell_clips (clips of a user resting "
+                  "the spot on a target, hard conditions)")
       ->capture_default_str();
   cmd->add_option("--no-spot-fraction", args->no_spot_fraction,
                   "hard set: share of frames without a spot")
+      ->capture_default_str();
+  cmd->add_option("--clips", args->clips, "dwell_clips: number of clips");
+  cmd->add_option("--clip-frames", args->clip_frames, "dwell_clips: frames per clip (30 Hz)")
       ->capture_default_str();
   cmd->add_flag("--no-depth", args->no_depth, "Do not write the depth/ folder");
   cmd->add_flag("--json", args->json, "End with one JSON object on the last line");
   cmd->add_flag("--bench", args->bench,
                 "Write nothing: time rendering (--frames frames, default 100) and print it");
-  cmd->callback([args, &result] { result.exit_code = runRender(*args); });
+  cmd->callback([cmd, args, &result] {
+    args->frames_given = cmd->count("--frames") > 0;
+    result.exit_code = runRender(*args);
+  });
 }
 
 }  // namespace laserbt::apps

@@ -304,6 +304,35 @@ std::optional<LaserSpot> placeSpot(const SceneConditions& c, const Layout& layou
   return std::nullopt;
 }
 
+void setBeam(LaserSpot& spot, double power) {
+  spot.power = power;
+  // A pointer's beam: ~1 mm radius at the exit, ~1.5 mrad divergence.
+  spot.beam_radius = 0.001 + 0.0015 * (spot.point - spot.emitter).norm();
+}
+
+Eigen::Isometry3d jitteredPose(const SceneConditions& c, std::mt19937_64& rng) {
+  const auto jitter = [&](double s) {
+    return Eigen::Vector3d(uniform(rng, -s, s), uniform(rng, -s, s), uniform(rng, -s, s));
+  };
+  return lookAt(kPolePosition + jitter(c.camera_position_jitter),
+                kWorkspaceCenter + jitter(c.camera_target_jitter));
+}
+
+/// The user's head for this attempt, and the spot the placement asks for (power and beam set).
+std::pair<Eigen::Vector3d, std::optional<LaserSpot>> placeBeam(const SceneConditions& c,
+                                                               const Layout& layout,
+                                                               const CameraRenderer& renderer,
+                                                               std::mt19937_64& rng) {
+  const Eigen::Vector3d emitter =
+      kUserHead + Eigen::Vector3d(uniform(rng, -0.05, 0.05), uniform(rng, -0.15, 0.15),
+                                  uniform(rng, -0.05, 0.08));
+  std::optional<LaserSpot> spot = placeSpot(c, layout, renderer, emitter, rng);
+  if (spot) setBeam(*spot, c.spot_power);
+  return {emitter, spot};
+}
+
+constexpr int kSpotAttempts = 6;
+
 }  // namespace
 
 DatasetKind parseDatasetKind(const std::string& name) {
@@ -436,37 +465,134 @@ SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction, std:
 
 RenderedFrame renderConditions(const SceneConditions& c, CameraRenderer& renderer,
                                std::mt19937_64& rng) {
-  const auto jitter = [&](double s) {
-    return Eigen::Vector3d(uniform(rng, -s, s), uniform(rng, -s, s), uniform(rng, -s, s));
-  };
-  renderer.setPose(lookAt(kPolePosition + jitter(c.camera_position_jitter),
-                          kWorkspaceCenter + jitter(c.camera_target_jitter)));
+  renderer.setPose(jitteredPose(c, rng));
   Layout layout = buildScene(c, rng);
   RenderedFrame frame;
-  constexpr int kAttempts = 6;
-  for (int attempt = 0; attempt < kAttempts; ++attempt) {
-    const Eigen::Vector3d emitter =
-        kUserHead + Eigen::Vector3d(uniform(rng, -0.05, 0.05), uniform(rng, -0.15, 0.15),
-                                    uniform(rng, -0.05, 0.08));
-    std::optional<LaserSpot> spot = placeSpot(c, layout, renderer, emitter, rng);
-    if (spot) {
-      spot->power = c.spot_power;
-      // A pointer's beam: ~1 mm radius at the exit, ~1.5 mrad divergence.
-      spot->beam_radius = 0.001 + 0.0015 * (spot->point - spot->emitter).norm();
-      if (c.blur_length > 0.0) {
-        // Streak along a random direction in the surface plane.
-        const Eigen::Vector3d n = spot->normal;
-        const Eigen::Vector3d t1 = n.unitOrthogonal();
-        const Eigen::Vector3d t2 = n.cross(t1);
-        const double a = uniform(rng, 0.0, 2.0 * M_PI);
-        spot->blur = c.blur_length * (std::cos(a) * t1 + std::sin(a) * t2);
-      }
+  for (int attempt = 0; attempt < kSpotAttempts; ++attempt) {
+    std::optional<LaserSpot> spot = placeBeam(c, layout, renderer, rng).second;
+    if (spot && c.blur_length > 0.0) {
+      // Streak along a random direction in the surface plane.
+      const Eigen::Vector3d n = spot->normal;
+      const Eigen::Vector3d t1 = n.unitOrthogonal();
+      const Eigen::Vector3d t2 = n.cross(t1);
+      const double a = uniform(rng, 0.0, 2.0 * M_PI);
+      spot->blur = c.blur_length * (std::cos(a) * t1 + std::sin(a) * t2);
     }
     renderer.render(layout.scene, spot, rng, frame);
     const bool wanted = c.placement != SpotPlacement::kOff;
     if (!wanted || frame.spot.visible) break;
   }
   return frame;
+}
+
+ConditionsScene sceneForConditions(const SceneConditions& c, CameraRenderer& renderer,
+                                   std::mt19937_64& rng) {
+  ConditionsScene out;
+  out.X_BaseCamera = jitteredPose(c, rng);
+  renderer.setPose(out.X_BaseCamera);
+  Layout layout = buildScene(c, rng);
+  RenderedFrame frame;
+  for (int attempt = 0; attempt < kSpotAttempts && c.placement != SpotPlacement::kOff;
+       ++attempt) {
+    auto [emitter, spot] = placeBeam(c, layout, renderer, rng);
+    out.emitter = emitter;
+    if (!spot) continue;
+    renderer.render(layout.scene, spot, rng, frame);
+    if (frame.spot.visible) {
+      out.spot = spot;
+      break;
+    }
+  }
+  out.scene = std::move(layout.scene);
+  return out;
+}
+
+std::optional<LaserSpot> beamSpot(const Scene& scene, const Eigen::Vector3d& emitter,
+                                  const Eigen::Vector3d& direction, double power) {
+  std::optional<LaserSpot> spot = aimAt(scene, emitter, emitter + direction);
+  if (spot) setBeam(*spot, power);
+  return spot;
+}
+
+LabelledFolderWriter::LabelledFolderWriter(const std::filesystem::path& dir, bool write_depth,
+                                           double min_spot_contrast)
+    : dir_(dir), write_depth_(write_depth), min_spot_contrast_(min_spot_contrast) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!ec && write_depth) std::filesystem::create_directories(dir / "depth", ec);
+  if (ec) {
+    result_.error = "cannot create " + dir.string() + ": " + ec.message();
+    return;
+  }
+  labels_.open(dir / "labels.csv");
+  conditions_.open(dir / "conditions.csv");
+  if (!labels_ || !conditions_) {
+    result_.error = "cannot write " + (dir / (labels_ ? "conditions.csv" : "labels.csv")).string();
+    return;
+  }
+  labels_ << "image,x,y,visible\n";
+  conditions_ << "image,surface,ambient,key,exposure,red_objects,glossy_objects,leds,placement,"
+                 "spot_power,blur_length,spot_contrast\n";
+}
+
+std::string LabelledFolderWriter::nextName() const {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06d.png", result_.frames + 1);
+  return name;
+}
+
+bool LabelledFolderWriter::write(const RenderedFrame& frame, const SceneConditions& c) {
+  if (!ok()) return false;
+  const std::string name = nextName();
+  const ColorImage& color = frame.frame.color;
+  const cv::Mat bgr(color.height, color.width, CV_8UC3,
+                    const_cast<std::uint8_t*>(color.bgr.data()));
+  try {
+    if (!cv::imwrite((dir_ / name).string(), bgr)) {
+      result_.error = "cannot write " + (dir_ / name).string();
+      return false;
+    }
+    if (write_depth_) {
+      const DepthImage& depth = frame.frame.depth;
+      const cv::Mat mm(depth.height, depth.width, CV_16UC1,
+                       const_cast<std::uint16_t*>(depth.mm.data()));
+      if (!cv::imwrite((dir_ / "depth" / name).string(), mm)) {
+        result_.error = "cannot write " + (dir_ / "depth" / name).string();
+        return false;
+      }
+    }
+  } catch (const cv::Exception& e) {
+    result_.error = "cannot write " + (dir_ / name).string() + ": " + e.what();
+    return false;
+  }
+  const bool recorded = frame.spot.visible && frame.spot.contrast >= min_spot_contrast_;
+  if (frame.spot.visible && !recorded) ++result_.unrecorded;
+  if (recorded) {
+    char xy[64];
+    std::snprintf(xy, sizeof(xy), "%.2f,%.2f", frame.spot.x, frame.spot.y);
+    labels_ << name << ',' << xy << ",1\n";
+    ++result_.with_spot;
+  } else {
+    labels_ << name << ",,,0\n";
+  }
+  conditions_ << name << ',' << toString(c.surface) << ',' << c.ambient << ',' << c.key << ','
+              << c.exposure << ',' << c.red_objects << ',' << c.glossy_objects << ',' << c.leds
+              << ',' << toString(c.placement) << ',' << c.spot_power << ',' << c.blur_length
+              << ',' << frame.spot.contrast << '\n';
+  ++result_.frames;
+  return true;
+}
+
+const DatasetResult& LabelledFolderWriter::finish() {
+  if (!ok()) return result_;
+  labels_.flush();
+  conditions_.flush();
+  if (!labels_ || !conditions_) {
+    result_.error = "error while writing " + (dir_ / "labels.csv").string();
+    return result_;
+  }
+  result_.ok = true;
+  return result_;
 }
 
 DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem::path& dir) {
@@ -482,23 +608,8 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
     throw std::invalid_argument("writeDataset: hard_no_spot_fraction must be in [0, 1], got " +
                                 std::to_string(options.hard_no_spot_fraction));
   }
-  DatasetResult result;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (!ec && options.write_depth) std::filesystem::create_directories(dir / "depth", ec);
-  if (ec) {
-    result.error = "cannot create " + dir.string() + ": " + ec.message();
-    return result;
-  }
-  std::ofstream labels(dir / "labels.csv");
-  std::ofstream conditions(dir / "conditions.csv");
-  if (!labels || !conditions) {
-    result.error = "cannot write " + (dir / "labels.csv").string();
-    return result;
-  }
-  labels << "image,x,y,visible\n";
-  conditions << "image,surface,ambient,key,exposure,red_objects,glossy_objects,leds,placement,"
-                "spot_power,blur_length,spot_contrast\n";
+  LabelledFolderWriter writer(dir, options.write_depth, options.min_spot_contrast);
+  if (!writer.ok()) return writer.result();
   CameraParams camera;
   camera.intrinsics = options.intrinsics;
   CameraRenderer renderer(camera, options.noise);
@@ -510,54 +621,9 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
                       static_cast<std::uint32_t>(options.kind)};
     std::mt19937_64 rng(seq);
     const SceneConditions c = sampleConditions(options.kind, options.hard_no_spot_fraction, rng);
-    const RenderedFrame frame = renderConditions(c, renderer, rng);
-    char name[32];
-    std::snprintf(name, sizeof(name), "%06d.png", i + 1);
-    const ColorImage& color = frame.frame.color;
-    const cv::Mat bgr(color.height, color.width, CV_8UC3,
-                      const_cast<std::uint8_t*>(color.bgr.data()));
-    try {
-      if (!cv::imwrite((dir / name).string(), bgr)) {
-        result.error = "cannot write " + (dir / name).string();
-        return result;
-      }
-      if (options.write_depth) {
-        const DepthImage& depth = frame.frame.depth;
-        const cv::Mat mm(depth.height, depth.width, CV_16UC1,
-                         const_cast<std::uint16_t*>(depth.mm.data()));
-        if (!cv::imwrite((dir / "depth" / name).string(), mm)) {
-          result.error = "cannot write " + (dir / "depth" / name).string();
-          return result;
-        }
-      }
-    } catch (const cv::Exception& e) {
-      result.error = "cannot write " + (dir / name).string() + ": " + e.what();
-      return result;
-    }
-    const bool recorded = frame.spot.visible && frame.spot.contrast >= options.min_spot_contrast;
-    if (frame.spot.visible && !recorded) ++result.unrecorded;
-    if (recorded) {
-      char xy[64];
-      std::snprintf(xy, sizeof(xy), "%.2f,%.2f", frame.spot.x, frame.spot.y);
-      labels << name << ',' << xy << ",1\n";
-      ++result.with_spot;
-    } else {
-      labels << name << ",,,0\n";
-    }
-    conditions << name << ',' << toString(c.surface) << ',' << c.ambient << ',' << c.key << ','
-               << c.exposure << ',' << c.red_objects << ',' << c.glossy_objects << ',' << c.leds
-               << ',' << toString(c.placement) << ',' << c.spot_power << ',' << c.blur_length << ','
-               << frame.spot.contrast << '\n';
-    ++result.frames;
+    if (!writer.write(renderConditions(c, renderer, rng), c)) return writer.result();
   }
-  labels.flush();
-  conditions.flush();
-  if (!labels || !conditions) {
-    result.error = "error while writing " + (dir / "labels.csv").string();
-    return result;
-  }
-  result.ok = true;
-  return result;
+  return writer.finish();
 }
 
 }  // namespace laserbt::drivers::sim

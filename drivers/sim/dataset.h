@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -84,6 +86,26 @@ SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction, std:
 RenderedFrame renderConditions(const SceneConditions& conditions, CameraRenderer& renderer,
                                std::mt19937_64& rng);
 
+/// What renderConditions draws before it renders: the scene, the camera pose (the renderer is
+/// moved to it) and where the laser comes from and lands. For callers that render several
+/// frames of one scene (clips). The spot is checked visible with one rendered frame, re-drawn
+/// a few times like renderConditions; nullopt for SpotPlacement::kOff or when no visible
+/// spot could be placed.
+struct ConditionsScene {
+  Scene scene;
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d emitter{1.05, 0.0, 0.45};  ///< where the beam leaves the pointer [m, base_link]
+  std::optional<LaserSpot> spot;             ///< no motion blur set
+};
+ConditionsScene sceneForConditions(const SceneConditions& conditions, CameraRenderer& renderer,
+                                   std::mt19937_64& rng);
+
+/// The spot of a pointer at `emitter` aimed along `direction` (any length), with `power` and
+/// the beam radius of a pointer at that distance (~1 mm at the exit, ~1.5 mrad divergence);
+/// nullopt when the beam meets nothing within 5 m.
+std::optional<LaserSpot> beamSpot(const Scene& scene, const Eigen::Vector3d& emitter,
+                                  const Eigen::Vector3d& direction, double power);
+
 /// Result of writing a dataset (I/O failures are normal-operation failures, not exceptions).
 struct DatasetResult {
   bool ok = false;
@@ -92,6 +114,30 @@ struct DatasetResult {
   int with_spot = 0;  ///< frames labelled visible = 1
   /// frames whose spot is in view but below min_spot_contrast (labelled visible = 0)
   int unrecorded = 0;
+};
+
+/// Writes a labelled folder frame by frame: DIR/NNNNNN.png (1-based), DIR/depth/NNNNNN.png,
+/// labels.csv with the min_spot_contrast rule of DatasetOptions, and conditions.csv.
+class LabelledFolderWriter {
+ public:
+  /// Creates `dir` (and depth/) and opens the CSV files; check ok() / error().
+  LabelledFolderWriter(const std::filesystem::path& dir, bool write_depth,
+                       double min_spot_contrast);
+  bool ok() const { return result_.error.empty(); }
+  /// Appends one frame; false (with result().error naming the file) on an I/O failure.
+  bool write(const RenderedFrame& frame, const SceneConditions& conditions);
+  /// Name of the image the next write() gives ("000001.png" first).
+  std::string nextName() const;
+  /// Flushes the CSV files; the result, ok when nothing failed.
+  const DatasetResult& finish();
+  const DatasetResult& result() const { return result_; }
+
+ private:
+  std::filesystem::path dir_;
+  bool write_depth_;
+  double min_spot_contrast_;
+  std::ofstream labels_, conditions_;
+  DatasetResult result_;
 };
 
 /// Writes the set into `dir` (created if missing; existing files of the same names are

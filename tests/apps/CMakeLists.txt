@@ -6,3 +6,9 @@ target_compile_definitions(cli_test PRIVATE LASERBT_BINARY="$<TARGET_FILE:laserb
                                             LASERBT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test laserbt)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60)
+
+# The clip judge of eval-detector (apps/eval_clips.cpp), on hand-made candidates and depth.
+add_executable(eval_clips_test eval_clips_test.cpp ${PROJECT_SOURCE_DIR}/apps/eval_clips.cpp)
+target_link_libraries(eval_clips_test PRIVATE laserbt::build_options laserbt::perception
+                      nlohmann_json::nlohmann_json GTest::gtest_main)
+gtest_discover_tests(eval_clips_test TEST_PREFIX "apps.")

@@ -366,4 +366,68 @@ TEST(CliEvalDetector, MissingLabelsInALaterFolderStopsBeforeEvaluating) {
   EXPECT_FALSE(std::filesystem::exists(csv));
 }
 
+// A clip folder (render --set dwell_clips) is also judged clip by clip through the gate, depth
+// and the two dwell trackers; the counts add up, and a clip that runs past the images, or a
+// missing depth image, stops the run with the file named.
+TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
+  const auto dir = tempDir("dwell_clips");
+  RunResult r = laserbt("render --out " + dir.string() +
+                        " --set dwell_clips --clips 3 --clip-frames 40 --seed 53 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto rendered = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(rendered["clips"], 3);
+  EXPECT_EQ(rendered["frames"], 120);
+  ASSERT_TRUE(std::filesystem::exists(dir / "clips.csv"));
+  ASSERT_TRUE(std::filesystem::exists(dir / "depth" / "000120.png"));
+  r = laserbt("eval-detector --dataset " + dir.string() + " --detector classical --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("clips, dwell_1s: selected"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["frames"], 120);
+  const auto& c = j["clips"];
+  EXPECT_EQ(c["clips"], 3);
+  EXPECT_EQ(c["spot_clips"], rendered["spot_clips"]);
+  EXPECT_EQ(c["spot_clips"].get<int>() + c["laser_off_clips"].get<int>(), 3);
+  EXPECT_EQ(c["frames"], 120);
+  for (const char* key : {"dwell_1s", "dwell_3s"}) {
+    const auto& t = c[key];
+    EXPECT_EQ(t["selected"].get<int>() + t["wrong_place"].get<int>() + t["missed"].get<int>(),
+              c["spot_clips"].get<int>())
+        << key;
+    EXPECT_LE(t["false_selections"].get<int>(), c["laser_off_clips"].get<int>()) << key;
+  }
+  // 40 frames are 1.33 s: no 3 s dwell can have completed.
+  EXPECT_EQ(c["dwell_3s"]["missed"], c["spot_clips"]);
+  EXPECT_EQ(c["dwell_3s"]["false_selections"], 0);
+
+  std::filesystem::remove(dir / "depth" / "000077.png");
+  r = laserbt("eval-detector --dataset " + dir.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find((dir / "depth" / "000077.png").string()), std::string::npos) << r.out;
+  std::string clips = readFile(dir / "clips.csv");
+  const auto last_row = clips.rfind("\n3,000081.png,40,");
+  ASSERT_NE(last_row, std::string::npos) << clips;
+  clips.replace(last_row, 17, "\n3,000081.png,41,");
+  std::ofstream(dir / "clips.csv") << clips;
+  r = laserbt("eval-detector --dataset " + dir.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find((dir / "clips.csv").string() + ": error: clip 3 (000081.png, 41 frames)"),
+            std::string::npos)
+      << r.out;
+}
+
+TEST(CliRender, DwellClipsTakeClipsNotFrames) {
+  const auto dir = tempDir("dwell_clips_args");
+  RunResult r = laserbt("render --out " + dir.string() + " --set dwell_clips --frames 10");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--clips"), std::string::npos) << r.out;
+  r = laserbt("render --out " + dir.string() + " --set hard --clips 3");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--clips is for --set dwell_clips"), std::string::npos) << r.out;
+  r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --clip-frames 1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("frames_per_clip must be >= 2"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "clips.csv"));
+}
+
 }  // namespace

@@ -17,6 +17,7 @@ laserbt_sim_world_test(sim_gripper_test)
 laserbt_sim_world_test(simulated_user_test)
 laserbt_sim_world_test(sim_camera_test)
 laserbt_sim_world_test(sim_world_test)
+laserbt_sim_world_test(dwell_clips_test)
 
 # Not a test: `sim_world_bench [--rendered]` prints the cost of a 60 s scenario.
 add_executable(sim_world_bench world_bench.cpp)

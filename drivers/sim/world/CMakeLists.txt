@@ -19,6 +19,8 @@ add_library(laserbt_sim_world
   sim_camera.cpp
   sim_world.h
   sim_world.cpp
+  dwell_clips.h
+  dwell_clips.cpp
 )
 add_library(laserbt::sim_world ALIAS laserbt_sim_world)
 target_link_libraries(laserbt_sim_world

@@ -1,0 +1,250 @@
+#include "apps/eval_clips.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "core/clock.h"
+#include "perception/dwell_tracker.h"
+#include "perception/spot_pipeline.h"
+
+namespace laserbt::apps {
+
+namespace {
+
+constexpr const char* kClipsHeader =
+    "clip,first_image,frames,fps,spot,arrive_s,target_x,target_y,target_z,camera_x,camera_y,"
+    "camera_z,camera_qw,camera_qx,camera_qy,camera_qz,fx,fy,cx,cy";
+constexpr int kClipsColumns = 20;
+/// A stable dwell this close to the target selects it: the dwell radius of the paper.
+constexpr double kOnTargetM = 0.04;
+
+bool parseNumber(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size() && std::isfinite(out);
+}
+
+/// Hands the pipeline the candidates the caller already computed for this frame, so a clip is
+/// judged on exactly the detections the per-frame figures count, without detecting twice.
+class GivenCandidates : public perception::SpotDetector {
+ public:
+  std::string name() const override { return "given"; }
+  perception::DetectStatus detect(const drivers::ColorImage&,
+                                  std::vector<perception::SpotCandidate>& candidates) override {
+    candidates = given ? *given : std::vector<perception::SpotCandidate>{};
+    return perception::DetectStatus::kOk;
+  }
+  const std::vector<perception::SpotCandidate>* given = nullptr;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips,
+               std::string& error) {
+  std::ifstream in(path);
+  if (!in) {
+    error = path.string() + ": error: cannot open";
+    return false;
+  }
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto fail = [&](const std::string& what) {
+      error = path.string() + ":" + std::to_string(n) + ": error: " + what;
+      return false;
+    };
+    if (n == 1) {
+      if (line != kClipsHeader) return fail(std::string("header must be '") + kClipsHeader + "'");
+      continue;
+    }
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (static_cast<int>(cells.size()) != kClipsColumns) {
+      return fail("expected " + std::to_string(kClipsColumns) + " fields, got " +
+                  std::to_string(cells.size()));
+    }
+    double v[kClipsColumns] = {};
+    for (int i = 0; i < kClipsColumns; ++i) {
+      if (i == 1) continue;
+      if (!parseNumber(cells[static_cast<std::size_t>(i)], v[i])) {
+        return fail("field " + std::to_string(i + 1) + " is not a number: '" +
+                    cells[static_cast<std::size_t>(i)] + "'");
+      }
+    }
+    ClipRow c;
+    c.clip = static_cast<int>(v[0]);
+    c.first_image = cells[1];
+    c.frames = static_cast<int>(v[2]);
+    c.fps = v[3];
+    c.spot = v[4] != 0.0;
+    c.arrive_s = v[5];
+    if (c.first_image.empty()) return fail("first_image is empty");
+    if (c.frames < 1 || c.frames != v[2]) return fail("frames must be a whole number >= 1");
+    if (!(c.fps > 0.0)) return fail("fps must be > 0");
+    if (v[4] != 0.0 && v[4] != 1.0) return fail("spot must be 0 or 1");
+    c.target = Eigen::Vector3d(v[6], v[7], v[8]);
+    const Eigen::Quaterniond q(v[12], v[13], v[14], v[15]);
+    if (std::abs(q.norm() - 1.0) > 1e-3) return fail("camera quaternion is not a unit quaternion");
+    c.X_BaseCamera = Eigen::Isometry3d::Identity();
+    c.X_BaseCamera.linear() = q.normalized().toRotationMatrix();
+    c.X_BaseCamera.translation() = Eigen::Vector3d(v[9], v[10], v[11]);
+    c.intrinsics.fx = v[16];
+    c.intrinsics.fy = v[17];
+    c.intrinsics.cx = v[18];
+    c.intrinsics.cy = v[19];
+    if (!(c.intrinsics.fx > 0.0 && c.intrinsics.fy > 0.0)) return fail("fx and fy must be > 0");
+    clips.push_back(c);
+  }
+  if (n == 0) {
+    error = path.string() + ": error: empty file (no header)";
+    return false;
+  }
+  return true;
+}
+
+struct ClipJudge::Impl {
+  Impl(const ClipRow& c, double gate)
+      : clip(c),
+        pipeline(
+            [&] {
+              auto d = std::make_unique<GivenCandidates>();
+              given = d.get();
+              return d;
+            }(),
+            c.X_BaseCamera,
+            [&] {
+              perception::SpotPipelineParams p;
+              p.gate.min_confidence = gate;
+              return p;
+            }()),
+        environment(perception::DwellParams{}),
+        button([] {
+          perception::DwellParams p;
+          p.dwell_time_s = 1.0;
+          return p;
+        }()) {}
+
+  void track(perception::DwellTracker& tracker, DwellOutcome& out,
+             const perception::SpotObservation& obs, Timestamp now) {
+    if (out.kind != DwellOutcome::Kind::kNone) return;  // the first stable dwell decides
+    const perception::DwellState& s = tracker.update(obs, now);
+    if (!s.stable) return;
+    out.after_arrival_s = toSeconds(now) - clip.arrive_s;
+    if (!clip.spot) {
+      out.kind = DwellOutcome::Kind::kFalseSelection;
+      return;
+    }
+    out.error_m = (s.point - clip.target).norm();
+    out.kind = out.error_m <= kOnTargetM ? DwellOutcome::Kind::kSelected
+                                         : DwellOutcome::Kind::kWrongPlace;
+  }
+
+  ClipRow clip;
+  GivenCandidates* given = nullptr;
+  perception::SpotPipeline pipeline;
+  perception::DwellTracker environment, button;
+  DwellOutcome environment_outcome, button_outcome;
+  drivers::RgbdFrame frame;
+  int reported = 0;
+};
+
+ClipJudge::ClipJudge(const ClipRow& clip, double gate)
+    : impl_(std::make_unique<Impl>(clip, gate)) {}
+ClipJudge::~ClipJudge() = default;
+ClipJudge::ClipJudge(ClipJudge&&) noexcept = default;
+ClipJudge& ClipJudge::operator=(ClipJudge&&) noexcept = default;
+
+void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& candidates,
+                      const drivers::ColorImage& color, const drivers::DepthImage& depth) {
+  Impl& m = *impl_;
+  m.frame.color = color;
+  m.frame.depth = depth;
+  m.frame.intrinsics = m.clip.intrinsics;
+  m.frame.intrinsics.width = color.width;
+  m.frame.intrinsics.height = color.height;
+  m.frame.stamp = fromSeconds(index / m.clip.fps);
+  m.frame.sequence = static_cast<std::uint64_t>(index) + 1;
+  m.given->given = &candidates;
+  m.pipeline.process(m.frame);
+  m.given->given = nullptr;
+  // Judged at the frame's own time: the daemon's latency is its own bench.
+  const perception::SpotObservation obs = m.pipeline.latest(m.frame.stamp);
+  m.reported += obs.present ? 1 : 0;
+  m.track(m.environment, m.environment_outcome, obs, m.frame.stamp);
+  m.track(m.button, m.button_outcome, obs, m.frame.stamp);
+}
+
+int ClipJudge::reportedFrames() const { return impl_->reported; }
+DwellOutcome ClipJudge::environment() const { return impl_->environment_outcome; }
+DwellOutcome ClipJudge::button() const { return impl_->button_outcome; }
+
+void ClipTally::PerTracker::add(const DwellOutcome& o) {
+  switch (o.kind) {
+    case DwellOutcome::Kind::kNone:
+      break;
+    case DwellOutcome::Kind::kSelected:
+      ++selected;
+      after_arrival_s.push_back(o.after_arrival_s);
+      return;
+    case DwellOutcome::Kind::kWrongPlace:
+      ++wrong_place;
+      return;
+    case DwellOutcome::Kind::kFalseSelection:
+      ++false_selections;
+      return;
+  }
+}
+
+nlohmann::json ClipTally::PerTracker::json(int spot_clips) const {
+  nlohmann::json j;
+  j["selected"] = selected;
+  j["wrong_place"] = wrong_place;
+  j["missed"] = spot_clips - selected - wrong_place;
+  j["selection_rate"] = spot_clips > 0 ? static_cast<double>(selected) / spot_clips : 0.0;
+  j["false_selections"] = false_selections;
+  j["median_s_after_arrival"] = median(after_arrival_s);
+  j["max_s_after_arrival"] =
+      after_arrival_s.empty() ? 0.0
+                              : *std::max_element(after_arrival_s.begin(), after_arrival_s.end());
+  return j;
+}
+
+void ClipTally::add(const ClipRow& clip, const ClipJudge& judge) {
+  ++clips_;
+  spot_clips_ += clip.spot ? 1 : 0;
+  reported_frames_ += judge.reportedFrames();
+  frames_ += clip.frames;
+  environment_.add(judge.environment());
+  button_.add(judge.button());
+}
+
+nlohmann::json ClipTally::json() const {
+  nlohmann::json j;
+  j["clips"] = clips_;
+  j["spot_clips"] = spot_clips_;
+  j["laser_off_clips"] = clips_ - spot_clips_;
+  j["frames"] = frames_;
+  j["frames_reported"] = reported_frames_;
+  j["dwell_3s"] = environment_.json(spot_clips_);
+  j["dwell_1s"] = button_.json(spot_clips_);
+  return j;
+}
+
+}  // namespace laserbt::apps

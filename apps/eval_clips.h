@@ -1,0 +1,96 @@
+#pragma once
+// Clip evaluation for `laserbt eval-detector`: a folder with clips.csv (written by
+// `laserbt render --set dwell_clips`, format in drivers/sim/world/dwell_clips.h) is also run
+// clip by clip through the daemon's spot path -- the detector's candidates, the temporal gate,
+// depth, base frame, smoothing, freshness -- into two dwell trackers, 3 s (the environment)
+// and 1 s (buttons), radius 0.04 m as the paper. What a user meets: whether resting the spot
+// selects the target, how long it takes, and whether anything is ever selected that the user
+// did not point at.
+//
+// Per clip and tracker the first stable dwell decides (the daemon would act on it):
+// - the user points at a target: "selected" when the dwell point lies within 0.04 m of the
+//   target, "wrong place" when farther (the arm would go somewhere else), "missed" without one;
+// - the laser is off: any stable dwell is a "false selection" (an LED or a glint held still).
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "drivers/types.h"
+#include "perception/spot_detector.h"
+
+namespace laserbt::apps {
+
+/// One row of clips.csv.
+struct ClipRow {
+  int clip = 0;
+  std::string first_image;
+  int frames = 0;
+  double fps = 30.0;
+  bool spot = false;
+  double arrive_s = 0.0;
+  Eigen::Vector3d target{0.0, 0.0, 0.0};
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+  drivers::CameraIntrinsics intrinsics;
+};
+
+/// Reads clips.csv. On a malformed line returns false with "FILE:LINE: error: ..." in `error`.
+bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips,
+               std::string& error);
+
+/// The outcome of one dwell tracker over one clip.
+struct DwellOutcome {
+  enum class Kind { kNone, kSelected, kWrongPlace, kFalseSelection };
+  Kind kind = Kind::kNone;
+  double after_arrival_s = 0.0;  ///< stable time minus the clip's arrive_s
+  double error_m = 0.0;          ///< dwell point to target (clips with a target)
+};
+
+/// Feeds one clip's frames, in order, through the spot path and the dwell trackers.
+class ClipJudge {
+ public:
+  /// `gate`: the pipeline's confidence gate (the daemon's spot_gate).
+  ClipJudge(const ClipRow& clip, double gate);
+  ~ClipJudge();
+  ClipJudge(ClipJudge&&) noexcept;
+  ClipJudge& operator=(ClipJudge&&) noexcept;
+
+  /// Frame `index` (0-based in the clip) with the candidates the detector found in it.
+  void frame(int index, const std::vector<perception::SpotCandidate>& candidates,
+             const drivers::ColorImage& color, const drivers::DepthImage& depth);
+  /// Frames of the clip in which the pipeline reported a spot.
+  int reportedFrames() const;
+  DwellOutcome environment() const;  ///< the 3 s tracker
+  DwellOutcome button() const;       ///< the 1 s tracker
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Counts of one detector over all clips.
+class ClipTally {
+ public:
+  void add(const ClipRow& clip, const ClipJudge& judge);
+  int clips() const { return clips_; }
+  /// {"clips", "spot_clips", "laser_off_clips", "dwell_3s": {...}, "dwell_1s": {...}}; each
+  /// dwell object: selected, wrong_place, missed, selection_rate, false_selections,
+  /// median_s_after_arrival, max_s_after_arrival.
+  nlohmann::json json() const;
+
+ private:
+  struct PerTracker {
+    int selected = 0, wrong_place = 0, missed = 0, false_selections = 0;
+    std::vector<double> after_arrival_s;
+    void add(const DwellOutcome& o);
+    nlohmann::json json(int spot_clips) const;
+  };
+  int clips_ = 0, spot_clips_ = 0, reported_frames_ = 0, frames_ = 0;
+  PerTracker environment_, button_;
+};
+
+}  // namespace laserbt::apps

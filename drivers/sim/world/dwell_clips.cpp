@@ -1,0 +1,142 @@
+#include "drivers/sim/world/dwell_clips.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "core/clock.h"
+#include "drivers/sim/world/simulated_user.h"
+
+namespace laserbt::drivers::sim::world {
+namespace {
+
+void check(bool ok, const std::string& what, double value) {
+  if (ok) return;
+  std::ostringstream m;
+  m << "writeClipSet: " << what << ", got " << value;
+  throw std::invalid_argument(m.str());
+}
+
+double uniform(std::mt19937_64& rng, double lo, double hi) {
+  return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
+}
+
+/// The spot of the user's beam at `t`, drawn as the streak it makes while the shutter is open.
+std::optional<LaserSpot> spotAt(const Scene& scene, const SimulatedUser& user, double power,
+                                double t, double exposure_s) {
+  std::optional<LaserSpot> spot = beamSpot(scene, user.head(), user.laserDirection(fromSeconds(t)),
+                                           power);
+  if (!spot) return spot;
+  const auto before =
+      beamSpot(scene, user.head(), user.laserDirection(fromSeconds(t - 0.5 * exposure_s)), power);
+  const auto after =
+      beamSpot(scene, user.head(), user.laserDirection(fromSeconds(t + 0.5 * exposure_s)), power);
+  // A streak across two surfaces is left sharp: the renderer draws a streak on one plane.
+  if (before && after && before->normal.dot(spot->normal) > 0.999 &&
+      after->normal.dot(spot->normal) > 0.999) {
+    spot->blur = after->point - before->point;
+  }
+  return spot;
+}
+
+}  // namespace
+
+ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path& dir) {
+  check(o.clips >= 0, "clips must be >= 0", o.clips);
+  check(o.frames_per_clip >= 2, "frames_per_clip must be >= 2", o.frames_per_clip);
+  check(o.fps > 0.0, "fps must be > 0", o.fps);
+  check(o.no_spot_fraction >= 0.0 && o.no_spot_fraction <= 1.0,
+        "no_spot_fraction must be in [0, 1]", o.no_spot_fraction);
+  check(o.hold_s >= 0.0, "hold_s must be >= 0", o.hold_s);
+  check(o.start_distance_min_m > 0.0, "start_distance_min_m must be > 0",
+        o.start_distance_min_m);
+  check(o.start_distance_max_m >= o.start_distance_min_m,
+        "start_distance_max_m must be >= start_distance_min_m", o.start_distance_max_m);
+  check(o.tremor_amplitude >= 0.0, "tremor_amplitude must be >= 0", o.tremor_amplitude);
+  check(o.exposure_s >= 0.0, "exposure_s must be >= 0", o.exposure_s);
+  check(o.min_spot_contrast >= 0.0, "min_spot_contrast must be >= 0", o.min_spot_contrast);
+
+  ClipSetResult result;
+  LabelledFolderWriter writer(dir, /*write_depth=*/true, o.min_spot_contrast);
+  if (!writer.ok()) {
+    result.frames = writer.result();
+    return result;
+  }
+  std::ofstream clips(dir / "clips.csv");
+  if (!clips) {
+    result.frames.error = "cannot write " + (dir / "clips.csv").string();
+    return result;
+  }
+  clips << "clip,first_image,frames,fps,spot,arrive_s,target_x,target_y,target_z,camera_x,"
+           "camera_y,camera_z,camera_qw,camera_qx,camera_qy,camera_qz,fx,fy,cx,cy\n";
+  clips.precision(9);
+  CameraParams camera;
+  camera.intrinsics = o.intrinsics;
+  CameraRenderer renderer(camera, o.noise);
+  renderer.setMeasureSpotContrast(true);  // the labels need it
+  RenderedFrame frame;
+  for (int k = 0; k < o.clips; ++k) {
+    std::seed_seq seq{static_cast<std::uint32_t>(o.seed), static_cast<std::uint32_t>(o.seed >> 32),
+                      static_cast<std::uint32_t>(k), 0x434c4950u /* "CLIP" */};
+    std::mt19937_64 rng(seq);
+    SceneConditions c = o.conditions ? *o.conditions
+                                     : sampleConditions(DatasetKind::kHard, o.no_spot_fraction, rng);
+    // Within a clip the spot streaks only as fast as the head moves (below).
+    c.blur_length = 0.0;
+    const ConditionsScene cs = sceneForConditions(c, renderer, rng);
+    const bool pointing = cs.spot.has_value();
+    if (!pointing) c.placement = SpotPlacement::kOff;
+    std::optional<SimulatedUser> user;
+    double arrive_s = 0.0;
+    if (pointing) {
+      const double r = uniform(rng, o.start_distance_min_m, o.start_distance_max_m);
+      const double a = uniform(rng, 0.0, 2.0 * M_PI);
+      const Eigen::Vector3d start(cs.spot->point.x() + r * std::cos(a),
+                                  cs.spot->point.y() + r * std::sin(a), 0.0);
+      UserParams up;
+      up.head = cs.emitter;
+      up.tremor_amplitude = o.tremor_amplitude;
+      user.emplace(up, std::map<std::string, Eigen::Vector3d>{}, start, rng());
+      user->turnTo(UserTarget::toward(cs.spot->point), fromSeconds(o.hold_s));
+      arrive_s = toSeconds(user->turnEnd());
+    }
+    const double exposure = o.exposure_s * std::max(1.0, c.exposure);
+    const std::string first = writer.nextName();
+    for (int j = 0; j < o.frames_per_clip; ++j) {
+      const double t = j / o.fps;
+      std::optional<LaserSpot> spot;
+      if (user) spot = spotAt(cs.scene, *user, c.spot_power, t, exposure);
+      renderer.render(cs.scene, spot, rng, frame);
+      if (!writer.write(frame, c)) {
+        result.frames = writer.result();
+        return result;
+      }
+    }
+    const Eigen::Vector3d target = pointing ? cs.spot->point : Eigen::Vector3d::Zero();
+    const Eigen::Quaterniond q(cs.X_BaseCamera.linear());
+    const Eigen::Vector3d& p = cs.X_BaseCamera.translation();
+    const CameraIntrinsics& in = o.intrinsics;
+    clips << k + 1 << ',' << first << ',' << o.frames_per_clip << ',' << o.fps << ','
+          << (pointing ? 1 : 0) << ',' << arrive_s << ',' << target.x() << ',' << target.y() << ','
+          << target.z() << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << q.w() << ','
+          << q.x() << ',' << q.y() << ',' << q.z() << ',' << in.fx << ',' << in.fy << ','
+          << in.cx << ',' << in.cy << '\n';
+    ++result.clips;
+    result.spot_clips += pointing ? 1 : 0;
+  }
+  clips.flush();
+  result.frames = writer.finish();
+  if (result.frames.ok && !clips) {
+    result.frames.ok = false;
+    result.frames.error = "error while writing " + (dir / "clips.csv").string();
+  }
+  return result;
+}
+
+}  // namespace laserbt::drivers::sim::world

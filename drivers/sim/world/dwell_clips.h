@@ -1,0 +1,57 @@
+#pragma once
+// Labelled clips for judging the whole spot path (detector, temporal gate, depth, smoothing,
+// dwell) the way a user meets it: the person turns the head to a target and rests the spot
+// there, with head tremor, while the scene, the light and the distractors (LEDs, glints, red
+// objects) stay put; or the laser is off while the distractors are in view.
+//
+// A clip set is a labelled folder (DESIGN.md format, plus conditions.csv) whose frames are
+// consecutive frames of clips, and clips.csv with one row per clip:
+//   clip,first_image,frames,fps,spot,arrive_s,target_x,target_y,target_z,
+//   camera_x,camera_y,camera_z,camera_qw,camera_qx,camera_qy,camera_qz,fx,fy,cx,cy
+// `spot` 1: the user points at target (base_link [m]), arriving at arrive_s after the clip's
+// first frame; 0: the laser is off for the whole clip. The camera pose is the optical frame
+// in base_link (x y z, then a unit quaternion w x y z), the intrinsics those of the images.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+
+#include "drivers/sim/dataset.h"
+
+namespace laserbt::drivers::sim::world {
+
+/// How a clip set is made. Defaults: 20 clips of 4.5 s at 30 Hz, hard conditions, a quarter
+/// of the clips with the laser off, 3 mrad tremor (as SimulatedUser).
+struct ClipSetOptions {
+  int clips = 20;              ///< >= 0
+  int frames_per_clip = 135;   ///< >= 2
+  double fps = 30.0;           ///< > 0
+  std::uint64_t seed = 1;      ///< clip k is a function of (seed, k)
+  double no_spot_fraction = 0.25;  ///< share of clips with the laser off, 0..1
+  double hold_s = 0.2;         ///< the gaze rests on the start point this long before turning
+  /// The turn starts this far from the target on the table [m] (uniform in the range).
+  double start_distance_min_m = 0.08;
+  double start_distance_max_m = 0.2;
+  double tremor_amplitude = 0.003;  ///< UserParams::tremor_amplitude [rad], >= 0
+  /// Exposure time at camera gain 1 [s]; at gain g it is g times longer (dim rooms). The spot
+  /// is drawn as the streak it makes during the exposure.
+  double exposure_s = 0.01;
+  /// Every clip uses these conditions instead of sampling the hard mix (scene layout, camera
+  /// jitter and target are still drawn); for tests.
+  std::optional<SceneConditions> conditions;
+  CameraIntrinsics intrinsics;
+  SensorNoise noise;
+  double min_spot_contrast = 8.0;  ///< as DatasetOptions::min_spot_contrast
+};
+
+struct ClipSetResult {
+  DatasetResult frames;  ///< the labelled folder (ok, error, counts)
+  int clips = 0;
+  int spot_clips = 0;  ///< clips where the user points at a target
+};
+
+/// Writes the set into `dir` (depth included: the pipeline needs it). Throws
+/// std::invalid_argument naming a bad option; I/O failures are returned.
+ClipSetResult writeClipSet(const ClipSetOptions& options, const std::filesystem::path& dir);
+
+}  // namespace laserbt::drivers::sim::world

@@ -1,0 +1,228 @@
+#include "apps/eval_clips.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "tests/scratch_dir.h"
+
+namespace laserbt::apps {
+namespace {
+
+using test_support::ScratchDir;
+
+constexpr int kWidth = 64;
+constexpr int kHeight = 48;
+
+// A camera at the base origin looking along +z at a flat surface 1 m away: pixel (32, 24) is
+// the point (0, 0, 1) in base_link.
+ClipRow clipRow(bool spot, const Eigen::Vector3d& target) {
+  ClipRow c;
+  c.clip = 1;
+  c.first_image = "000001.png";
+  c.frames = 120;
+  c.fps = 30.0;
+  c.spot = spot;
+  c.arrive_s = 0.5;
+  c.target = target;
+  c.intrinsics.width = kWidth;
+  c.intrinsics.height = kHeight;
+  c.intrinsics.fx = c.intrinsics.fy = 50.0;
+  c.intrinsics.cx = 32.0;
+  c.intrinsics.cy = 24.0;
+  return c;
+}
+
+struct Images {
+  drivers::ColorImage color;
+  drivers::DepthImage depth;
+  Images() {
+    color.width = depth.width = kWidth;
+    color.height = depth.height = kHeight;
+    color.bgr.assign(static_cast<std::size_t>(kWidth * kHeight * 3), 90);
+    depth.mm.assign(static_cast<std::size_t>(kWidth * kHeight), 1000);
+  }
+};
+
+perception::SpotCandidate candidateAt(double x, double y, double confidence = 0.9) {
+  perception::SpotCandidate c;
+  c.pixel = Eigen::Vector2d(x, y);
+  c.confidence = confidence;
+  c.radius_px = 2.0;
+  return c;
+}
+
+/// Feeds `frames` frames; `at(j)` gives frame j's candidates.
+template <class F>
+void feed(ClipJudge& judge, int frames, F at) {
+  const Images images;
+  for (int j = 0; j < frames; ++j) {
+    const std::vector<perception::SpotCandidate> candidates = at(j);
+    judge.frame(j, candidates, images.color, images.depth);
+  }
+}
+
+const auto steady = [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24)}; };
+
+TEST(ClipJudge, ASteadySpotSelectsTheTargetOnceEachDwellTimeHasPassed) {
+  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}), 0.55);
+  feed(judge, 40, steady);
+  // The gate confirms the spot in the second frame (t = 1/30 s): the 1 s dwell is stable at
+  // t = 31/30 s, 0.533 s after the user arrived (0.5 s).
+  EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kSelected);
+  EXPECT_NEAR(judge.button().after_arrival_s, 31.0 / 30.0 - 0.5, 1e-6);
+  EXPECT_LT(judge.button().error_m, 0.005);
+  EXPECT_EQ(judge.environment().kind, DwellOutcome::Kind::kNone);
+  EXPECT_EQ(judge.reportedFrames(), 39);
+}
+
+TEST(ClipJudge, TheThreeSecondDwellNeedsThreeSeconds) {
+  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}), 0.55);
+  feed(judge, 120, steady);
+  EXPECT_EQ(judge.environment().kind, DwellOutcome::Kind::kSelected);
+  EXPECT_NEAR(judge.environment().after_arrival_s, 91.0 / 30.0 - 0.5, 1e-6);
+}
+
+TEST(ClipJudge, ADwellAwayFromTheTargetIsAWrongPlace) {
+  ClipJudge judge(clipRow(true, {0.2, 0.0, 1.0}), 0.55);
+  feed(judge, 40, steady);
+  EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kWrongPlace);
+  EXPECT_NEAR(judge.button().error_m, 0.2, 0.005);
+}
+
+TEST(ClipJudge, AnyDwellWithTheLaserOffIsAFalseSelection) {
+  ClipJudge judge(clipRow(false, {0.0, 0.0, 0.0}), 0.55);
+  feed(judge, 40, steady);
+  EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kFalseSelection);
+}
+
+TEST(ClipJudge, CandidatesBelowTheGateAndOneFrameFlickersSelectNothing) {
+  ClipJudge weak(clipRow(false, {0.0, 0.0, 0.0}), 0.55);
+  feed(weak, 60, [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24, 0.5)}; });
+  EXPECT_EQ(weak.reportedFrames(), 0);
+  EXPECT_EQ(weak.button().kind, DwellOutcome::Kind::kNone);
+  // A glint every fifth frame is never confirmed by the gate.
+  ClipJudge flicker(clipRow(false, {0.0, 0.0, 0.0}), 0.55);
+  feed(flicker, 60, [](int j) {
+    return j % 5 == 0 ? std::vector<perception::SpotCandidate>{candidateAt(32, 24)}
+                      : std::vector<perception::SpotCandidate>{};
+  });
+  EXPECT_EQ(flicker.reportedFrames(), 0);
+  EXPECT_EQ(flicker.button().kind, DwellOutcome::Kind::kNone);
+  // The gate of the judge is the one given: at 0.45 the weak candidate is a spot.
+  ClipJudge loose(clipRow(false, {0.0, 0.0, 0.0}), 0.45);
+  feed(loose, 40, [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24, 0.5)}; });
+  EXPECT_EQ(loose.button().kind, DwellOutcome::Kind::kFalseSelection);
+}
+
+TEST(ClipJudge, ASpotWithoutDepthSelectsNothing) {
+  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}), 0.55);
+  Images images;
+  std::fill(images.depth.mm.begin(), images.depth.mm.end(), 0);
+  const std::vector<perception::SpotCandidate> c{candidateAt(32, 24)};
+  for (int j = 0; j < 40; ++j) judge.frame(j, c, images.color, images.depth);
+  EXPECT_EQ(judge.reportedFrames(), 0);
+  EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kNone);
+}
+
+TEST(ClipTally, CountsEachOutcomeOnce) {
+  ClipTally tally;
+  const ClipRow on = clipRow(true, {0.0, 0.0, 1.0});
+  const ClipRow elsewhere = clipRow(true, {0.3, 0.0, 1.0});
+  const ClipRow off = clipRow(false, {0.0, 0.0, 0.0});
+  const auto judged = [](const ClipRow& row, int frames, bool with_spot) {
+    ClipJudge judge(row, 0.55);
+    feed(judge, frames, [&](int) {
+      return with_spot ? std::vector<perception::SpotCandidate>{candidateAt(32, 24)}
+                       : std::vector<perception::SpotCandidate>{};
+    });
+    return judge;
+  };
+  tally.add(on, judged(on, 40, true));
+  tally.add(elsewhere, judged(elsewhere, 40, true));
+  tally.add(on, judged(on, 40, false));
+  tally.add(off, judged(off, 40, true));
+  tally.add(off, judged(off, 40, false));
+  const nlohmann::json j = tally.json();
+  EXPECT_EQ(j["clips"], 5);
+  EXPECT_EQ(j["spot_clips"], 3);
+  EXPECT_EQ(j["laser_off_clips"], 2);
+  EXPECT_EQ(j["frames"], 5 * 120);
+  EXPECT_EQ(j["frames_reported"], 3 * 39);
+  const nlohmann::json& b = j["dwell_1s"];
+  EXPECT_EQ(b["selected"], 1);
+  EXPECT_EQ(b["wrong_place"], 1);
+  EXPECT_EQ(b["missed"], 1);
+  EXPECT_EQ(b["false_selections"], 1);
+  EXPECT_NEAR(b["selection_rate"].get<double>(), 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(b["median_s_after_arrival"].get<double>(), 31.0 / 30.0 - 0.5, 1e-6);
+  const nlohmann::json& e = j["dwell_3s"];
+  EXPECT_EQ(e["selected"], 0);
+  EXPECT_EQ(e["missed"], 3);
+  EXPECT_EQ(e["false_selections"], 0);
+}
+
+const char* kHeader =
+    "clip,first_image,frames,fps,spot,arrive_s,target_x,target_y,target_z,camera_x,camera_y,"
+    "camera_z,camera_qw,camera_qx,camera_qy,camera_qz,fx,fy,cx,cy\n";
+
+std::string readError(const ScratchDir& dir, const std::string& text) {
+  const auto path = dir.path() / "clips.csv";
+  std::ofstream(path) << text;
+  std::vector<ClipRow> clips;
+  std::string error;
+  EXPECT_FALSE(readClips(path, clips, error));
+  return error;
+}
+
+TEST(ReadClips, ReadsEveryField) {
+  const ScratchDir dir;
+  std::ofstream(dir.path() / "clips.csv")
+      << kHeader << "1,000001.png,135,30,1,0.84,0.4,0.05,0.1,0.43,-0.85,0.84,0,1,0,0,615,610,320,240\n"
+      << "2,000136.png,135,30,0,0,0,0,0,0.43,-0.85,0.84,1,0,0,0,615,615,320,240\r\n";
+  std::vector<ClipRow> clips;
+  std::string error;
+  ASSERT_TRUE(readClips(dir.path() / "clips.csv", clips, error)) << error;
+  ASSERT_EQ(clips.size(), 2u);
+  EXPECT_EQ(clips[0].first_image, "000001.png");
+  EXPECT_EQ(clips[0].frames, 135);
+  EXPECT_TRUE(clips[0].spot);
+  EXPECT_DOUBLE_EQ(clips[0].arrive_s, 0.84);
+  EXPECT_TRUE(clips[0].target.isApprox(Eigen::Vector3d(0.4, 0.05, 0.1)));
+  EXPECT_TRUE(clips[0].X_BaseCamera.translation().isApprox(Eigen::Vector3d(0.43, -0.85, 0.84)));
+  // w = 0, x = 1: half a turn about x.
+  EXPECT_TRUE((clips[0].X_BaseCamera.linear() * Eigen::Vector3d::UnitY())
+                  .isApprox(-Eigen::Vector3d::UnitY()));
+  EXPECT_DOUBLE_EQ(clips[0].intrinsics.fy, 610.0);
+  EXPECT_FALSE(clips[1].spot);
+  EXPECT_EQ(clips[1].first_image, "000136.png");
+}
+
+TEST(ReadClips, ErrorsNameTheFileAndLine) {
+  const ScratchDir dir;
+  const std::string file = (dir.path() / "clips.csv").string();
+  EXPECT_EQ(readError(dir, "clip,first\n").rfind(file + ":1: error: header", 0), 0u);
+  const std::string good = "1,000001.png,135,30,1,0.84,0.4,0.05,0.1,0.43,-0.85,0.84,1,0,0,0,615,615,320,240\n";
+  std::string e = readError(dir, std::string(kHeader) + good +
+                                     "2,000136.png,135,30,1,x,0,0,0,0,0,0,1,0,0,0,615,615,320,240\n");
+  EXPECT_EQ(e.rfind(file + ":3: error: field 6 is not a number: 'x'", 0), 0u) << e;
+  e = readError(dir, std::string(kHeader) + "1,000001.png,135,30\n");
+  EXPECT_EQ(e.rfind(file + ":2: error: expected 20 fields, got 4", 0), 0u) << e;
+  e = readError(dir, std::string(kHeader) +
+                         "1,000001.png,135,30,1,0,0,0,0,0,0,0,2,0,0,0,615,615,320,240\n");
+  EXPECT_NE(e.find(":2: error: camera quaternion"), std::string::npos) << e;
+  e = readError(dir, std::string(kHeader) +
+                         "1,000001.png,0,30,1,0,0,0,0,0,0,0,1,0,0,0,615,615,320,240\n");
+  EXPECT_NE(e.find(":2: error: frames"), std::string::npos) << e;
+  e = readError(dir, std::string(kHeader) +
+                         "1,000001.png,10,30,2,0,0,0,0,0,0,0,1,0,0,0,615,615,320,240\n");
+  EXPECT_NE(e.find(":2: error: spot must be 0 or 1"), std::string::npos) << e;
+  e = readError(dir, "");
+  EXPECT_NE(e.find("empty file"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace laserbt::apps

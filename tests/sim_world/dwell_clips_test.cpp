@@ -1,0 +1,257 @@
+#include "drivers/sim/world/dwell_clips.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tests/error_message.h"
+#include "tests/scratch_dir.h"
+
+namespace laserbt::drivers::sim::world {
+namespace {
+
+namespace fs = std::filesystem;
+using test_support::errorOf;
+using test_support::ScratchDir;
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::stringstream ss(line);
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+/// Rows of a CSV file without its header, split into fields.
+std::vector<std::vector<std::string>> rows(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<std::string>> out;
+  while (std::getline(in, line)) out.push_back(split(line));
+  return out;
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// Half-size images keep the test fast (the format does not depend on the size); an office
+/// scene on wood without distractors, the user pointing at the table.
+ClipSetOptions plainOptions(int clips, int frames) {
+  ClipSetOptions o;
+  o.clips = clips;
+  o.frames_per_clip = frames;
+  o.seed = 11;
+  o.intrinsics.width = 320;
+  o.intrinsics.height = 240;
+  o.intrinsics.fx = o.intrinsics.fy = 307.5;
+  o.intrinsics.cx = 160.0;
+  o.intrinsics.cy = 120.0;
+  SceneConditions c;
+  c.surface = Surface::kWood;
+  c.placement = SpotPlacement::kTable;
+  o.conditions = c;
+  return o;
+}
+
+struct Clip {
+  std::string first_image;
+  int frames = 0;
+  double fps = 0.0;
+  bool spot = false;
+  double arrive_s = 0.0;
+  Eigen::Vector2d target_px{0.0, 0.0};  // the target projected with the clip's camera
+};
+
+std::vector<Clip> readClipRows(const fs::path& dir, const CameraIntrinsics& in) {
+  std::vector<Clip> out;
+  for (const auto& r : rows(dir / "clips.csv")) {
+    EXPECT_EQ(r.size(), 20u);
+    if (r.size() != 20u) continue;
+    Clip c;
+    c.first_image = r[1];
+    c.frames = std::stoi(r[2]);
+    c.fps = std::stod(r[3]);
+    c.spot = r[4] == "1";
+    c.arrive_s = std::stod(r[5]);
+    const Eigen::Vector3d target(std::stod(r[6]), std::stod(r[7]), std::stod(r[8]));
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = Eigen::Vector3d(std::stod(r[9]), std::stod(r[10]), std::stod(r[11]));
+    X.linear() = Eigen::Quaterniond(std::stod(r[12]), std::stod(r[13]), std::stod(r[14]),
+                                    std::stod(r[15]))
+                     .toRotationMatrix();
+    const Eigen::Vector3d p = X.inverse() * target;
+    c.target_px = Eigen::Vector2d(in.fx * p.x() / p.z() + in.cx, in.fy * p.y() / p.z() + in.cy);
+    out.push_back(c);
+  }
+  return out;
+}
+
+struct LabelRow {
+  bool visible = false;
+  Eigen::Vector2d px{0.0, 0.0};
+};
+
+std::vector<LabelRow> readLabelRows(const fs::path& dir) {
+  std::vector<LabelRow> out;
+  for (const auto& r : rows(dir / "labels.csv")) {
+    LabelRow l;
+    l.visible = r.at(3) == "1";
+    if (l.visible) l.px = Eigen::Vector2d(std::stod(r.at(1)), std::stod(r.at(2)));
+    out.push_back(l);
+  }
+  return out;
+}
+
+TEST(DwellClips, UserTurnsToTheTargetAndRestsTheSpotThere) {
+  const ScratchDir dir;
+  const ClipSetOptions o = plainOptions(2, 45);
+  const ClipSetResult r = writeClipSet(o, dir.path());
+  ASSERT_TRUE(r.frames.ok) << r.frames.error;
+  EXPECT_EQ(r.clips, 2);
+  EXPECT_EQ(r.spot_clips, 2);
+  EXPECT_EQ(r.frames.frames, 90);
+  EXPECT_TRUE(fs::exists(dir.path() / "000090.png"));
+  EXPECT_TRUE(fs::exists(dir.path() / "depth" / "000090.png"));
+  const std::vector<Clip> clips = readClipRows(dir.path(), o.intrinsics);
+  const std::vector<LabelRow> labels = readLabelRows(dir.path());
+  ASSERT_EQ(clips.size(), 2u);
+  ASSERT_EQ(labels.size(), 90u);
+  EXPECT_EQ(clips[0].first_image, "000001.png");
+  EXPECT_EQ(clips[1].first_image, "000046.png");
+  for (std::size_t k = 0; k < clips.size(); ++k) {
+    const Clip& c = clips[k];
+    EXPECT_TRUE(c.spot);
+    EXPECT_EQ(c.frames, 45);
+    EXPECT_DOUBLE_EQ(c.fps, 30.0);
+    // Held 0.2 s, then a turn of at least the shortest turn (0.35 s).
+    EXPECT_GE(c.arrive_s, 0.2 + 0.35 - 1e-9);
+    EXPECT_LT(c.arrive_s, 1.2);
+    int resting = 0, after_arrival = 0;
+    for (int j = 0; j < c.frames; ++j) {
+      const LabelRow& l = labels[k * 45 + static_cast<std::size_t>(j)];
+      const double t = j / c.fps;
+      after_arrival += t >= c.arrive_s ? 1 : 0;
+      if (!l.visible) continue;
+      const double off = (l.px - c.target_px).norm();
+      if (t < 0.2) {
+        // The start point is 8 to 20 cm from the target: far from it in the image.
+        EXPECT_GT(off, 10.0) << "clip " << k << " frame " << j;
+      }
+      if (t >= c.arrive_s) {
+        // Resting: only the tremor (3 mrad, about 2 mm here, under 1 px at this size).
+        EXPECT_LT(off, 2.0) << "clip " << k << " frame " << j;
+        ++resting;
+      }
+    }
+    // A plain scene: every resting frame shows the spot.
+    EXPECT_EQ(resting, after_arrival)
+        << "clip " << k;
+  }
+}
+
+TEST(DwellClips, LaserOffClipsShowNoSpotWhileTheDistractorsStay) {
+  const ScratchDir dir;
+  ClipSetOptions o = plainOptions(1, 12);
+  o.conditions->placement = SpotPlacement::kOff;
+  o.conditions->leds = 3;
+  const ClipSetResult r = writeClipSet(o, dir.path());
+  ASSERT_TRUE(r.frames.ok) << r.frames.error;
+  EXPECT_EQ(r.clips, 1);
+  EXPECT_EQ(r.spot_clips, 0);
+  EXPECT_EQ(r.frames.with_spot, 0);
+  const auto clips = rows(dir.path() / "clips.csv");
+  ASSERT_EQ(clips.size(), 1u);
+  EXPECT_EQ(clips[0].at(4), "0");
+  for (const LabelRow& l : readLabelRows(dir.path())) EXPECT_FALSE(l.visible);
+  for (const auto& c : rows(dir.path() / "conditions.csv")) {
+    EXPECT_EQ(c.at(8), "off");
+    EXPECT_EQ(c.at(7), "3");
+  }
+}
+
+TEST(DwellClips, SameSeedSameClipsOtherSeedOtherClips) {
+  const ScratchDir dir;
+  ClipSetOptions o = plainOptions(1, 8);
+  o.conditions.reset();  // the hard mix
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "a").frames.ok);
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "b").frames.ok);
+  o.seed = 12;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "c").frames.ok);
+  for (const char* f : {"labels.csv", "clips.csv", "conditions.csv", "000008.png"}) {
+    EXPECT_EQ(readFile(dir.path() / "a" / f), readFile(dir.path() / "b" / f)) << f;
+  }
+  EXPECT_NE(readFile(dir.path() / "a" / "clips.csv"), readFile(dir.path() / "c" / "clips.csv"));
+}
+
+TEST(DwellClips, TremorMovesTheRestingSpotAndNothingElseDoes) {
+  const ScratchDir dir;
+  ClipSetOptions o = plainOptions(1, 40);
+  o.tremor_amplitude = 0.0;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "still").frames.ok);
+  o.tremor_amplitude = 0.003;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "tremor").frames.ok);
+  const auto spread = [&](const fs::path& d) {
+    const Clip c = readClipRows(d, o.intrinsics).at(0);
+    const std::vector<LabelRow> labels = readLabelRows(d);
+    double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
+    int n = 0;
+    for (int j = 0; j < c.frames; ++j) {
+      const LabelRow& l = labels.at(static_cast<std::size_t>(j));
+      if (j / c.fps < c.arrive_s || !l.visible) continue;
+      lo_x = std::min(lo_x, l.px.x());
+      hi_x = std::max(hi_x, l.px.x());
+      lo_y = std::min(lo_y, l.px.y());
+      hi_y = std::max(hi_y, l.px.y());
+      ++n;
+    }
+    EXPECT_GE(n, 10);
+    return std::max(hi_x - lo_x, hi_y - lo_y);
+  };
+  EXPECT_EQ(spread(dir.path() / "still"), 0.0);
+  const double trembling = spread(dir.path() / "tremor");
+  EXPECT_GT(trembling, 0.05);
+  EXPECT_LT(trembling, 3.0);
+}
+
+TEST(DwellClips, BadOptionsNameTheOption) {
+  const ScratchDir dir;
+  ClipSetOptions o = plainOptions(1, 10);
+  o.frames_per_clip = 1;
+  EXPECT_NE(errorOf([&] { writeClipSet(o, dir.path()); }).find("frames_per_clip"),
+            std::string::npos);
+  o = plainOptions(1, 10);
+  o.fps = 0.0;
+  EXPECT_NE(errorOf([&] { writeClipSet(o, dir.path()); }).find("fps"), std::string::npos);
+  o = plainOptions(1, 10);
+  o.no_spot_fraction = 1.5;
+  EXPECT_NE(errorOf([&] { writeClipSet(o, dir.path()); }).find("no_spot_fraction"),
+            std::string::npos);
+  o = plainOptions(1, 10);
+  o.start_distance_max_m = 0.01;
+  EXPECT_NE(errorOf([&] { writeClipSet(o, dir.path()); }).find("start_distance_max_m"),
+            std::string::npos);
+  o = plainOptions(-1, 10);
+  EXPECT_NE(errorOf([&] { writeClipSet(o, dir.path()); }).find("clips"), std::string::npos);
+}
+
+TEST(DwellClips, AFolderThatCannotBeMadeIsAnErrorNamingIt) {
+  const ScratchDir dir;
+  std::ofstream(dir.path() / "file") << "x";
+  const ClipSetResult r = writeClipSet(plainOptions(1, 4), dir.path() / "file" / "clips");
+  EXPECT_FALSE(r.frames.ok);
+  EXPECT_NE(r.frames.error.find((dir.path() / "file").string()), std::string::npos)
+      << r.frames.error;
+}
+
+}  // namespace
+}  // namespace laserbt::drivers::sim::world
