@@ -297,7 +297,7 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
 
 int evalDetector(const std::vector<std::string>& dirs,
                  const std::vector<std::string>& detector_names, const std::string& per_frame_path,
-                 bool json) {
+                 const std::string& per_clip_path, bool json) {
   std::vector<DetectorRun> runs;
   for (const std::string& name : detector_names) {
     DetectorRun run;
@@ -338,6 +338,15 @@ int evalDetector(const std::vector<std::string>& dirs,
     per_frame
         << "dataset,image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,"
            "error_px,outcome,all_candidates\n";
+  }
+  std::ofstream per_clip;
+  if (!per_clip_path.empty()) {
+    per_clip.open(per_clip_path);
+    if (!per_clip) {
+      std::cerr << "laserbt eval-detector: error: cannot write " << per_clip_path << "\n";
+      return 2;
+    }
+    per_clip << kPerClipHeader << "\n";
   }
   SteadyClock clock;  // benchmark timing in an app: the one allowed use of wall time
   std::vector<perception::SpotCandidate> candidates;
@@ -427,10 +436,22 @@ int evalDetector(const std::vector<std::string>& dirs,
       if (clip_frame >= 0 && ++clip_frame == d.clips[next_clip - 1].frames) {
         for (DetectorRun& run : runs) {
           run.clips.add(d.clips[next_clip - 1], *run.clip);
+          if (per_clip.is_open()) {
+            per_clip << perClipRow(d.dir, d.clips[next_clip - 1], run.detector->name(),
+                                   *run.clip)
+                     << "\n";
+          }
           run.clip.reset();
         }
         clip_frame = -1;
       }
+    }
+  }
+  if (per_clip.is_open()) {
+    per_clip.flush();
+    if (!per_clip) {
+      std::cerr << "laserbt eval-detector: error: error while writing " << per_clip_path << "\n";
+      return 2;
     }
   }
   if (per_frame.is_open()) {
@@ -503,6 +524,7 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
   auto datasets = std::make_shared<std::vector<std::string>>();
   auto detectors = std::make_shared<std::vector<std::string>>();
   auto per_frame = std::make_shared<std::string>();
+  auto per_clip = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   cmd->add_option("--dataset", *datasets,
                   "Folder with images and labels.csv; repeat it to pool the metrics over several "
@@ -517,10 +539,14 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "candidates, best guess, error, outcome (hit, miss, wrong_place, "
                   "false_positive, rejected) and every candidate as 'x y confidence' separated "
                   "by ';'");
+  cmd->add_option("--per-clip", *per_clip,
+                  "Clip folders: write one CSV row per clip and detector: outcome of the 3 s and "
+                  "the 1 s dwell (selected, wrong_place, missed, false_selection, none), seconds "
+                  "after arrival, metres from the target, frames reported and without depth");
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
-  cmd->callback([datasets, detectors, per_frame, json, &result] {
+  cmd->callback([datasets, detectors, per_frame, per_clip, json, &result] {
     if (detectors->empty()) detectors->push_back("classical");
-    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *json);
+    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json);
   });
 }
 

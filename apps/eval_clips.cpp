@@ -163,6 +163,7 @@ struct ClipJudge::Impl {
   DwellOutcome environment_outcome, button_outcome;
   drivers::RgbdFrame frame;
   int reported = 0;
+  int no_depth = 0;
 };
 
 ClipJudge::ClipJudge(const ClipRow& clip, double gate)
@@ -187,11 +188,50 @@ void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& c
   // Judged at the frame's own time: the daemon's latency is its own bench.
   const perception::SpotObservation obs = m.pipeline.latest(m.frame.stamp);
   m.reported += obs.present ? 1 : 0;
+  m.no_depth += obs.status == perception::SpotStatus::kNoDepth ? 1 : 0;
   m.track(m.environment, m.environment_outcome, obs, m.frame.stamp);
   m.track(m.button, m.button_outcome, obs, m.frame.stamp);
 }
 
 int ClipJudge::reportedFrames() const { return impl_->reported; }
+int ClipJudge::noDepthFrames() const { return impl_->no_depth; }
+
+const char* const kPerClipHeader =
+    "dataset,clip,detector,spot,arrive_s,frames,reported,no_depth,outcome_3s,after_arrival_3s,"
+    "error_m_3s,outcome_1s,after_arrival_1s,error_m_1s";
+
+namespace {
+const char* outcomeName(DwellOutcome::Kind kind, bool spot) {
+  switch (kind) {
+    case DwellOutcome::Kind::kNone:
+      return spot ? "missed" : "none";
+    case DwellOutcome::Kind::kSelected:
+      return "selected";
+    case DwellOutcome::Kind::kWrongPlace:
+      return "wrong_place";
+    case DwellOutcome::Kind::kFalseSelection:
+      return "false_selection";
+  }
+  return "?";
+}
+}  // namespace
+
+std::string perClipRow(const std::string& dataset, const ClipRow& clip,
+                       const std::string& detector, const ClipJudge& judge) {
+  std::ostringstream row;
+  row << dataset << ',' << clip.clip << ',' << detector << ',' << (clip.spot ? 1 : 0) << ','
+      << clip.arrive_s << ',' << clip.frames << ',' << judge.reportedFrames() << ','
+      << judge.noDepthFrames();
+  for (const DwellOutcome& o : {judge.environment(), judge.button()}) {
+    row << ',' << outcomeName(o.kind, clip.spot) << ',';
+    if (o.kind != DwellOutcome::Kind::kNone) row << o.after_arrival_s;
+    row << ',';
+    if (o.kind == DwellOutcome::Kind::kSelected || o.kind == DwellOutcome::Kind::kWrongPlace) {
+      row << o.error_m;
+    }
+  }
+  return row.str();
+}
 DwellOutcome ClipJudge::environment() const { return impl_->environment_outcome; }
 DwellOutcome ClipJudge::button() const { return impl_->button_outcome; }
 

@@ -64,6 +64,8 @@ class ClipJudge {
              const drivers::ColorImage& color, const drivers::DepthImage& depth);
   /// Frames of the clip in which the pipeline reported a spot.
   int reportedFrames() const;
+  /// Frames in which the gate passed a spot but depth could not place it (SpotStatus::kNoDepth).
+  int noDepthFrames() const;
   DwellOutcome environment() const;  ///< the 3 s tracker
   DwellOutcome button() const;       ///< the 1 s tracker
 
@@ -71,6 +73,13 @@ class ClipJudge {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Header and one row of the per-clip file (`eval-detector --per-clip`): the clip's outcome
+/// for one detector (selected, wrong_place, missed, false_selection, none), seconds after
+/// arrival and metres from the target of each tracker's first stable dwell.
+extern const char* const kPerClipHeader;
+std::string perClipRow(const std::string& dataset, const ClipRow& clip,
+                       const std::string& detector, const ClipJudge& judge);
 
 /// Counts of one detector over all clips.
 class ClipTally {

@@ -25,30 +25,58 @@ void DwellTracker::reset() {
   state_ = DwellState{};
   sum_.setZero();
   count_ = 0;
+  excursion_sum_.setZero();
+  excursion_count_ = 0;
 }
 
 const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now) {
   now = std::max(now, last_now_);
   last_now_ = now;
+  const bool overdue = toSeconds(now - last_seen_) > params_.max_dropout_s;
   if (obs.present) {
-    const bool inside = state_.dwelling && (obs.point - state_.point).norm() <= params_.radius_m;
-    if (!inside) {
+    if (!state_.dwelling) {
       reset();
       state_.dwelling = true;
       start_ = now;
     }
-    sum_ += obs.point;
-    ++count_;
-    state_.point = sum_ / static_cast<double>(count_);
-    last_seen_ = now;
-  } else if (state_.dwelling && toSeconds(now - last_seen_) > params_.max_dropout_s) {
+    if ((obs.point - state_.point).norm() <= params_.radius_m || count_ == 0) {
+      sum_ += obs.point;
+      ++count_;
+      state_.point = sum_ / static_cast<double>(count_);
+      last_seen_ = now;
+      excursion_sum_.setZero();  // back in time: the excursion is forgotten
+      excursion_count_ = 0;
+    } else {
+      const bool continues =
+          excursion_count_ > 0 &&
+          (obs.point - excursion_sum_ / static_cast<double>(excursion_count_)).norm() <=
+              params_.radius_m;
+      if (!continues) {
+        excursion_sum_.setZero();
+        excursion_count_ = 0;
+        excursion_start_ = now;
+      }
+      excursion_sum_ += obs.point;
+      ++excursion_count_;
+      if (overdue) {
+        // Away for longer than a tolerated dropout: the excursion is the dwell now.
+        sum_ = excursion_sum_;
+        count_ = excursion_count_;
+        start_ = excursion_start_;
+        state_.point = sum_ / static_cast<double>(count_);
+        last_seen_ = now;
+        excursion_sum_.setZero();
+        excursion_count_ = 0;
+      }
+    }
+  } else if (state_.dwelling && overdue) {
     reset();
     return state_;
   }
   if (state_.dwelling) {
     state_.held_s = toSeconds(now - start_);
     state_.progress = std::clamp(state_.held_s / params_.dwell_time_s, 0.0, 1.0);
-    state_.stable = state_.held_s >= params_.dwell_time_s;
+    state_.stable = state_.held_s >= params_.dwell_time_s && excursion_count_ == 0;
   }
   return state_;
 }

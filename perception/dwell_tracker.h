@@ -2,12 +2,21 @@
 // Decides when the spot has rested: within a radius of its running centre for a dwell time,
 // tolerating short dropouts.
 //
-// Rule: the dwell starts at the first present observation. Each present observation must lie
-// within radius_m of the mean of the dwell's points so far; one that does not restarts the dwell
-// at itself. Observations that are not present are tolerated for up to max_dropout_s in a row
-// (the dwell clock keeps running); a longer dropout ends the dwell. The dwell is stable once
-// dwell_time_s has passed since its start and the spot is present (or within the tolerated
-// dropout). The dwell point is the mean of the dwell's points.
+// Rule: the dwell starts at the first present observation. Each present observation within
+// radius_m of the mean of the dwell's points so far joins the dwell. One farther away starts
+// an excursion: the excursion's points (each within radius_m of the excursion's own mean, or
+// the excursion starts again at the new point) are kept apart, and while it lasts the dwell
+// cannot become stable. When the spot comes back within max_dropout_s of its last point in
+// the dwell, the excursion is forgotten (a glint or an LED reported for a frame or two, a
+// twitch); when it lasts longer, the dwell restarts as the excursion, from its first point and
+// time, so moving to a new target costs no time. Observations that are not present are
+// tolerated for up to max_dropout_s in a row (the dwell clock keeps running); a longer dropout
+// ends the dwell. The dwell is stable once dwell_time_s has passed since its start, the spot
+// is not on an excursion, and it is present (or within the tolerated dropout). The dwell point
+// is the mean of the dwell's points.
+// (Until 14 Dec 2026 any point outside the radius restarted the dwell at once; on the dwell
+// clips of perception/DETECTOR.md one frame's switch to a steady LED beside the spot restarted
+// 3 s dwells that were otherwise complete.)
 
 #include <Eigen/Core>
 
@@ -52,8 +61,12 @@ class DwellTracker {
   Eigen::Vector3d sum_{0.0, 0.0, 0.0};
   long count_ = 0;
   Timestamp start_{0};
-  Timestamp last_seen_{0};
+  Timestamp last_seen_{0};  ///< last present observation in the dwell
   Timestamp last_now_{0};
+  // The excursion under way (points outside the dwell's radius), when excursion_count_ > 0.
+  Eigen::Vector3d excursion_sum_{0.0, 0.0, 0.0};
+  long excursion_count_ = 0;
+  Timestamp excursion_start_{0};
 };
 
 /// The same rule for discrete targets (keyboard buttons): stable once the same key has been

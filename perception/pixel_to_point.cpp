@@ -23,6 +23,7 @@ struct WindowSamples {
   std::array<std::uint8_t, kMaxPixels> inlier;
   std::array<std::uint8_t, kMaxPixels> candidate;  // inliers of the next fit, before commit
   std::array<float, kMaxPixels> scratch;
+  std::array<std::uint8_t, kMaxPixels> ring;  // Chebyshev distance from the query pixel [px]
   int n = 0;
 };
 
@@ -31,6 +32,37 @@ float median(const float* values, int n, std::array<float, kMaxPixels>& scratch)
   std::copy(values, values + n, scratch.begin());
   std::nth_element(scratch.begin(), scratch.begin() + n / 2, scratch.begin() + n);
   return scratch[static_cast<std::size_t>(n / 2)];
+}
+
+// Fewest valid pixels the depth of the spot's own surface is taken from (a 3x3 square).
+constexpr int kReferencePixels = 9;
+// Of those, how many must lie on the hinted surface for the hint to decide.
+constexpr int kHintSupport = 3;
+
+// Depth of the surface the spot is on [mm]: the median of the valid pixels in the smallest
+// square around the query pixel that holds at least kReferencePixels of them (min_valid
+// when fewer are valid); of those on the hinted surface when enough of them are.
+float referenceDepth(WindowSamples& w, int half_window, int min_valid, double hint_mm,
+                     double max_deviation_mm) {
+  std::array<int, kMaxHalfWindow + 1> per_ring{};
+  for (int i = 0; i < w.n; ++i) ++per_ring[w.ring[static_cast<std::size_t>(i)]];
+  const int wanted = std::min(w.n, std::max(kReferencePixels, min_valid));
+  int radius = 0;
+  for (int count = per_ring[0]; count < wanted && radius < half_window;) {
+    count += per_ring[static_cast<std::size_t>(++radius)];
+  }
+  std::array<float, kMaxPixels> near, on_hint;
+  int m = 0, h = 0;
+  for (int i = 0; i < w.n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (w.ring[k] > radius) continue;
+    near[static_cast<std::size_t>(m++)] = w.z[k];
+    if (hint_mm > 0.0 && std::abs(w.z[k] - hint_mm) <= max_deviation_mm) {
+      on_hint[static_cast<std::size_t>(h++)] = w.z[k];
+    }
+  }
+  if (h >= kHintSupport) return median(on_hint.data(), h, w.scratch);
+  return median(near.data(), m, w.scratch);
 }
 
 // Median depth of the inliers [mm] (at least one inlier).
@@ -112,7 +144,8 @@ int selectPlaneInliers(WindowSamples& w, const Eigen::Vector3d& abc,
 }  // namespace
 
 PointResult pixelToPoint(const drivers::DepthImage& depth, const drivers::CameraIntrinsics& K,
-                         const Eigen::Vector2d& pixel, const DepthWindowParams& params) {
+                         const Eigen::Vector2d& pixel, const DepthWindowParams& params,
+                         double surface_hint_m) {
   PointResult result;
   if (depth.width <= 0 || depth.height <= 0 || depth.width != K.width || depth.height != K.height ||
       depth.mm.size() != static_cast<std::size_t>(depth.width) * depth.height || !(K.fx > 0.0) ||
@@ -142,6 +175,7 @@ PointResult pixelToPoint(const drivers::DepthImage& depth, const drivers::Camera
       w.dv[k] = static_cast<float>(v - pixel.y());
       w.z[k] = static_cast<float>(d);
       w.inv_z[k] = 1000.0f / static_cast<float>(d);
+      w.ring[k] = static_cast<std::uint8_t>(std::max(std::abs(u - u0), std::abs(v - v0)));
     }
   }
   const int min_valid = std::max(1, params.min_valid);
@@ -149,12 +183,15 @@ PointResult pixelToPoint(const drivers::DepthImage& depth, const drivers::Camera
     result.valid_pixels = w.n;
     return result;
   }
-  // The majority surface: depths near the window median.
-  const float med = median(w.z.data(), w.n, w.scratch);
+  // The spot's surface: depths near those of the valid pixels nearest the spot.
+  const double max_deviation_mm = params.max_deviation_m * 1000.0;
+  const float reference = referenceDepth(
+      w, h, min_valid, std::isfinite(surface_hint_m) ? surface_hint_m * 1000.0 : 0.0,
+      max_deviation_mm);
   int inliers = 0;
   for (int i = 0; i < w.n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    w.inlier[k] = std::abs(w.z[k] - med) <= params.max_deviation_m * 1000.0 ? 1 : 0;
+    w.inlier[k] = std::abs(w.z[k] - reference) <= max_deviation_mm ? 1 : 0;
     inliers += w.inlier[k];
   }
   if (inliers < min_valid) {

@@ -6,8 +6,17 @@
 //     (2 * half_window_px + 1)^2 window around the pixel are collected. Fewer than min_valid:
 //     "no depth". Holes and zeros at the spot itself are normal (the laser blinds the stereo
 //     matcher); the window reaches past them.
-//  2. Those within max_deviation_m of the window's median depth are the majority surface (an
-//     edge between a near and a far surface gives the majority one, never a point in between).
+//  2. Those within max_deviation_m of the reference depth are the spot's surface. The
+//     reference is the median depth of the valid pixels nearest the spot: those in the
+//     smallest square around it that holds at least 9 of them. So at an edge between a near
+//     and a far surface the result is the surface the spot is on, also when the other one
+//     fills most of the window, and never a point in between. (The window median used before
+//     flipped between an object and the table behind it from frame to frame when the spot sat
+//     near the object's outline: 5 cm jumps that kept restarting the dwell.) When the caller
+//     knows the depth of the surface the spot was on a frame ago (`surface_hint_m` > 0) and at
+//     least 3 of those nearest pixels lie on it, that surface is kept: a hole at the spot can
+//     be wide enough for the nearest pixels to straddle the outline, and the hint settles the
+//     tie without holding on to a surface the spot has left.
 //  3. A plane is fitted to that surface by least squares and outliers are rejected, a few times:
 //     the plane is fitted as inverse depth linear in pixel offsets, 1/z = a du + b dv + c, which
 //     is exact for a plane seen through a pinhole; after each fit every valid pixel whose depth
@@ -38,10 +47,11 @@ struct DepthWindowParams {
   int min_valid = 6;         ///< fewer valid depth pixels than this: "no depth"
   double min_depth_m = 0.1;  ///< depth below this is invalid [m]
   double max_depth_m = 6.0;  ///< depth above this is invalid [m]
-  /// Valid depths further than this from the window median are another surface (edges) [m];
+  /// Valid depths further than this from the reference depth (the median of the valid pixels
+  /// nearest the spot) are another surface (edges) [m];
   /// when fewer than min_valid remain, the result is "no depth".
   double max_deviation_m = 0.03;
-  bool fit_plane = true;   ///< false: the median of the majority surface, no plane
+  bool fit_plane = true;   ///< false: the median of the spot's surface, no plane
   int fit_iterations = 3;  ///< rounds of inlier re-selection and refit after the first plane fit
   double outlier_sigmas = 3.0;   ///< plane residual beyond this many robust sigmas: outlier
   double min_outlier_m = 0.003;  ///< floor of that outlier threshold [m]
@@ -62,7 +72,7 @@ enum class PointStatus {
 enum class DepthMethod {
   kNone,    ///< no depth (status not kOk)
   kPlane,   ///< ray intersected with the plane fitted to the window
-  kMedian,  ///< median of the majority surface (plane fit ill-conditioned)
+  kMedian,  ///< median of the spot's surface (plane fit ill-conditioned)
 };
 
 struct PointResult {
@@ -73,9 +83,11 @@ struct PointResult {
 };
 
 /// Deprojects `pixel` [px, pixel centres at integers] with the depth estimated as described
-/// above. Never throws; failures are the status.
+/// above; `surface_hint_m`: depth [m] of the spot's surface in the previous frame, 0 for none.
+/// Never throws; failures are the status.
 PointResult pixelToPoint(const drivers::DepthImage& depth, const drivers::CameraIntrinsics& K,
-                         const Eigen::Vector2d& pixel, const DepthWindowParams& params = {});
+                         const Eigen::Vector2d& pixel, const DepthWindowParams& params = {},
+                         double surface_hint_m = 0.0);
 
 /// Same, and transforms the point to the base frame: point_base = X_BaseCamera * point_camera.
 /// Returns false (leaving point_base untouched) when the status is not kOk.

@@ -1,5 +1,6 @@
 #include "perception/spot_pipeline.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -25,6 +26,12 @@ SpotPipeline::SpotPipeline(std::unique_ptr<SpotDetector> detector,
     throw std::invalid_argument("SpotPipeline: max_age_s must be > 0, got " +
                                 std::to_string(params.max_age_s));
   }
+  if (!(params.surface_jump_px >= 0.0) || params.surface_change_frames < 1) {
+    throw std::invalid_argument(
+        "SpotPipeline: surface_jump_px must be >= 0 and surface_change_frames >= 1, got " +
+        std::to_string(params.surface_jump_px) + " and " +
+        std::to_string(params.surface_change_frames));
+  }
   latest_.status = SpotStatus::kStale;  // nothing seen yet: never a spot
   candidates_.reserve(16);
 }
@@ -36,6 +43,8 @@ void SpotPipeline::reset() {
   latest_ = SpotObservation{};
   latest_.status = SpotStatus::kStale;
   any_frame_ = false;
+  surface_depth_m_ = 0.0;
+  surface_change_run_ = 0;
 }
 
 const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
@@ -51,19 +60,38 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   const std::optional<SpotCandidate> spot = gate_.update(candidates_);
   if (!spot) {
     smoother_.reset();  // re-acquisition starts from the new point, never glides
+    if (!gate_.tracking()) {
+      // The track is gone; while it survives a short dropout, its surface is kept.
+      surface_depth_m_ = 0.0;
+      surface_change_run_ = 0;
+    }
     latest_ = obs;
     return latest_;
   }
   obs.pixel = spot->pixel;
   obs.confidence = spot->confidence;
-  Eigen::Vector3d point_base;
-  if (!pixelToBasePoint(frame.depth, frame.intrinsics, X_BaseCamera_, spot->pixel, point_base,
-                        params_.depth)) {
+  // The surface the spot was on a frame ago settles which side of an outline it is on when
+  // the depth hole at the spot straddles the outline (pixel_to_point.h, step 2).
+  // A jump to another track forgets it.
+  const double moved_px = (spot->pixel - surface_pixel_).norm();
+  if (moved_px > params_.gate.gate_radius_px) surface_depth_m_ = 0.0;
+  const PointResult r =
+      pixelToPoint(frame.depth, frame.intrinsics, spot->pixel, params_.depth, surface_depth_m_);
+  const bool left_surface = r.status == PointStatus::kOk && surface_depth_m_ > 0.0 &&
+                            moved_px <= params_.surface_jump_px &&
+                            std::abs(r.point_camera.z() - surface_depth_m_) >
+                                params_.depth.max_deviation_m;
+  surface_change_run_ = left_surface ? surface_change_run_ + 1 : 0;
+  if (r.status != PointStatus::kOk ||
+      (left_surface && surface_change_run_ < params_.surface_change_frames)) {
     obs.status = SpotStatus::kNoDepth;
     latest_ = obs;
     return latest_;
   }
-  obs.point = smoother_.update(point_base, frame.stamp);
+  surface_change_run_ = 0;
+  surface_depth_m_ = r.point_camera.z();
+  surface_pixel_ = spot->pixel;
+  obs.point = smoother_.update(X_BaseCamera_ * r.point_camera, frame.stamp);
   obs.status = SpotStatus::kPresent;
   obs.present = true;
   latest_ = obs;

@@ -1,6 +1,16 @@
 #pragma once
 // The per-frame spot path: detect -> temporal gate -> pixel to point (robust depth) ->
 // base frame -> smoothing, with freshness by frame acquisition stamp.
+//
+// Depth follows the spot's surface from frame to frame: pixel to point is given the depth of
+// the surface the spot was on in the last placed frame of the same track (kept through the
+// gate's short dropouts; pixel_to_point.h, step 2), and a
+// spot that stays within surface_jump_px of its last pixel but lands more than the depth
+// window's max_deviation_m off that surface is "no depth" (kNoDepth) until the new depth has
+// held surface_change_frames frames in a row. A hole wide enough to hide the spot's own
+// surface then costs a frame or two of dropout (the dwell tolerates 0.3 s) instead of a
+// 5 cm jump to the table behind an object, which restarted the dwell; a real change (the
+// object taken away under a resting spot) is accepted three frames later.
 
 #include <Eigen/Geometry>
 
@@ -23,6 +33,10 @@ struct SpotPipelineParams {
   SmootherParams smoother;
   /// An observation whose frame was acquired longer ago than this is "no spot" (kStale) [s].
   double max_age_s = 0.2;
+  /// A spot within this of its last placed pixel is on the same surface unless the new depth
+  /// holds for surface_change_frames frames [px].
+  double surface_jump_px = 3.0;
+  int surface_change_frames = 3;  ///< >= 1; 1 accepts every depth at once
 };
 
 /// Returns `obs` unchanged when its frame is at most max_age old at `now`, otherwise a
@@ -32,7 +46,8 @@ SpotObservation freshObservation(const SpotObservation& obs, Timestamp now, Dura
 class SpotPipeline {
  public:
   /// X_BaseCamera: pose of the camera optical frame in base_link (from calibration).
-  /// Throws std::invalid_argument for a null detector or max_age_s <= 0 (and what the
+  /// Throws std::invalid_argument for a null detector, max_age_s <= 0, surface_jump_px < 0
+  /// or surface_change_frames < 1 (and what the
   /// gate and smoother throw for their parameters).
   SpotPipeline(std::unique_ptr<SpotDetector> detector, const Eigen::Isometry3d& X_BaseCamera,
                const SpotPipelineParams& params = {});
@@ -59,6 +74,9 @@ class SpotPipeline {
   std::vector<SpotCandidate> candidates_;
   SpotObservation latest_;
   bool any_frame_ = false;
+  double surface_depth_m_ = 0.0;  ///< depth of the spot's surface in the last placed frame
+  Eigen::Vector2d surface_pixel_{0.0, 0.0};  ///< the spot's pixel in that frame
+  int surface_change_run_ = 0;  ///< frames in a row whose depth left that surface
 };
 
 }  // namespace laserbt::perception

@@ -14,6 +14,12 @@ TemporalGate::TemporalGate(const TemporalGateParams& params) : params_(params) {
     throw std::invalid_argument("TemporalGate: max_missed_frames must be >= 0, got " +
                                 std::to_string(params.max_missed_frames));
   }
+  if (params.takeover_missed_frames < 1 ||
+      params.takeover_missed_frames > params.max_missed_frames + 1) {
+    throw std::invalid_argument(
+        "TemporalGate: takeover_missed_frames must be in 1..max_missed_frames + 1, got " +
+        std::to_string(params.takeover_missed_frames));
+  }
   if (!(params.gate_radius_px > 0.0)) {
     throw std::invalid_argument("TemporalGate: gate_radius_px must be > 0, got " +
                                 std::to_string(params.gate_radius_px));
@@ -75,13 +81,15 @@ std::optional<SpotCandidate> TemporalGate::update(const std::vector<SpotCandidat
     ++track_->hits;
     return track_->last;
   }
-  if (tentative_ && tentative_->hits >= params_.confirm_frames) {
+  if (track_) ++track_->missed;
+  if (tentative_ && tentative_->hits >= params_.confirm_frames &&
+      (!track_ || track_->missed >= params_.takeover_missed_frames)) {
     track_ = tentative_;
     track_->missed = 0;
     tentative_.reset();
     return track_->last;
   }
-  if (track_ && ++track_->missed > params_.max_missed_frames) track_.reset();
+  if (track_ && track_->missed > params_.max_missed_frames) track_.reset();
   return std::nullopt;
 }
 

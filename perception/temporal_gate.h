@@ -8,7 +8,11 @@
 //     last pixel continues it, even when a stronger candidate lies elsewhere.
 //  3. A candidate that does not continue the track starts (or continues) a tentative track.
 //     It is reported only once it was seen in confirm_frames consecutive frames, each within
-//     gate_radius_px of the previous one. A confirmed tentative track replaces the old track.
+//     gate_radius_px of the previous one. A confirmed tentative track replaces the old track
+//     once the old one has gone takeover_missed_frames frames in a row without a consistent
+//     candidate (at once when there is no track). One frame in which the detector misses the
+//     spot therefore no longer hands the track to a steady LED beside it, which restarted
+//     the dwell; the cost is one more frame before a jump elsewhere is followed.
 //  4. A track that gets no consistent candidate survives max_missed_frames frames (reporting
 //     no spot during them); after that it is dropped and any new spot must be confirmed again.
 // So one bright flicker (an LED blink, a glint) is never reported, and the spot keeps being
@@ -28,12 +32,15 @@ struct TemporalGateParams {
   double gate_radius_px = 40.0;  ///< largest frame-to-frame move of one track [px]
   int confirm_frames = 2;        ///< consecutive frames before a new track is reported
   int max_missed_frames = 3;     ///< frames a track survives without a consistent candidate
+  /// Frames in a row the track must have missed before a confirmed newcomer replaces it,
+  /// 1..max_missed_frames + 1 (1: the first missed frame, as before).
+  int takeover_missed_frames = 2;
 };
 
 class TemporalGate {
  public:
-  /// Throws std::invalid_argument for confirm_frames < 1, max_missed_frames < 0 or a
-  /// non-positive gate radius.
+  /// Throws std::invalid_argument for confirm_frames < 1, max_missed_frames < 0,
+  /// takeover_missed_frames outside 1..max_missed_frames + 1 or a non-positive gate radius.
   explicit TemporalGate(const TemporalGateParams& params = {});
 
   /// Feeds the candidates of one new frame (best first, as detectors return them).

@@ -49,13 +49,65 @@ TEST(DwellTracker, LeavingTheRadiusRestartsTheDwell) {
   clock.advance(milliseconds(50));
   const auto& moved = dwell.update(seen({0.36, 0.0, 0.0}), clock.now());  // 6 cm away
   EXPECT_FALSE(moved.stable);
-  EXPECT_DOUBLE_EQ(moved.held_s, 0.0);
+  // Away for longer than a tolerated dropout: the dwell restarts where the spot went, from
+  // when it went there.
   clock.advance(milliseconds(999));
   EXPECT_FALSE(dwell.update(seen({0.36, 0.0, 0.0}), clock.now()).stable);
   clock.advance(milliseconds(1));
   const auto& s = dwell.update(seen({0.36, 0.0, 0.0}), clock.now());
   EXPECT_TRUE(s.stable);
   EXPECT_TRUE(s.point.isApprox(Eigen::Vector3d(0.36, 0.0, 0.0)));
+}
+
+// A distractor reported for a few frames (the gate handing the track to an LED while the
+// detector misses the spot) neither restarts the dwell nor joins its point, and the dwell
+// cannot complete while the spot is elsewhere.
+TEST(DwellTracker, BriefExcursionNeitherRestartsNorCompletesTheDwell) {
+  ManualClock clock;
+  DwellTracker dwell(DwellParams{.radius_m = 0.04, .dwell_time_s = 1.0, .max_dropout_s = 0.3});
+  const Eigen::Vector3d a(0.3, 0.0, 0.0), b(0.3, 0.2, 0.0);
+  for (int ms = 0; ms < 500; ms += 33) {
+    clock.set(milliseconds(ms));
+    dwell.update(seen(a), clock.now());
+  }
+  for (int ms = 500; ms <= 700; ms += 33) {  // 0.2 s at b
+    clock.set(milliseconds(ms));
+    const auto& s = dwell.update(seen(b), clock.now());
+    EXPECT_TRUE(s.dwelling);
+    EXPECT_FALSE(s.stable);
+    EXPECT_TRUE(s.point.isApprox(a));
+  }
+  clock.set(milliseconds(800));
+  EXPECT_FALSE(dwell.update(seen(a), clock.now()).stable);
+  clock.set(milliseconds(1000));
+  const auto& done = dwell.update(seen(a), clock.now());
+  EXPECT_TRUE(done.stable);  // timed from 0 s: the excursion cost nothing
+  EXPECT_TRUE(done.point.isApprox(a));
+
+  DwellTracker late(DwellParams{.radius_m = 0.04, .dwell_time_s = 1.0, .max_dropout_s = 0.3});
+  clock.set(milliseconds(0));
+  late.update(seen(a), clock.now());
+  clock.set(milliseconds(950));
+  late.update(seen(a), clock.now());
+  clock.set(milliseconds(1000));
+  EXPECT_FALSE(late.update(seen(b), clock.now()).stable);  // 1 s passed, but the spot is at b
+  clock.set(milliseconds(1100));
+  EXPECT_FALSE(late.update(seen(b), clock.now()).stable);
+  clock.set(milliseconds(1150));
+  EXPECT_TRUE(late.update(seen(a), clock.now()).stable);  // back within 0.3 s
+}
+
+// A spot that wanders (each point farther than the radius from the last) never forms an
+// excursion long enough to take over from points that do not exist, and never completes.
+TEST(DwellTracker, AMovingSpotNeverCompletes) {
+  ManualClock clock;
+  DwellTracker dwell(DwellParams{.radius_m = 0.04, .dwell_time_s = 1.0, .max_dropout_s = 0.3});
+  for (int k = 0; k < 90; ++k) {
+    clock.set(milliseconds(33 * k));
+    const auto& s = dwell.update(seen({0.1 + 0.05 * k, 0.0, 0.0}), clock.now());
+    EXPECT_FALSE(s.stable) << "frame " << k;
+    EXPECT_LT(s.held_s, 0.3 + 0.034) << "frame " << k;
+  }
 }
 
 TEST(DwellTracker, ToleratesShortDropouts) {

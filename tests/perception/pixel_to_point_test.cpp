@@ -210,7 +210,7 @@ TEST(PixelToPoint, TooFewPixelsForAPlaneUseTheMedian) {
   EXPECT_NEAR(r.point_camera.z(), 0.900, 1e-9);
 }
 
-TEST(PixelToPoint, EdgeGivesMajoritySurfaceNotAnAverage) {
+TEST(PixelToPoint, EdgeGivesTheSpotsSurfaceNotAnAverage) {
   auto d = plane(1000);
   // Left 3 columns of the window are a near object at 0.5 m; the rest is the table at 1 m.
   for (int v = 0; v < 480; ++v) {
@@ -219,6 +219,53 @@ TEST(PixelToPoint, EdgeGivesMajoritySurfaceNotAnAverage) {
   const PointResult r = pixelToPoint(d, intrinsics(), {321.0, 240.0});
   ASSERT_EQ(r.status, PointStatus::kOk);
   EXPECT_NEAR(r.point_camera.z(), 1.0, 1e-9);
+}
+
+// The spot on an object near its outline: the object fills 5 of the window's 15 columns, the
+// table behind it the rest, and the stereo matcher left a hole at the spot. The result is the
+// object, the surface the spot is on, not the table that fills most of the window.
+TEST(PixelToPoint, SpotNearAnOutlineGivesItsOwnSurfaceNotTheMajority) {
+  auto d = plane(1000);
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u <= 322; ++u) d.mm[v * 640 + u] = 600;
+  }
+  const Eigen::Vector2d px(320.8, 240.3);
+  PointResult r = pixelToPoint(d, intrinsics(), px);
+  ASSERT_EQ(r.status, PointStatus::kOk);
+  EXPECT_NEAR(r.point_camera.z(), 0.6, 1e-6);
+  EXPECT_LE(r.valid_pixels, 15 * 9);  // the table's pixels are not inliers
+  stampHole(d, px.x(), px.y(), 2.5);
+  r = pixelToPoint(d, intrinsics(), px);
+  ASSERT_EQ(r.status, PointStatus::kOk);
+  EXPECT_NEAR(r.point_camera.z(), 0.6, 1e-6);
+  // One pixel beyond the outline, on the table, the table it is.
+  auto e = plane(1000);
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u <= 322; ++u) e.mm[v * 640 + u] = 600;
+  }
+  r = pixelToPoint(e, intrinsics(), {324.2, 240.0});
+  ASSERT_EQ(r.status, PointStatus::kOk);
+  EXPECT_NEAR(r.point_camera.z(), 1.0, 1e-6);
+}
+
+// A hole at the spot wide enough that the nearest valid pixels straddle the outline: the
+// surface the spot was on a frame ago decides, when enough of those pixels lie on it; a hint
+// of a surface that is not there (the spot has moved onto the table) changes nothing.
+TEST(PixelToPoint, SurfaceHintSettlesAnOutlineTheHoleStraddles) {
+  auto d = plane(1000);
+  for (int v = 240; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) d.mm[v * 640 + u] = 600;  // the object from row 240 down
+  }
+  const Eigen::Vector2d px(320.0, 241.0);  // on the object, a row inside its outline
+  stampHole(d, px.x(), px.y(), 4.5);
+  // The nearest square with 9 valid pixels has more table than object in it.
+  EXPECT_NEAR(pixelToPoint(d, intrinsics(), px).point_camera.z(), 1.0, 1e-6);
+  EXPECT_NEAR(pixelToPoint(d, intrinsics(), px, {}, 0.6).point_camera.z(), 0.6, 1e-6);
+  EXPECT_NEAR(pixelToPoint(d, intrinsics(), px, {}, 0.602).point_camera.z(), 0.6, 1e-6);
+  // Nothing near 0.8 m in the window: the hint is ignored.
+  EXPECT_NEAR(pixelToPoint(d, intrinsics(), px, {}, 0.8).point_camera.z(), 1.0, 1e-6);
+  // Far from the outline the hint of the object cannot pull the table to it.
+  EXPECT_NEAR(pixelToPoint(d, intrinsics(), {320.0, 200.0}, {}, 0.6).point_camera.z(), 1.0, 1e-6);
 }
 
 TEST(PixelToPoint, OutOfRangePixelIsAValueNotACrash) {

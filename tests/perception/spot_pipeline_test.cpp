@@ -152,6 +152,62 @@ TEST(SpotPipeline, ReacquisitionStartsAtTheNewPointWithoutGliding) {
   EXPECT_NEAR(o.point.x(), (500.0 - 320.0) / 615.0, 0.002);
 }
 
+// The spot rests on an object 0.6 m away near its outline, the table 1 m away behind: in
+// `hidden` frames the depth hole at the spot is so wide that only table pixels are left in the
+// window.
+drivers::RgbdFrame outlineFrame(bool hidden, Timestamp stamp, std::uint64_t seq) {
+  drivers::RgbdFrame f = syntheticFrame(320.0, 240.0, true, stamp, seq);
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) {
+      std::uint16_t& d = f.depth.mm[static_cast<std::size_t>(v) * 640 + u];
+      if (v >= 236) d = 600;  // the object below the outline, the spot 4 rows inside it
+      if (hidden && v >= 236) d = 0;
+      if (std::hypot(u - 320.0, v - 240.0) <= 2.5) d = 0;  // the stereo hole at the spot
+    }
+  }
+  return f;
+}
+
+TEST(SpotPipeline, AHoleHidingTheSpotsSurfaceIsNoDepthNotAJumpToTheTableBehind) {
+  SpotPipeline pipeline(fake(), Eigen::Isometry3d::Identity());
+  std::uint64_t seq = 0;
+  const auto next = [&](bool hidden) {
+    ++seq;
+    return pipeline.process(outlineFrame(hidden, milliseconds(33 * seq), seq));
+  };
+  next(false);
+  for (int i = 0; i < 3; ++i) {
+    const SpotObservation o = next(false);
+    ASSERT_TRUE(o.present);
+    EXPECT_NEAR(o.point.z(), 0.6, 0.001);
+  }
+  // Two frames with only the table in view: no depth, not 1 m.
+  for (int i = 0; i < 2; ++i) {
+    const SpotObservation o = next(true);
+    EXPECT_FALSE(o.present);
+    EXPECT_EQ(o.status, SpotStatus::kNoDepth);
+  }
+  EXPECT_NEAR(next(false).point.z(), 0.6, 0.001);
+  // The object taken away: the table holds three frames in a row and is accepted.
+  EXPECT_EQ(next(true).status, SpotStatus::kNoDepth);
+  EXPECT_EQ(next(true).status, SpotStatus::kNoDepth);
+  const SpotObservation moved = next(true);
+  ASSERT_TRUE(moved.present);
+  EXPECT_GT(moved.point.z(), 0.65);
+  const SpotObservation settled = next(true);
+  ASSERT_TRUE(settled.present);
+  EXPECT_NEAR(settled.point.z(), 1.0, 0.01);
+}
+
+TEST(SpotPipeline, SurfaceChangeOfOneFrameIsAcceptedAtOnce) {
+  SpotPipelineParams p;
+  p.surface_change_frames = 1;
+  SpotPipeline pipeline(fake(), Eigen::Isometry3d::Identity(), p);
+  pipeline.process(outlineFrame(false, milliseconds(0), 1));
+  ASSERT_TRUE(pipeline.process(outlineFrame(false, milliseconds(33), 2)).present);
+  EXPECT_TRUE(pipeline.process(outlineFrame(true, milliseconds(66), 3)).present);
+}
+
 TEST(SpotPipeline, RejectsBadSetup) {
   try {
     SpotPipeline p(nullptr, Eigen::Isometry3d::Identity());
@@ -161,6 +217,12 @@ TEST(SpotPipeline, RejectsBadSetup) {
   }
   SpotPipelineParams params;
   params.max_age_s = 0.0;
+  EXPECT_THROW(SpotPipeline(fake(), Eigen::Isometry3d::Identity(), params), std::invalid_argument);
+  params = SpotPipelineParams{};
+  params.surface_change_frames = 0;
+  EXPECT_THROW(SpotPipeline(fake(), Eigen::Isometry3d::Identity(), params), std::invalid_argument);
+  params = SpotPipelineParams{};
+  params.surface_jump_px = -1.0;
   EXPECT_THROW(SpotPipeline(fake(), Eigen::Isometry3d::Identity(), params), std::invalid_argument);
 }
 

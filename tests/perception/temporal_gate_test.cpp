@@ -56,6 +56,34 @@ TEST(TemporalGate, SwitchesToANewSpotWhenTheTrackIsLost) {
   EXPECT_DOUBLE_EQ(s->pixel.x(), 505);
 }
 
+// A steady LED beside the spot is a confirmed newcomer in every frame. One frame in which the
+// detector misses the spot must not hand it the track (that restarted the user's dwell); two
+// in a row do, as a spot that jumped elsewhere would need anyway.
+TEST(TemporalGate, ASteadyDistractorTakesOverOnlyAfterTwoMissedFrames) {
+  TemporalGate gate;
+  for (int i = 0; i < 4; ++i) {
+    const auto s = gate.update({at(100, 100), at(500, 400, 0.8)});
+    if (i > 0) {
+      ASSERT_TRUE(s);
+      EXPECT_DOUBLE_EQ(s->pixel.x(), 100);
+    }
+  }
+  EXPECT_FALSE(gate.update({at(500, 400, 0.8)}));  // the spot missed once: nothing reported
+  auto s = gate.update({at(101, 100), at(500, 400, 0.8)});
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(s->pixel.x(), 101);
+  EXPECT_FALSE(gate.update({at(500, 400, 0.8)}));
+  s = gate.update({at(500, 400, 0.8)});  // missed twice in a row: the other track takes over
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(s->pixel.x(), 500);
+  // With takeover_missed_frames = 1 the first missed frame hands it over.
+  TemporalGate eager(TemporalGateParams{.takeover_missed_frames = 1});
+  for (int i = 0; i < 4; ++i) eager.update({at(100, 100), at(500, 400, 0.8)});
+  s = eager.update({at(500, 400, 0.8)});
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(s->pixel.x(), 500);
+}
+
 TEST(TemporalGate, TrackSurvivesShortDropoutsOnly) {
   TemporalGate gate(TemporalGateParams{.max_missed_frames = 2});
   gate.update({at(100, 100)});
@@ -91,6 +119,12 @@ TEST(TemporalGate, RejectsBadParameters) {
   }
   EXPECT_THROW(TemporalGate(TemporalGateParams{.gate_radius_px = 0.0}), std::invalid_argument);
   EXPECT_THROW(TemporalGate(TemporalGateParams{.max_missed_frames = -1}), std::invalid_argument);
+  EXPECT_THROW(TemporalGate(TemporalGateParams{.takeover_missed_frames = 0}),
+               std::invalid_argument);
+  EXPECT_THROW(TemporalGate(TemporalGateParams{.max_missed_frames = 2, .takeover_missed_frames = 4}),
+               std::invalid_argument);
+  EXPECT_NO_THROW(
+      TemporalGate(TemporalGateParams{.max_missed_frames = 2, .takeover_missed_frames = 3}));
 }
 
 }  // namespace
