@@ -379,7 +379,9 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_EQ(rendered["frames"], 120);
   ASSERT_TRUE(std::filesystem::exists(dir / "clips.csv"));
   ASSERT_TRUE(std::filesystem::exists(dir / "depth" / "000120.png"));
-  r = laserbt("eval-detector --dataset " + dir.string() + " --detector classical --json");
+  const std::string per_clip = (dir / "per_clip.csv").string();
+  r = laserbt("eval-detector --dataset " + dir.string() + " --detector classical --per-clip " +
+              per_clip + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("clips, dwell_1s: selected"), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(lastLine(r.out));
@@ -399,6 +401,31 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   // 40 frames are 1.33 s: no 3 s dwell can have completed.
   EXPECT_EQ(c["dwell_3s"]["missed"], c["spot_clips"]);
   EXPECT_EQ(c["dwell_3s"]["false_selections"], 0);
+  // One row per clip whose outcomes add up to the summary.
+  std::ifstream rows(per_clip);
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line,
+            "dataset,clip,detector,spot,arrive_s,frames,reported,no_depth,outcome_3s,"
+            "after_arrival_3s,error_m_3s,outcome_1s,after_arrival_1s,error_m_1s");
+  std::map<std::string, int> outcomes_1s;
+  int n = 0, spot_rows = 0;
+  while (std::getline(rows, line)) {
+    const std::vector<std::string> cells = csvCells(line);
+    ASSERT_EQ(cells.size(), 14u) << line;
+    ++n;
+    EXPECT_EQ(cells[1], std::to_string(n)) << line;
+    EXPECT_EQ(cells[2], "classical") << line;
+    EXPECT_EQ(cells[8], cells[3] == "1" ? "missed" : "none") << line;
+    spot_rows += cells[3] == "1" ? 1 : 0;
+    outcomes_1s[cells[11]]++;
+  }
+  EXPECT_EQ(n, 3);
+  EXPECT_EQ(spot_rows, c["spot_clips"].get<int>());
+  EXPECT_EQ(outcomes_1s["selected"], c["dwell_1s"]["selected"].get<int>());
+  EXPECT_EQ(outcomes_1s["wrong_place"], c["dwell_1s"]["wrong_place"].get<int>());
+  EXPECT_EQ(outcomes_1s["missed"], c["dwell_1s"]["missed"].get<int>());
+  EXPECT_EQ(outcomes_1s["false_selection"], c["dwell_1s"]["false_selections"].get<int>());
 
   std::filesystem::remove(dir / "depth" / "000077.png");
   r = laserbt("eval-detector --dataset " + dir.string());
