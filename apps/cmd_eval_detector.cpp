@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/csv_file.h"
 #include "apps/eval_clips.h"
 #include "core/clock.h"
 #include "perception/spot_detector.h"
@@ -52,51 +53,27 @@ struct Label {
 
 // Reads labels.csv; on a malformed line returns false with "FILE:LINE: error: ..." in `error`.
 bool readLabels(const std::filesystem::path& path, std::vector<Label>& labels, std::string& error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = path.string() + ": error: cannot open";
-    return false;
-  }
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (n == 1) {
-      if (line != "image,x,y,visible") {
-        error = path.string() + ":1: error: header must be 'image,x,y,visible'";
-        return false;
-      }
-      continue;
-    }
-    if (line.empty()) continue;
-    std::stringstream ss(line);
-    std::string image, xs, ys, vs;
-    std::getline(ss, image, ',');
-    std::getline(ss, xs, ',');
-    std::getline(ss, ys, ',');
-    std::getline(ss, vs, ',');
-    Label l;
-    l.image = image;
-    if (vs != "0" && vs != "1") {
-      error = path.string() + ":" + std::to_string(n) + ": error: visible must be 0 or 1, got '" +
-              vs + "'";
-      return false;
-    }
-    l.visible = vs == "1";
-    if (l.visible) {
-      try {
-        l.x = std::stod(xs);
-        l.y = std::stod(ys);
-      } catch (const std::exception&) {
-        error = path.string() + ":" + std::to_string(n) + ": error: bad spot position '" + xs +
-                "," + ys + "'";
-        return false;
-      }
-    }
-    labels.push_back(l);
-  }
-  return true;
+  return readCsvFile(
+      path, "image,x,y,visible",
+      [&](const std::vector<std::string>& f) -> std::string {
+        const auto field = [&](std::size_t i) { return i < f.size() ? f[i] : std::string(); };
+        Label l;
+        l.image = field(0);
+        const std::string xs = field(1), ys = field(2), vs = field(3);
+        if (vs != "0" && vs != "1") return "visible must be 0 or 1, got '" + vs + "'";
+        l.visible = vs == "1";
+        if (l.visible) {
+          try {
+            l.x = std::stod(xs);
+            l.y = std::stod(ys);
+          } catch (const std::exception&) {
+            return "bad spot position '" + xs + "," + ys + "'";
+          }
+        }
+        labels.push_back(l);
+        return "";
+      },
+      error);
 }
 
 // Per image: (surface, placement) condition names.
@@ -109,11 +86,7 @@ Conditions readConditions(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::string line;
   if (!in || !std::getline(in, line)) return out;
-  std::vector<std::string> header;
-  {
-    std::stringstream ss(line);
-    for (std::string h; std::getline(ss, h, ',');) header.push_back(h);
-  }
+  const std::vector<std::string> header = csvFields(line);
   const auto col = [&](const std::string& name) {
     return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
   };
@@ -122,9 +95,7 @@ Conditions readConditions(const std::filesystem::path& path) {
     return out;
   }
   while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    const std::vector<std::string> cells = csvFields(line);
     if (cells.size() != header.size()) continue;
     out[cells[0]] = {cells[surface], cells[placement]};
   }

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 
+#include "apps/csv_file.h"
 #include "core/clock.h"
 #include "perception/dwell_tracker.h"
 #include "perception/spot_pipeline.h"
@@ -52,71 +52,47 @@ double median(std::vector<double> v) {
 
 bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips,
                std::string& error) {
-  std::ifstream in(path);
-  if (!in) {
-    error = path.string() + ": error: cannot open";
-    return false;
-  }
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const auto fail = [&](const std::string& what) {
-      error = path.string() + ":" + std::to_string(n) + ": error: " + what;
-      return false;
-    };
-    if (n == 1) {
-      if (line != kClipsHeader) return fail(std::string("header must be '") + kClipsHeader + "'");
-      continue;
-    }
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    if (static_cast<int>(cells.size()) != kClipsColumns) {
-      return fail("expected " + std::to_string(kClipsColumns) + " fields, got " +
-                  std::to_string(cells.size()));
-    }
-    double v[kClipsColumns] = {};
-    for (int i = 0; i < kClipsColumns; ++i) {
-      if (i == 1) continue;
-      if (!parseNumber(cells[static_cast<std::size_t>(i)], v[i])) {
-        return fail("field " + std::to_string(i + 1) + " is not a number: '" +
-                    cells[static_cast<std::size_t>(i)] + "'");
-      }
-    }
-    ClipRow c;
-    c.clip = static_cast<int>(v[0]);
-    c.first_image = cells[1];
-    c.frames = static_cast<int>(v[2]);
-    c.fps = v[3];
-    c.spot = v[4] != 0.0;
-    c.arrive_s = v[5];
-    if (c.first_image.empty()) return fail("first_image is empty");
-    if (c.frames < 1 || c.frames != v[2]) return fail("frames must be a whole number >= 1");
-    if (!(c.fps > 0.0)) return fail("fps must be > 0");
-    if (v[4] != 0.0 && v[4] != 1.0) return fail("spot must be 0 or 1");
-    c.target = Eigen::Vector3d(v[6], v[7], v[8]);
-    const Eigen::Quaterniond q(v[12], v[13], v[14], v[15]);
-    if (std::abs(q.norm() - 1.0) > 1e-3) return fail("camera quaternion is not a unit quaternion");
-    c.X_BaseCamera = Eigen::Isometry3d::Identity();
-    c.X_BaseCamera.linear() = q.normalized().toRotationMatrix();
-    c.X_BaseCamera.translation() = Eigen::Vector3d(v[9], v[10], v[11]);
-    c.intrinsics.fx = v[16];
-    c.intrinsics.fy = v[17];
-    c.intrinsics.cx = v[18];
-    c.intrinsics.cy = v[19];
-    if (!(c.intrinsics.fx > 0.0 && c.intrinsics.fy > 0.0)) return fail("fx and fy must be > 0");
-    clips.push_back(c);
-  }
-  if (n == 0) {
-    error = path.string() + ": error: empty file (no header)";
-    return false;
-  }
-  return true;
+  return readCsvFile(
+      path, kClipsHeader,
+      [&](const std::vector<std::string>& cells) -> std::string {
+        if (static_cast<int>(cells.size()) != kClipsColumns) {
+          return "expected " + std::to_string(kClipsColumns) + " fields, got " +
+                 std::to_string(cells.size());
+        }
+        double v[kClipsColumns] = {};
+        for (int i = 0; i < kClipsColumns; ++i) {
+          if (i == 1) continue;
+          if (!parseNumber(cells[static_cast<std::size_t>(i)], v[i])) {
+            return "field " + std::to_string(i + 1) + " is not a number: '" +
+                   cells[static_cast<std::size_t>(i)] + "'";
+          }
+        }
+        ClipRow c;
+        c.clip = static_cast<int>(v[0]);
+        c.first_image = cells[1];
+        c.frames = static_cast<int>(v[2]);
+        c.fps = v[3];
+        c.spot = v[4] != 0.0;
+        c.arrive_s = v[5];
+        if (c.first_image.empty()) return "first_image is empty";
+        if (c.frames < 1 || c.frames != v[2]) return "frames must be a whole number >= 1";
+        if (!(c.fps > 0.0)) return "fps must be > 0";
+        if (v[4] != 0.0 && v[4] != 1.0) return "spot must be 0 or 1";
+        c.target = Eigen::Vector3d(v[6], v[7], v[8]);
+        const Eigen::Quaterniond q(v[12], v[13], v[14], v[15]);
+        if (std::abs(q.norm() - 1.0) > 1e-3) return "camera quaternion is not a unit quaternion";
+        c.X_BaseCamera = Eigen::Isometry3d::Identity();
+        c.X_BaseCamera.linear() = q.normalized().toRotationMatrix();
+        c.X_BaseCamera.translation() = Eigen::Vector3d(v[9], v[10], v[11]);
+        c.intrinsics.fx = v[16];
+        c.intrinsics.fy = v[17];
+        c.intrinsics.cx = v[18];
+        c.intrinsics.cy = v[19];
+        if (!(c.intrinsics.fx > 0.0 && c.intrinsics.fy > 0.0)) return "fx and fy must be > 0";
+        clips.push_back(c);
+        return "";
+      },
+      error);
 }
 
 struct ClipJudge::Impl {

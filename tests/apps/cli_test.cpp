@@ -15,7 +15,11 @@
 #include <string>
 #include <vector>
 
+#include "apps/csv_file.h"
+
 namespace {
+
+using laserbt::apps::csvFields;
 
 struct RunResult {
   int exit_code = -1;
@@ -57,15 +61,6 @@ std::string writeTemp(const std::string& name, const std::string& text) {
   const auto path = dir / name;
   std::ofstream(path) << text;
   return path.string();
-}
-
-// The cells of one CSV row (no quoting), a trailing empty cell included.
-std::vector<std::string> csvCells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
 }
 
 // A fresh folder for one test under the shared temp dir.
@@ -250,7 +245,7 @@ TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
   int rows = 0;
   while (std::getline(in, line)) {
     ++rows;
-    const std::vector<std::string> cells = csvCells(line);
+    const std::vector<std::string> cells = csvFields(line);
     ASSERT_EQ(cells.size(), 14u) << line;
     EXPECT_EQ(cells[0], dir.string()) << line;
     outcomes[cells[2]][cells[12]]++;
@@ -342,7 +337,7 @@ TEST(CliEvalDetector, PoolsSeveralDatasets) {
   std::string line;
   std::getline(in, line);
   std::vector<std::string> folders;
-  while (std::getline(in, line)) folders.push_back(csvCells(line).at(0));
+  while (std::getline(in, line)) folders.push_back(csvFields(line).at(0));
   const std::vector<std::string> expected = {a, a, a, a, a, a, b, b, b, b, b};
   EXPECT_EQ(folders, expected);
 }
@@ -411,7 +406,7 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   std::map<std::string, int> outcomes_1s;
   int n = 0, spot_rows = 0;
   while (std::getline(rows, line)) {
-    const std::vector<std::string> cells = csvCells(line);
+    const std::vector<std::string> cells = csvFields(line);
     ASSERT_EQ(cells.size(), 14u) << line;
     ++n;
     EXPECT_EQ(cells[1], std::to_string(n)) << line;

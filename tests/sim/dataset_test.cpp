@@ -12,8 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "apps/csv_file.h"
+
 namespace laserbt::drivers::sim {
 namespace {
+
+using laserbt::apps::csvFields;
 
 namespace fs = std::filesystem;
 
@@ -36,15 +40,6 @@ DatasetOptions smallOptions(DatasetKind kind, int frames, std::uint64_t seed) {
   return o;
 }
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::stringstream ss(line);
-  while (std::getline(ss, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
-}
-
 std::string readFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -64,7 +59,7 @@ TEST(Dataset, LabelsCsvIsWellFormed) {
   int visible = 0;
   while (std::getline(labels, line)) {
     ++rows;
-    const std::vector<std::string> cells = split(line);
+    const std::vector<std::string> cells = csvFields(line);
     ASSERT_EQ(cells.size(), 4u) << line;
     char expected[16];
     std::snprintf(expected, sizeof(expected), "%06d.png", rows);

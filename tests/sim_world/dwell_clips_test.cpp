@@ -12,22 +12,16 @@
 
 #include "tests/error_message.h"
 #include "tests/scratch_dir.h"
+#include "apps/csv_file.h"
 
 namespace laserbt::drivers::sim::world {
 namespace {
 
+using laserbt::apps::csvFields;
+
 namespace fs = std::filesystem;
 using test_support::errorOf;
 using test_support::ScratchDir;
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::stringstream ss(line);
-  while (std::getline(ss, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
-}
 
 /// Rows of a CSV file without its header, split into fields.
 std::vector<std::vector<std::string>> rows(const fs::path& p) {
@@ -35,7 +29,7 @@ std::vector<std::vector<std::string>> rows(const fs::path& p) {
   std::string line;
   std::getline(in, line);
   std::vector<std::vector<std::string>> out;
-  while (std::getline(in, line)) out.push_back(split(line));
+  while (std::getline(in, line)) out.push_back(csvFields(line));
   return out;
 }
 
