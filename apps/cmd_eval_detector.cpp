@@ -107,7 +107,7 @@ struct Dataset {
   std::string dir;  // as given on the command line
   std::vector<Label> labels;
   Conditions conditions;
-  std::vector<ClipRow> clips;        // from clips.csv, when the folder has one
+  std::vector<ClipRow> clips;         // from clips.csv, when the folder has one
   std::vector<int> clip_first_label;  // index in labels of each clip's first image
 };
 
@@ -346,8 +346,8 @@ int evalDetector(const std::vector<std::string>& dirs,
         const std::string depth_path = (std::filesystem::path(d.dir) / "depth" / l.image).string();
         const cv::Mat mm = cv::imread(depth_path, cv::IMREAD_ANYDEPTH);
         if (mm.empty() || mm.type() != CV_16UC1 || mm.size() != bgr.size()) {
-          std::cerr << "laserbt eval-detector: error: cannot read 16-bit depth image "
-                    << depth_path << " of the size of its colour image (clips need depth)\n";
+          std::cerr << "laserbt eval-detector: error: cannot read 16-bit depth image " << depth_path
+                    << " of the size of its colour image (clips need depth)\n";
           return 2;
         }
         depth.width = mm.cols;
@@ -408,8 +408,7 @@ int evalDetector(const std::vector<std::string>& dirs,
         for (DetectorRun& run : runs) {
           run.clips.add(d.clips[next_clip - 1], *run.clip);
           if (per_clip.is_open()) {
-            per_clip << perClipRow(d.dir, d.clips[next_clip - 1], run.detector->name(),
-                                   *run.clip)
+            per_clip << perClipRow(d.dir, d.clips[next_clip - 1], run.detector->name(), *run.clip)
                      << "\n";
           }
           run.clip.reset();

@@ -67,9 +67,9 @@ int runRenderClips(const RenderArgs& args) {
   }
   std::cout << "wrote " << result.clips << " clips (" << result.spot_clips
             << " with the user pointing, " << (result.clips - result.spot_clips)
-            << " with the laser off) of " << options.frames_per_clip << " frames at "
-            << options.fps << " Hz, seed " << args.seed << ", to " << args.out << " in "
-            << seconds << " s; " << result.frames.with_spot << " of " << result.frames.frames
+            << " with the laser off) of " << options.frames_per_clip << " frames at " << options.fps
+            << " Hz, seed " << args.seed << ", to " << args.out << " in " << seconds << " s; "
+            << result.frames.with_spot << " of " << result.frames.frames
             << " frames show the spot\n";
   if (args.json) {
     const nlohmann::json j = {{"out", args.out},

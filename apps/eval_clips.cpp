@@ -50,8 +50,7 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips,
-               std::string& error) {
+bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips, std::string& error) {
   return readCsvFile(
       path, kClipsHeader,
       [&](const std::vector<std::string>& cells) -> std::string {
@@ -128,8 +127,8 @@ struct ClipJudge::Impl {
       return;
     }
     out.error_m = (s.point - clip.target).norm();
-    out.kind = out.error_m <= kOnTargetM ? DwellOutcome::Kind::kSelected
-                                         : DwellOutcome::Kind::kWrongPlace;
+    out.kind =
+        out.error_m <= kOnTargetM ? DwellOutcome::Kind::kSelected : DwellOutcome::Kind::kWrongPlace;
   }
 
   ClipRow clip;
@@ -192,8 +191,8 @@ const char* outcomeName(DwellOutcome::Kind kind, bool spot) {
 }
 }  // namespace
 
-std::string perClipRow(const std::string& dataset, const ClipRow& clip,
-                       const std::string& detector, const ClipJudge& judge) {
+std::string perClipRow(const std::string& dataset, const ClipRow& clip, const std::string& detector,
+                       const ClipJudge& judge) {
   std::ostringstream row;
   row << dataset << ',' << clip.clip << ',' << detector << ',' << (clip.spot ? 1 : 0) << ','
       << clip.arrive_s << ',' << clip.frames << ',' << judge.reportedFrames() << ','

@@ -39,8 +39,7 @@ struct ClipRow {
 };
 
 /// Reads clips.csv. On a malformed line returns false with "FILE:LINE: error: ..." in `error`.
-bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips,
-               std::string& error);
+bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips, std::string& error);
 
 /// The outcome of one dwell tracker over one clip.
 struct DwellOutcome {
@@ -78,8 +77,8 @@ class ClipJudge {
 /// for one detector (selected, wrong_place, missed, false_selection, none), seconds after
 /// arrival and metres from the target of each tracker's first stable dwell.
 extern const char* const kPerClipHeader;
-std::string perClipRow(const std::string& dataset, const ClipRow& clip,
-                       const std::string& detector, const ClipJudge& judge);
+std::string perClipRow(const std::string& dataset, const ClipRow& clip, const std::string& detector,
+                       const ClipJudge& judge);
 
 /// Counts of one detector over all clips.
 class ClipTally {

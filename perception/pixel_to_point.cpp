@@ -185,9 +185,9 @@ PointResult pixelToPoint(const drivers::DepthImage& depth, const drivers::Camera
   }
   // The spot's surface: depths near those of the valid pixels nearest the spot.
   const double max_deviation_mm = params.max_deviation_m * 1000.0;
-  const float reference = referenceDepth(
-      w, h, min_valid, std::isfinite(surface_hint_m) ? surface_hint_m * 1000.0 : 0.0,
-      max_deviation_mm);
+  const float reference =
+      referenceDepth(w, h, min_valid, std::isfinite(surface_hint_m) ? surface_hint_m * 1000.0 : 0.0,
+                     max_deviation_mm);
   int inliers = 0;
   for (int i = 0; i < w.n; ++i) {
     const auto k = static_cast<std::size_t>(i);

@@ -77,10 +77,10 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   if (moved_px > params_.gate.gate_radius_px) surface_depth_m_ = 0.0;
   const PointResult r =
       pixelToPoint(frame.depth, frame.intrinsics, spot->pixel, params_.depth, surface_depth_m_);
-  const bool left_surface = r.status == PointStatus::kOk && surface_depth_m_ > 0.0 &&
-                            moved_px <= params_.surface_jump_px &&
-                            std::abs(r.point_camera.z() - surface_depth_m_) >
-                                params_.depth.max_deviation_m;
+  const bool left_surface =
+      r.status == PointStatus::kOk && surface_depth_m_ > 0.0 &&
+      moved_px <= params_.surface_jump_px &&
+      std::abs(r.point_camera.z() - surface_depth_m_) > params_.depth.max_deviation_m;
   surface_change_run_ = left_surface ? surface_change_run_ + 1 : 0;
   if (r.status != PointStatus::kOk ||
       (left_surface && surface_change_run_ < params_.surface_change_frames)) {

@@ -492,8 +492,7 @@ ConditionsScene sceneForConditions(const SceneConditions& c, CameraRenderer& ren
   renderer.setPose(out.X_BaseCamera);
   Layout layout = buildScene(c, rng);
   RenderedFrame frame;
-  for (int attempt = 0; attempt < kSpotAttempts && c.placement != SpotPlacement::kOff;
-       ++attempt) {
+  for (int attempt = 0; attempt < kSpotAttempts && c.placement != SpotPlacement::kOff; ++attempt) {
     auto [emitter, spot] = placeBeam(c, layout, renderer, rng);
     out.emitter = emitter;
     if (!spot) continue;
@@ -577,8 +576,8 @@ bool LabelledFolderWriter::write(const RenderedFrame& frame, const SceneConditio
   }
   conditions_ << name << ',' << toString(c.surface) << ',' << c.ambient << ',' << c.key << ','
               << c.exposure << ',' << c.red_objects << ',' << c.glossy_objects << ',' << c.leds
-              << ',' << toString(c.placement) << ',' << c.spot_power << ',' << c.blur_length
-              << ',' << frame.spot.contrast << '\n';
+              << ',' << toString(c.placement) << ',' << c.spot_power << ',' << c.blur_length << ','
+              << frame.spot.contrast << '\n';
   ++result_.frames;
   return true;
 }

@@ -101,7 +101,8 @@ TEST(ClipJudge, AnyDwellWithTheLaserOffIsAFalseSelection) {
 
 TEST(ClipJudge, CandidatesBelowTheGateAndOneFrameFlickersSelectNothing) {
   ClipJudge weak(clipRow(false, {0.0, 0.0, 0.0}), 0.55);
-  feed(weak, 60, [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24, 0.5)}; });
+  feed(weak, 60,
+       [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24, 0.5)}; });
   EXPECT_EQ(weak.reportedFrames(), 0);
   EXPECT_EQ(weak.button().kind, DwellOutcome::Kind::kNone);
   // A glint every fifth frame is never confirmed by the gate.
@@ -114,7 +115,8 @@ TEST(ClipJudge, CandidatesBelowTheGateAndOneFrameFlickersSelectNothing) {
   EXPECT_EQ(flicker.button().kind, DwellOutcome::Kind::kNone);
   // The gate of the judge is the one given: at 0.45 the weak candidate is a spot.
   ClipJudge loose(clipRow(false, {0.0, 0.0, 0.0}), 0.45);
-  feed(loose, 40, [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24, 0.5)}; });
+  feed(loose, 40,
+       [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24, 0.5)}; });
   EXPECT_EQ(loose.button().kind, DwellOutcome::Kind::kFalseSelection);
 }
 
@@ -181,7 +183,8 @@ std::string readError(const ScratchDir& dir, const std::string& text) {
 TEST(ReadClips, ReadsEveryField) {
   const ScratchDir dir;
   std::ofstream(dir.path() / "clips.csv")
-      << kHeader << "1,000001.png,135,30,1,0.84,0.4,0.05,0.1,0.43,-0.85,0.84,0,1,0,0,615,610,320,240\n"
+      << kHeader
+      << "1,000001.png,135,30,1,0.84,0.4,0.05,0.1,0.43,-0.85,0.84,0,1,0,0,615,610,320,240\n"
       << "2,000136.png,135,30,0,0,0,0,0,0.43,-0.85,0.84,1,0,0,0,615,615,320,240\r\n";
   std::vector<ClipRow> clips;
   std::string error;
@@ -205,20 +208,22 @@ TEST(ReadClips, ErrorsNameTheFileAndLine) {
   const ScratchDir dir;
   const std::string file = (dir.path() / "clips.csv").string();
   EXPECT_EQ(readError(dir, "clip,first\n").rfind(file + ":1: error: header", 0), 0u);
-  const std::string good = "1,000001.png,135,30,1,0.84,0.4,0.05,0.1,0.43,-0.85,0.84,1,0,0,0,615,615,320,240\n";
-  std::string e = readError(dir, std::string(kHeader) + good +
-                                     "2,000136.png,135,30,1,x,0,0,0,0,0,0,1,0,0,0,615,615,320,240\n");
+  const std::string good =
+      "1,000001.png,135,30,1,0.84,0.4,0.05,0.1,0.43,-0.85,0.84,1,0,0,0,615,615,320,240\n";
+  std::string e =
+      readError(dir, std::string(kHeader) + good +
+                         "2,000136.png,135,30,1,x,0,0,0,0,0,0,1,0,0,0,615,615,320,240\n");
   EXPECT_EQ(e.rfind(file + ":3: error: field 6 is not a number: 'x'", 0), 0u) << e;
   e = readError(dir, std::string(kHeader) + "1,000001.png,135,30\n");
   EXPECT_EQ(e.rfind(file + ":2: error: expected 20 fields, got 4", 0), 0u) << e;
-  e = readError(dir, std::string(kHeader) +
-                         "1,000001.png,135,30,1,0,0,0,0,0,0,0,2,0,0,0,615,615,320,240\n");
+  e = readError(
+      dir, std::string(kHeader) + "1,000001.png,135,30,1,0,0,0,0,0,0,0,2,0,0,0,615,615,320,240\n");
   EXPECT_NE(e.find(":2: error: camera quaternion"), std::string::npos) << e;
-  e = readError(dir, std::string(kHeader) +
-                         "1,000001.png,0,30,1,0,0,0,0,0,0,0,1,0,0,0,615,615,320,240\n");
+  e = readError(
+      dir, std::string(kHeader) + "1,000001.png,0,30,1,0,0,0,0,0,0,0,1,0,0,0,615,615,320,240\n");
   EXPECT_NE(e.find(":2: error: frames"), std::string::npos) << e;
-  e = readError(dir, std::string(kHeader) +
-                         "1,000001.png,10,30,2,0,0,0,0,0,0,0,1,0,0,0,615,615,320,240\n");
+  e = readError(
+      dir, std::string(kHeader) + "1,000001.png,10,30,2,0,0,0,0,0,0,0,1,0,0,0,615,615,320,240\n");
   EXPECT_NE(e.find(":2: error: spot must be 0 or 1"), std::string::npos) << e;
   e = readError(dir, "");
   EXPECT_NE(e.find("empty file"), std::string::npos) << e;

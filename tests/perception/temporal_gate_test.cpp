@@ -121,8 +121,9 @@ TEST(TemporalGate, RejectsBadParameters) {
   EXPECT_THROW(TemporalGate(TemporalGateParams{.max_missed_frames = -1}), std::invalid_argument);
   EXPECT_THROW(TemporalGate(TemporalGateParams{.takeover_missed_frames = 0}),
                std::invalid_argument);
-  EXPECT_THROW(TemporalGate(TemporalGateParams{.max_missed_frames = 2, .takeover_missed_frames = 4}),
-               std::invalid_argument);
+  EXPECT_THROW(
+      TemporalGate(TemporalGateParams{.max_missed_frames = 2, .takeover_missed_frames = 4}),
+      std::invalid_argument);
   EXPECT_NO_THROW(
       TemporalGate(TemporalGateParams{.max_missed_frames = 2, .takeover_missed_frames = 3}));
 }

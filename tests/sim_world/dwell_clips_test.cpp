@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "apps/csv_file.h"
 #include "tests/error_message.h"
 #include "tests/scratch_dir.h"
-#include "apps/csv_file.h"
 
 namespace laserbt::drivers::sim::world {
 namespace {
@@ -80,9 +80,9 @@ std::vector<Clip> readClipRows(const fs::path& dir, const CameraIntrinsics& in) 
     const Eigen::Vector3d target(std::stod(r[6]), std::stod(r[7]), std::stod(r[8]));
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.translation() = Eigen::Vector3d(std::stod(r[9]), std::stod(r[10]), std::stod(r[11]));
-    X.linear() = Eigen::Quaterniond(std::stod(r[12]), std::stod(r[13]), std::stod(r[14]),
-                                    std::stod(r[15]))
-                     .toRotationMatrix();
+    X.linear() =
+        Eigen::Quaterniond(std::stod(r[12]), std::stod(r[13]), std::stod(r[14]), std::stod(r[15]))
+            .toRotationMatrix();
     const Eigen::Vector3d p = X.inverse() * target;
     c.target_px = Eigen::Vector2d(in.fx * p.x() / p.z() + in.cx, in.fy * p.y() / p.z() + in.cy);
     out.push_back(c);
@@ -148,8 +148,7 @@ TEST(DwellClips, UserTurnsToTheTargetAndRestsTheSpotThere) {
       }
     }
     // A plain scene: every resting frame shows the spot.
-    EXPECT_EQ(resting, after_arrival)
-        << "clip " << k;
+    EXPECT_EQ(resting, after_arrival) << "clip " << k;
   }
 }
 

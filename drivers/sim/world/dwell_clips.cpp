@@ -30,8 +30,8 @@ double uniform(std::mt19937_64& rng, double lo, double hi) {
 /// The spot of the user's beam at `t`, drawn as the streak it makes while the shutter is open.
 std::optional<LaserSpot> spotAt(const Scene& scene, const SimulatedUser& user, double power,
                                 double t, double exposure_s) {
-  std::optional<LaserSpot> spot = beamSpot(scene, user.head(), user.laserDirection(fromSeconds(t)),
-                                           power);
+  std::optional<LaserSpot> spot =
+      beamSpot(scene, user.head(), user.laserDirection(fromSeconds(t)), power);
   if (!spot) return spot;
   const auto before =
       beamSpot(scene, user.head(), user.laserDirection(fromSeconds(t - 0.5 * exposure_s)), power);
@@ -54,8 +54,7 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
   check(o.no_spot_fraction >= 0.0 && o.no_spot_fraction <= 1.0,
         "no_spot_fraction must be in [0, 1]", o.no_spot_fraction);
   check(o.hold_s >= 0.0, "hold_s must be >= 0", o.hold_s);
-  check(o.start_distance_min_m > 0.0, "start_distance_min_m must be > 0",
-        o.start_distance_min_m);
+  check(o.start_distance_min_m > 0.0, "start_distance_min_m must be > 0", o.start_distance_min_m);
   check(o.start_distance_max_m >= o.start_distance_min_m,
         "start_distance_max_m must be >= start_distance_min_m", o.start_distance_max_m);
   check(o.tremor_amplitude >= 0.0, "tremor_amplitude must be >= 0", o.tremor_amplitude);
@@ -85,8 +84,9 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
     std::seed_seq seq{static_cast<std::uint32_t>(o.seed), static_cast<std::uint32_t>(o.seed >> 32),
                       static_cast<std::uint32_t>(k), 0x434c4950u /* "CLIP" */};
     std::mt19937_64 rng(seq);
-    SceneConditions c = o.conditions ? *o.conditions
-                                     : sampleConditions(DatasetKind::kHard, o.no_spot_fraction, rng);
+    SceneConditions c = o.conditions
+                            ? *o.conditions
+                            : sampleConditions(DatasetKind::kHard, o.no_spot_fraction, rng);
     // Within a clip the spot streaks only as fast as the head moves (below).
     c.blur_length = 0.0;
     const ConditionsScene cs = sceneForConditions(c, renderer, rng);
@@ -125,8 +125,8 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
     clips << k + 1 << ',' << first << ',' << o.frames_per_clip << ',' << o.fps << ','
           << (pointing ? 1 : 0) << ',' << arrive_s << ',' << target.x() << ',' << target.y() << ','
           << target.z() << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << q.w() << ','
-          << q.x() << ',' << q.y() << ',' << q.z() << ',' << in.fx << ',' << in.fy << ','
-          << in.cx << ',' << in.cy << '\n';
+          << q.x() << ',' << q.y() << ',' << q.z() << ',' << in.fx << ',' << in.fy << ',' << in.cx
+          << ',' << in.cy << '\n';
     ++result.clips;
     result.spot_clips += pointing ? 1 : 0;
   }

@@ -20,15 +20,15 @@
 
 namespace laserbt::drivers::sim::world {
 
-/// How a clip set is made. Defaults: 20 clips of 4.5 s at 30 Hz, hard conditions, a quarter
+/// How a clip set is made. Defaults: 20 clips of 4.5 s at 30 Hz, hard conditions, a fifth
 /// of the clips with the laser off, 3 mrad tremor (as SimulatedUser).
 struct ClipSetOptions {
-  int clips = 20;              ///< >= 0
-  int frames_per_clip = 135;   ///< >= 2
-  double fps = 30.0;           ///< > 0
-  std::uint64_t seed = 1;      ///< clip k is a function of (seed, k)
-  double no_spot_fraction = 0.25;  ///< share of clips with the laser off, 0..1
-  double hold_s = 0.2;         ///< the gaze rests on the start point this long before turning
+  int clips = 20;                 ///< >= 0
+  int frames_per_clip = 135;      ///< >= 2
+  double fps = 30.0;              ///< > 0
+  std::uint64_t seed = 1;         ///< clip k is a function of (seed, k)
+  double no_spot_fraction = 0.2;  ///< share of clips with the laser off, 0..1 (as render)
+  double hold_s = 0.2;            ///< the gaze rests on the start point this long before turning
   /// The turn starts this far from the target on the table [m] (uniform in the range).
   double start_distance_min_m = 0.08;
   double start_distance_max_m = 0.2;
