@@ -321,8 +321,10 @@ int evalDetector(const std::vector<std::string>& dirs,
   }
   SteadyClock clock;  // benchmark timing in an app: the one allowed use of wall time
   std::vector<perception::SpotCandidate> candidates;
-  drivers::ColorImage image;
-  drivers::DepthImage depth;
+  // One frame buffer for every detector and clip judge: the images are decoded into it once.
+  drivers::RgbdFrame rgbd;
+  drivers::ColorImage& image = rgbd.color;
+  drivers::DepthImage& depth = rgbd.depth;
   for (const Dataset& d : datasets) {
     std::size_t next_clip = 0;
     int clip_frame = -1;  // index in the clip under way, -1 outside clips
@@ -402,7 +404,7 @@ int evalDetector(const std::vector<std::string>& dirs,
           writeRow(per_frame, d.dir, l, run.detector->name(), candidates, report, e,
                    frame.correct == 1);
         }
-        if (clip_frame >= 0) run.clip->frame(clip_frame, candidates, image, depth);
+        if (clip_frame >= 0) run.clip->frame(clip_frame, candidates, rgbd);
       }
       if (clip_frame >= 0 && ++clip_frame == d.clips[next_clip - 1].frames) {
         for (DetectorRun& run : runs) {

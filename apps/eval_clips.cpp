@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "apps/bench_stats.h"
 #include "apps/csv_file.h"
 #include "core/clock.h"
 #include "perception/dwell_tracker.h"
@@ -40,13 +41,6 @@ class GivenCandidates : public perception::SpotDetector {
   }
   const std::vector<perception::SpotCandidate>* given = nullptr;
 };
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 }  // namespace
 
@@ -136,7 +130,6 @@ struct ClipJudge::Impl {
   perception::SpotPipeline pipeline;
   perception::DwellTracker environment, button;
   DwellOutcome environment_outcome, button_outcome;
-  drivers::RgbdFrame frame;
   int reported = 0;
   int no_depth = 0;
 };
@@ -148,25 +141,26 @@ ClipJudge::ClipJudge(ClipJudge&&) noexcept = default;
 ClipJudge& ClipJudge::operator=(ClipJudge&&) noexcept = default;
 
 void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& candidates,
-                      const drivers::ColorImage& color, const drivers::DepthImage& depth) {
+                      drivers::RgbdFrame& frame) {
   Impl& m = *impl_;
-  m.frame.color = color;
-  m.frame.depth = depth;
-  m.frame.intrinsics = m.clip.intrinsics;
-  m.frame.intrinsics.width = color.width;
-  m.frame.intrinsics.height = color.height;
-  m.frame.stamp = fromSeconds(index / m.clip.fps);
-  m.frame.sequence = static_cast<std::uint64_t>(index) + 1;
+  frame.intrinsics = m.clip.intrinsics;
+  frame.intrinsics.width = frame.color.width;
+  frame.intrinsics.height = frame.color.height;
+  frame.stamp = fromSeconds(index / m.clip.fps);
+  frame.sequence = static_cast<std::uint64_t>(index) + 1;
   m.given->given = &candidates;
-  m.pipeline.process(m.frame);
+  m.pipeline.process(frame);
   m.given->given = nullptr;
   // Judged at the frame's own time: the daemon's latency is its own bench.
-  const perception::SpotObservation obs = m.pipeline.latest(m.frame.stamp);
+  const perception::SpotObservation obs = m.pipeline.latest(frame.stamp);
   m.reported += obs.present ? 1 : 0;
   m.no_depth += obs.status == perception::SpotStatus::kNoDepth ? 1 : 0;
-  m.track(m.environment, m.environment_outcome, obs, m.frame.stamp);
-  m.track(m.button, m.button_outcome, obs, m.frame.stamp);
+  m.track(m.environment, m.environment_outcome, obs, frame.stamp);
+  m.track(m.button, m.button_outcome, obs, frame.stamp);
 }
+
+DwellOutcome ClipJudge::environment() const { return impl_->environment_outcome; }
+DwellOutcome ClipJudge::button() const { return impl_->button_outcome; }
 
 int ClipJudge::reportedFrames() const { return impl_->reported; }
 int ClipJudge::noDepthFrames() const { return impl_->no_depth; }
@@ -207,8 +201,6 @@ std::string perClipRow(const std::string& dataset, const ClipRow& clip, const st
   }
   return row.str();
 }
-DwellOutcome ClipJudge::environment() const { return impl_->environment_outcome; }
-DwellOutcome ClipJudge::button() const { return impl_->button_outcome; }
 
 void ClipTally::PerTracker::add(const DwellOutcome& o) {
   switch (o.kind) {
@@ -234,7 +226,7 @@ nlohmann::json ClipTally::PerTracker::json(int spot_clips) const {
   j["missed"] = spot_clips - selected - wrong_place;
   j["selection_rate"] = spot_clips > 0 ? static_cast<double>(selected) / spot_clips : 0.0;
   j["false_selections"] = false_selections;
-  j["median_s_after_arrival"] = median(after_arrival_s);
+  j["median_s_after_arrival"] = percentile(after_arrival_s, 0.5);
   j["max_s_after_arrival"] =
       after_arrival_s.empty() ? 0.0
                               : *std::max_element(after_arrival_s.begin(), after_arrival_s.end());

@@ -59,8 +59,10 @@ class ClipJudge {
   ClipJudge& operator=(ClipJudge&&) noexcept;
 
   /// Frame `index` (0-based in the clip) with the candidates the detector found in it.
+  /// `frame` holds the colour and depth images as read; its stamp, sequence and intrinsics are
+  /// set here from the clip (so one frame buffer serves every detector's judge unchanged).
   void frame(int index, const std::vector<perception::SpotCandidate>& candidates,
-             const drivers::ColorImage& color, const drivers::DepthImage& depth);
+             drivers::RgbdFrame& frame);
   /// Frames of the clip in which the pipeline reported a spot.
   int reportedFrames() const;
   /// Frames in which the gate passed a spot but depth could not place it (SpotStatus::kNoDepth).

@@ -36,16 +36,15 @@ ClipRow clipRow(bool spot, const Eigen::Vector3d& target) {
   return c;
 }
 
-struct Images {
-  drivers::ColorImage color;
-  drivers::DepthImage depth;
-  Images() {
-    color.width = depth.width = kWidth;
-    color.height = depth.height = kHeight;
-    color.bgr.assign(static_cast<std::size_t>(kWidth * kHeight * 3), 90);
-    depth.mm.assign(static_cast<std::size_t>(kWidth * kHeight), 1000);
-  }
-};
+// Grey colour and a flat depth of 1 m, as the caller decodes them.
+drivers::RgbdFrame images() {
+  drivers::RgbdFrame f;
+  f.color.width = f.depth.width = kWidth;
+  f.color.height = f.depth.height = kHeight;
+  f.color.bgr.assign(static_cast<std::size_t>(kWidth * kHeight * 3), 90);
+  f.depth.mm.assign(static_cast<std::size_t>(kWidth * kHeight), 1000);
+  return f;
+}
 
 perception::SpotCandidate candidateAt(double x, double y, double confidence = 0.9) {
   perception::SpotCandidate c;
@@ -58,10 +57,10 @@ perception::SpotCandidate candidateAt(double x, double y, double confidence = 0.
 /// Feeds `frames` frames; `at(j)` gives frame j's candidates.
 template <class F>
 void feed(ClipJudge& judge, int frames, F at) {
-  const Images images;
+  drivers::RgbdFrame frame = images();
   for (int j = 0; j < frames; ++j) {
     const std::vector<perception::SpotCandidate> candidates = at(j);
-    judge.frame(j, candidates, images.color, images.depth);
+    judge.frame(j, candidates, frame);
   }
 }
 
@@ -122,10 +121,10 @@ TEST(ClipJudge, CandidatesBelowTheGateAndOneFrameFlickersSelectNothing) {
 
 TEST(ClipJudge, ASpotWithoutDepthSelectsNothing) {
   ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}), 0.55);
-  Images images;
-  std::fill(images.depth.mm.begin(), images.depth.mm.end(), 0);
+  drivers::RgbdFrame frame = images();
+  std::fill(frame.depth.mm.begin(), frame.depth.mm.end(), 0);
   const std::vector<perception::SpotCandidate> c{candidateAt(32, 24)};
-  for (int j = 0; j < 40; ++j) judge.frame(j, c, images.color, images.depth);
+  for (int j = 0; j < 40; ++j) judge.frame(j, c, frame);
   EXPECT_EQ(judge.reportedFrames(), 0);
   EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kNone);
 }
