@@ -17,15 +17,14 @@
 
 #include "apps/bench_stats.h"
 #include "apps/benches.h"
+#include "apps/given_candidates.h"
 #include "core/clock.h"
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
 #include "perception/cloud_filters.h"
 #include "perception/occupancy_map.h"
-#include "perception/pixel_to_point.h"
 #include "perception/spot_detector.h"
-#include "perception/spot_smoother.h"
-#include "perception/temporal_gate.h"
+#include "perception/spot_pipeline.h"
 
 namespace laserbt::apps {
 
@@ -97,8 +96,12 @@ int runPerceptionBench(const BenchOptions& options) {
   std::mt19937_64 rng(kSeed);
   auto classical = perception::makeClassicalDetector();
   auto baseline = perception::makeHsvBaselineDetector();
-  perception::TemporalGate gate;
-  perception::SpotSmoother smoother;
+  // The daemon's spot path after detection (steady lights, gate, point with the surface hint,
+  // smoothing), on the classical candidates of each frame.
+  auto given = std::make_unique<GivenCandidates>();
+  GivenCandidates* given_candidates = given.get();
+  perception::SpotPipeline pipeline(std::move(given), renderer.params().X_BaseCamera);
+  int placed = 0;
   perception::CloudFilter filter;
   perception::OccupancyMap map;
   const std::vector<perception::LinkShape> arm = armShapes();
@@ -110,22 +113,21 @@ int runPerceptionBench(const BenchOptions& options) {
   for (int i = 0; i < kFrames + 1; ++i) {
     const SceneConditions conditions = sampleConditions(DatasetKind::kHard, 0.2, rng);
     f = renderConditions(conditions, renderer, rng);
-    f.frame.stamp = std::chrono::milliseconds(33 * i);
     const Eigen::Isometry3d X_BaseCamera = renderer.params().X_BaseCamera;
 
     const Timestamp t0 = clock.now(), c0 = threadCpuNow();
     classical->detect(f.frame.color, candidates);
     const Timestamp t1 = clock.now(), c1 = threadCpuNow();
-    // The gate, then pixel to point and smoothing at the best candidate (bench frames are
-    // independent scenes, so the gate alone would rarely let a point through).
-    gate.update(candidates);
-    if (!candidates.empty()) {
-      Eigen::Vector3d p;
-      if (perception::pixelToBasePoint(f.frame.depth, f.frame.intrinsics, X_BaseCamera,
-                                       candidates.front().pixel, p)) {
-        smoother.update(p, f.frame.stamp);
-      }
-    }
+    // Bench frames are independent scenes, so each is given to the pipeline twice, as two
+    // frames 33 ms apart, and the second (in which the gate has confirmed the spot) is timed.
+    given_candidates->given = &candidates;
+    f.frame.stamp = std::chrono::milliseconds(66 * i);
+    f.frame.sequence = 2 * i + 1;
+    pipeline.process(f.frame);
+    f.frame.stamp += std::chrono::milliseconds(33);
+    f.frame.sequence += 1;
+    const Timestamp t1b = clock.now(), c1b = threadCpuNow();
+    const bool present = pipeline.process(f.frame).present;
     const Timestamp t2 = clock.now(), c2 = threadCpuNow();
     filter.filterDepth(f.frame.depth, f.frame.intrinsics, X_BaseCamera, arm, filtered);
     const Timestamp t3 = clock.now(), c3 = threadCpuNow();
@@ -134,9 +136,10 @@ int runPerceptionBench(const BenchOptions& options) {
     baseline->detect(f.frame.color, baseline_candidates);
     const Timestamp t5 = clock.now(), c5 = threadCpuNow();
     if (i == 0) continue;  // warm-up frame: buffers are allocated here
+    placed += present ? 1 : 0;
     detect.add(t1 - t0, c1 - c0);
-    point.add(t2 - t1, c2 - c1);
-    spot_path.add(t2 - t0, c2 - c0);
+    point.add(t2 - t1b, c2 - c1b);
+    spot_path.add((t1 - t0) + (t2 - t1b), (c1 - c0) + (c2 - c1b));
     cloud.add(t3 - t2, c3 - c2);
     occupancy.add(t4 - t3, c4 - c3);
     total.add(t4 - t0, c4 - c0);
@@ -152,7 +155,8 @@ int runPerceptionBench(const BenchOptions& options) {
   std::cout << "bench perception: " << kFrames << " rendered hard frames at 640x480 (seed " << kSeed
             << "), one thread; mean / p95 ms per frame, wall and thread CPU time\n"
             << "  detection (classical)      " << line(detect) << "\n"
-            << "  gate + point + smoothing   " << line(point) << "\n"
+            << "  gate + point + smoothing   " << line(point) << "   (steady lights, gate, "
+            << "point, smoothing: SpotPipeline; a spot placed in " << placed << " frames)\n"
             << "  spot path (both above)     " << line(spot_path) << "\n"
             << "  cloud filters              " << line(cloud) << "\n"
             << "  occupancy update           " << line(occupancy) << "\n"
@@ -173,6 +177,7 @@ int runPerceptionBench(const BenchOptions& options) {
     };
     j["detection"] = stage(detect);
     j["point_and_smoothing"] = stage(point);
+    j["frames_placed"] = placed;
     j["spot_path"] = stage(spot_path);
     j["spot_path_ms"] = spot_path.mean();
     j["spot_path_cpu_ms"] = spot_path.cpuMean();

@@ -1,4 +1,5 @@
-// `laserbt eval-detector --dataset DIR... [--detector NAME]... [--per-frame CSV] [--json]`:
+// `laserbt eval-detector --dataset DIR... [--detector NAME]... [--per-frame CSV] [--per-clip CSV]
+// [--steady-s S] [--json]`:
 // detection metrics on one or several labelled image folders (DESIGN.md: images, optional depth/,
 // labels.csv "image,x,y,visible"), pooled over the folders in the given order, for one or several
 // detectors side by side on the same frames. Several folders let a held-out set with spots and a
@@ -34,6 +35,7 @@
 #include "apps/eval_clips.h"
 #include "core/clock.h"
 #include "perception/spot_detector.h"
+#include "perception/steady_light_filter.h"
 
 namespace laserbt::apps {
 
@@ -268,7 +270,8 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
 
 int evalDetector(const std::vector<std::string>& dirs,
                  const std::vector<std::string>& detector_names, const std::string& per_frame_path,
-                 const std::string& per_clip_path, bool json) {
+                 const std::string& per_clip_path, bool json,
+                 const perception::SteadyLightParams& steady) {
   std::vector<DetectorRun> runs;
   for (const std::string& name : detector_names) {
     DetectorRun run;
@@ -331,7 +334,7 @@ int evalDetector(const std::vector<std::string>& dirs,
     for (std::size_t li = 0; li < d.labels.size(); ++li) {
       const Label& l = d.labels[li];
       if (next_clip < d.clips.size() && d.clip_first_label[next_clip] == static_cast<int>(li)) {
-        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], kGate);
+        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], kGate, steady);
         clip_frame = 0;
         ++next_clip;
       }
@@ -438,7 +441,7 @@ int evalDetector(const std::vector<std::string>& dirs,
   for (const Dataset& d : datasets) names += (names.empty() ? "" : " + ") + d.dir;
   nlohmann::json all = nlohmann::json::array();
   for (const DetectorRun& run : runs) {
-    const nlohmann::json out = summary(dataset, run, with_conditions);
+    nlohmann::json out = summary(dataset, run, with_conditions);
     std::cout << "eval-detector " << run.detector->name() << " on " << names << ": "
               << out["frames"].get<int>() << " frames (" << run.with_spot << " with a spot)\n"
               << "  recall " << out["recall"].get<double>() << ", precision "
@@ -448,7 +451,11 @@ int evalDetector(const std::vector<std::string>& dirs,
               << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
               << " ms per frame\n";
     if (out.contains("clips")) {
+      out["clips"]["steady_s"] = steady.steady_for_s;
+      out["clips"]["steady_px"] = steady.steady_px;
       const nlohmann::json& c = out["clips"];
+      std::cout << "  clips: lights steady within " << steady.steady_px << " px for "
+                << steady.steady_for_s << " s are dropped (0 s: never)\n";
       for (const char* key : {"dwell_3s", "dwell_1s"}) {
         const nlohmann::json& t = c[key];
         std::cout << "  clips, " << key << ": selected " << t["selected"].get<int>() << " of "
@@ -498,6 +505,8 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
   auto per_frame = std::make_shared<std::string>();
   auto per_clip = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
+  auto steady_s = std::make_shared<double>(perception::SteadyLightParams{}.steady_for_s);
+  auto steady_px = std::make_shared<double>(perception::SteadyLightParams{}.steady_px);
   cmd->add_option("--dataset", *datasets,
                   "Folder with images and labels.csv; repeat it to pool the metrics over several "
                   "folders, in the given order")
@@ -515,10 +524,23 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "Clip folders: write one CSV row per clip and detector: outcome of the 3 s and "
                   "the 1 s dwell (selected, wrong_place, missed, false_selection, none), seconds "
                   "after arrival, metres from the target, frames reported and without depth");
+  cmd->add_option("--steady-s", *steady_s,
+                  "Clip folders: the spot path drops a light whose centre stays within "
+                  "--steady-px for this long [s], as the daemon's <perception steady_s>; 0 turns "
+                  "that off")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--steady-px", *steady_px,
+                  "Clip folders: how still a steady light is [px] (<perception steady_px>)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
-  cmd->callback([datasets, detectors, per_frame, per_clip, json, &result] {
+  cmd->callback([datasets, detectors, per_frame, per_clip, json, steady_s, steady_px, &result] {
     if (detectors->empty()) detectors->push_back("classical");
-    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json);
+    perception::SteadyLightParams steady;
+    steady.steady_for_s = *steady_s;
+    steady.steady_px = *steady_px;
+    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, steady);
   });
 }
 

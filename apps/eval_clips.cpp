@@ -7,6 +7,7 @@
 
 #include "apps/bench_stats.h"
 #include "apps/csv_file.h"
+#include "apps/given_candidates.h"
 #include "core/clock.h"
 #include "perception/dwell_tracker.h"
 #include "perception/spot_pipeline.h"
@@ -28,19 +29,6 @@ bool parseNumber(const std::string& text, double& out) {
   out = std::strtod(text.c_str(), &end);
   return end == text.c_str() + text.size() && std::isfinite(out);
 }
-
-/// Hands the pipeline the candidates the caller already computed for this frame, so a clip is
-/// judged on exactly the detections the per-frame figures count, without detecting twice.
-class GivenCandidates : public perception::SpotDetector {
- public:
-  std::string name() const override { return "given"; }
-  perception::DetectStatus detect(const drivers::ColorImage&,
-                                  std::vector<perception::SpotCandidate>& candidates) override {
-    candidates = given ? *given : std::vector<perception::SpotCandidate>{};
-    return perception::DetectStatus::kOk;
-  }
-  const std::vector<perception::SpotCandidate>* given = nullptr;
-};
 
 }  // namespace
 
@@ -89,7 +77,7 @@ bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips, s
 }
 
 struct ClipJudge::Impl {
-  Impl(const ClipRow& c, double gate)
+  Impl(const ClipRow& c, double gate, const perception::SteadyLightParams& steady)
       : clip(c),
         pipeline(
             [&] {
@@ -101,6 +89,7 @@ struct ClipJudge::Impl {
             [&] {
               perception::SpotPipelineParams p;
               p.gate.min_confidence = gate;
+              p.steady = steady;
               return p;
             }()),
         environment(perception::DwellParams{}),
@@ -134,8 +123,8 @@ struct ClipJudge::Impl {
   int no_depth = 0;
 };
 
-ClipJudge::ClipJudge(const ClipRow& clip, double gate)
-    : impl_(std::make_unique<Impl>(clip, gate)) {}
+ClipJudge::ClipJudge(const ClipRow& clip, double gate, const perception::SteadyLightParams& steady)
+    : impl_(std::make_unique<Impl>(clip, gate, steady)) {}
 ClipJudge::~ClipJudge() = default;
 ClipJudge::ClipJudge(ClipJudge&&) noexcept = default;
 ClipJudge& ClipJudge::operator=(ClipJudge&&) noexcept = default;

@@ -22,6 +22,7 @@
 
 #include "drivers/types.h"
 #include "perception/spot_detector.h"
+#include "perception/steady_light_filter.h"
 
 namespace laserbt::apps {
 
@@ -52,8 +53,9 @@ struct DwellOutcome {
 /// Feeds one clip's frames, in order, through the spot path and the dwell trackers.
 class ClipJudge {
  public:
-  /// `gate`: the pipeline's confidence gate (the daemon's spot_gate).
-  ClipJudge(const ClipRow& clip, double gate);
+  /// `gate`: the pipeline's confidence gate (the daemon's spot_gate); `steady`: its steady-light
+  /// filter (the daemon's steady_s and steady_px).
+  ClipJudge(const ClipRow& clip, double gate, const perception::SteadyLightParams& steady = {});
   ~ClipJudge();
   ClipJudge(ClipJudge&&) noexcept;
   ClipJudge& operator=(ClipJudge&&) noexcept;

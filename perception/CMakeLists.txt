@@ -22,6 +22,7 @@ add_library(laserbt_perception
   spot_pipeline.cpp
   spot_proposals.cpp
   spot_smoother.cpp
+  steady_light_filter.cpp
   temporal_gate.cpp
 )
 add_library(laserbt::perception ALIAS laserbt_perception)

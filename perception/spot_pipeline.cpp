@@ -19,6 +19,7 @@ SpotPipeline::SpotPipeline(std::unique_ptr<SpotDetector> detector,
     : detector_(std::move(detector)),
       X_BaseCamera_(X_BaseCamera),
       params_(params),
+      steady_(params.steady),
       gate_(params.gate),
       smoother_(params.smoother) {
   if (!detector_) throw std::invalid_argument("SpotPipeline: detector is null");
@@ -37,6 +38,7 @@ SpotPipeline::SpotPipeline(std::unique_ptr<SpotDetector> detector,
 }
 
 void SpotPipeline::reset() {
+  steady_.reset();
   gate_.reset();
   smoother_.reset();
   candidates_.clear();
@@ -57,6 +59,7 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   obs.sequence = frame.sequence;
   obs.status = SpotStatus::kNoSpot;
   if (detector_->detect(frame.color, candidates_) != DetectStatus::kOk) candidates_.clear();
+  steady_.filter(frame.color, frame.stamp, candidates_);
   const std::optional<SpotCandidate> spot = gate_.update(candidates_);
   if (!spot) {
     smoother_.reset();  // re-acquisition starts from the new point, never glides

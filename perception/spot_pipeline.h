@@ -1,6 +1,7 @@
 #pragma once
-// The per-frame spot path: detect -> temporal gate -> pixel to point (robust depth) ->
-// base frame -> smoothing, with freshness by frame acquisition stamp.
+// The per-frame spot path: detect -> drop steady lights (steady_light_filter.h) -> temporal
+// gate -> pixel to point (robust depth) -> base frame -> smoothing, with freshness by frame
+// acquisition stamp.
 //
 // Depth follows the spot's surface from frame to frame: pixel to point is given the depth of
 // the surface the spot was on in the last placed frame of the same track (kept through the
@@ -23,11 +24,13 @@
 #include "perception/spot_detector.h"
 #include "perception/spot_observation.h"
 #include "perception/spot_smoother.h"
+#include "perception/steady_light_filter.h"
 #include "perception/temporal_gate.h"
 
 namespace laserbt::perception {
 
 struct SpotPipelineParams {
+  SteadyLightParams steady;  ///< candidates on a steady light are dropped before the gate
   TemporalGateParams gate;
   DepthWindowParams depth;
   SmootherParams smoother;
@@ -60,7 +63,8 @@ class SpotPipeline {
   /// The newest observation as seen at `now`: "no spot" (kStale) once older than max_age.
   SpotObservation latest(Timestamp now) const;
 
-  /// Candidates of the last processed frame (best first), for logging and benchmarks.
+  /// Candidates of the last processed frame (best first) that are not on a steady light,
+  /// for logging and benchmarks.
   const std::vector<SpotCandidate>& candidates() const { return candidates_; }
   void setCameraPose(const Eigen::Isometry3d& X_BaseCamera) { X_BaseCamera_ = X_BaseCamera; }
   void reset();
@@ -69,6 +73,7 @@ class SpotPipeline {
   std::unique_ptr<SpotDetector> detector_;
   Eigen::Isometry3d X_BaseCamera_;
   SpotPipelineParams params_;
+  SteadyLightFilter steady_;
   TemporalGate gate_;
   SpotSmoother smoother_;
   std::vector<SpotCandidate> candidates_;

@@ -59,10 +59,12 @@ class Parser {
         checkAttributes(e, {"file"});
         config.robot_model = path(e, "file", true);
       } else if (name == "perception") {
-        checkAttributes(e, {"detector", "gate"});
+        checkAttributes(e, {"detector", "gate", "steady_s", "steady_px"});
         config.detector = text(e, "detector", "combined");
         if (config.detector.empty()) fail(e->GetLineNum(), "attribute 'detector' is empty");
         config.spot_gate = fraction(e, "gate", config.spot_gate);
+        config.steady_s = nonNegative(e, "steady_s", config.steady_s);
+        config.steady_px = positive(e, "steady_px", config.steady_px);
       } else if (name == "run_log") {
         checkAttributes(e, {"file"});
         config.run_log = path(e, "file", true);
@@ -132,16 +134,17 @@ class Parser {
          std::string("attribute '") + attr + "': '" + s + "' is not a boolean (true/false/1/0)");
   }
 
-  // A number above 0 and, when `max` is given, at most `max`; `fallback` when absent.
+  // A number above 0 (at least 0 with `zero_ok`) and, when `max` is given, at most `max`;
+  // `fallback` when absent.
   double number(const tinyxml2::XMLElement* e, const char* attr, double fallback,
-                std::optional<double> max, const char* allowed) const {
+                std::optional<double> max, const char* allowed, bool zero_ok = false) const {
     const char* v = e->Attribute(attr);
     if (v == nullptr) return fallback;
     const std::string s = v;
     double out = 0.0;
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
     if (s.empty() || ec != std::errc{} || end != s.data() + s.size() || !std::isfinite(out) ||
-        out <= 0.0 || (max && out > *max)) {
+        out < 0.0 || (out == 0.0 && !zero_ok) || (max && out > *max)) {
       fail(e->GetLineNum(), std::string("attribute '") + attr + "': '" + s + "' is not " + allowed);
     }
     return out;
@@ -149,6 +152,10 @@ class Parser {
 
   double positive(const tinyxml2::XMLElement* e, const char* attr, double fallback) const {
     return number(e, attr, fallback, std::nullopt, "a positive number");
+  }
+
+  double nonNegative(const tinyxml2::XMLElement* e, const char* attr, double fallback) const {
+    return number(e, attr, fallback, std::nullopt, "a number >= 0", true);
   }
 
   // A number in (0, 1]: 0 is excluded because a gate of 0 would accept every candidate.

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/clock.h"
+#include "perception/steady_light_filter.h"
 #include "perception/temporal_gate.h"
 
 namespace laserbt::daemon {
@@ -63,6 +64,11 @@ struct DaemonConfig {
   /// min_confidence), 0 < gate <= 1. Higher: fewer false spots, more dropouts (see the
   /// operating points in perception/models/README.md).
   double spot_gate = perception::TemporalGateParams{}.min_confidence;
+  /// A light that stays within steady_px for steady_s is not a pointer and is ignored
+  /// (perception::SteadyLightParams; `<perception steady_s steady_px>`); steady_s = 0 turns
+  /// that off.
+  double steady_s = perception::SteadyLightParams{}.steady_for_s;
+  double steady_px = perception::SteadyLightParams{}.steady_px;
   std::filesystem::path run_log;  ///< JSON-lines run log (empty = none)
   RateConfig rates;
   ApiConfig api;

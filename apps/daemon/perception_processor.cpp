@@ -23,11 +23,12 @@ class PerceptionProcessor final : public FrameProcessor {
 
 }  // namespace
 
-std::unique_ptr<FrameProcessor> makePerceptionProcessor(const std::string& detector,
-                                                        const Eigen::Isometry3d& X_BaseCamera,
-                                                        double spot_gate) {
+std::unique_ptr<FrameProcessor> makePerceptionProcessor(
+    const std::string& detector, const Eigen::Isometry3d& X_BaseCamera, double spot_gate,
+    const perception::SteadyLightParams& steady) {
   perception::SpotPipelineParams params;
   params.gate.min_confidence = spot_gate;
+  params.steady = steady;
   return std::make_unique<PerceptionProcessor>(perception::makeSpotDetector(detector), X_BaseCamera,
                                                params);
 }

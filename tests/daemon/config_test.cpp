@@ -46,6 +46,8 @@ TEST(ConfigTest, MinimalConfigHasDocumentedDefaults) {
   EXPECT_FALSE(c.autostart);
   EXPECT_EQ(c.detector, "combined");
   EXPECT_EQ(c.spot_gate, 0.55);
+  EXPECT_EQ(c.steady_s, 0.5);
+  EXPECT_EQ(c.steady_px, 0.1);
   EXPECT_EQ(c.rates.tree_hz, 50.0);
   EXPECT_EQ(c.rates.control_hz, 250.0);
   EXPECT_EQ(c.rates.camera_timeout, 500ms);
@@ -60,7 +62,8 @@ TEST(ConfigTest, EveryElementIsRead) {
   const DaemonConfig c = parseDaemonConfig(
       withBody("  <keyboard_layout file=\"k.xml\"/>\n  <calibration file=\"cal.xml\"/>\n"
                "  <robot_model file=\"/r.urdf\"/>\n  <run_log file=\"run.jsonl\"/>\n"
-               "  <perception detector=\"hsv_baseline\" gate=\"0.85\"/>\n"
+               "  <perception detector=\"hsv_baseline\" gate=\"0.85\" steady_s=\"0.4\" "
+               "steady_px=\"0.3\"/>\n"
                "  <rates tree_hz=\"20\" control_hz=\"100\" camera_timeout_s=\"0.25\" "
                "command_timeout_s=\"0.2\" reload_poll_s=\"1\" run_log_period_s=\"0.05\"/>\n"
                "  <api listen=\"0.0.0.0:8000\" token=\"abc\"/>\n"),
@@ -70,6 +73,8 @@ TEST(ConfigTest, EveryElementIsRead) {
   EXPECT_EQ(c.robot_model, "/r.urdf");
   EXPECT_EQ(c.detector, "hsv_baseline");
   EXPECT_EQ(c.spot_gate, 0.85);
+  EXPECT_EQ(c.steady_s, 0.4);
+  EXPECT_EQ(c.steady_px, 0.3);
   EXPECT_EQ(c.run_log, "/base/run.jsonl");
   EXPECT_EQ(c.rates.tree_hz, 20.0);
   EXPECT_EQ(c.rates.control_hz, 100.0);
@@ -126,7 +131,22 @@ TEST(ConfigTest, SpotGateMustBeAFractionAboveZero) {
               "cfg.xml:4: error: attribute 'gate': '" + bad + "' is not a number in (0, 1]");
   }
   EXPECT_EQ(errorOf(withBody("  <perception gates=\"0.8\"/>\n")),
-            "cfg.xml:4: error: unknown attribute 'gates' on <perception> (known: detector, gate)");
+            "cfg.xml:4: error: unknown attribute 'gates' on <perception> (known: detector, gate, "
+            "steady_px, steady_s)");
+}
+
+TEST(ConfigTest, SteadyLightSettingsAreCheckedAndZeroTurnsTheFilterOff) {
+  EXPECT_EQ(
+      parseDaemonConfig(withBody("  <perception steady_s=\"0\"/>\n"), "cfg.xml", "/base").steady_s,
+      0.0);
+  for (const std::string bad : {"-0.5", "abc", "", "1s"}) {
+    EXPECT_EQ(errorOf(withBody("  <perception steady_s=\"" + bad + "\"/>\n")),
+              "cfg.xml:4: error: attribute 'steady_s': '" + bad + "' is not a number >= 0");
+  }
+  for (const std::string bad : {"0", "-1", "x"}) {
+    EXPECT_EQ(errorOf(withBody("  <perception steady_px=\"" + bad + "\"/>\n")),
+              "cfg.xml:4: error: attribute 'steady_px': '" + bad + "' is not a positive number");
+  }
 }
 
 TEST(ConfigTest, MissingFileIsAnError) {

@@ -51,6 +51,28 @@ TEST(PerceptionProcessor, TheConfiguredGateDecidesWhetherTheSpotPasses) {
   EXPECT_FALSE(spotAfterThreeFrames("classical", std::min(1.0, confidence + 0.01)));
 }
 
+TEST(PerceptionProcessor, ASpotThatNeverMovesIsDroppedUnlessTheSteadyFilterIsOff) {
+  // spotFrame() is the same picture every time: a frozen image under fresh stamps, or a light.
+  auto detector = perception::makeSpotDetector("classical");
+  std::vector<perception::SpotCandidate> c;
+  ASSERT_EQ(detector->detect(spotFrame(1).color, c), perception::DetectStatus::kOk);
+  ASSERT_FALSE(c.empty());
+  const double gate = c.front().confidence - 0.05;
+  auto count = [&](const perception::SteadyLightParams& steady) {
+    auto processor =
+        makePerceptionProcessor("classical", Eigen::Isometry3d::Identity(), gate, steady);
+    int present = 0;
+    for (std::uint64_t seq = 1; seq <= 30; ++seq)
+      present += processor->process(spotFrame(seq)).present;
+    return present;
+  };
+  // Frames come every 33 ms from 33 ms. Confirmed at the second frame; dropped once it has been
+  // steady for 0.5 s, from frame 17 (561 ms) on: present in frames 2..16.
+  EXPECT_EQ(count({}), 15);
+  EXPECT_EQ(count(perception::SteadyLightParams{.steady_for_s = 0.0}), 29);
+  EXPECT_EQ(count(perception::SteadyLightParams{.steady_for_s = 0.2}), 6);  // frames 2..7
+}
+
 TEST(PerceptionProcessor, UnknownDetectorIsNamed) {
   try {
     makePerceptionProcessor("no_such_detector", Eigen::Isometry3d::Identity(), 0.55);

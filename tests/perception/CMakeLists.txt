@@ -24,6 +24,7 @@ if(TARGET laserbt::sim)
   laserbt_perception_test(aruco_calibration_test laserbt::sim ${OpenCV_LIBS})
   laserbt_perception_test(classical_detector_test laserbt::sim ${OpenCV_LIBS})
   laserbt_perception_test(spot_pipeline_test laserbt::sim ${OpenCV_LIBS})
+  laserbt_perception_test(steady_light_filter_test laserbt::sim laserbt::sim_world)
   find_package(nlohmann_json REQUIRED)
   laserbt_perception_test(spot_proposals_test laserbt::sim nlohmann_json::nlohmann_json)
   target_compile_definitions(perception_spot_proposals_test PRIVATE

@@ -1,0 +1,91 @@
+#pragma once
+// Drops candidates that sit on a steady light: a status LED, a glint that stays put, or any
+// spot in a camera stream that has frozen while still sending new frames.
+//
+// Why: the temporal gate rejects flickers, but a light the detector accepts in every frame is a
+// steady track, and held long enough it dwells into a button press or a PlanAndGo with nobody
+// pointing. What tells them apart is that a pointer worn on the head moves with the head: the
+// physiological tremor (6-10 Hz) and postural sway of a resting head move the spot by a pixel or
+// so at table distances, all the time, while the centre of a fixed light moves only by image
+// noise (a few hundredths of a pixel). So each candidate's blob centre is measured in the image
+// (an intensity-weighted centroid, steadier than any detector's pixel) and followed from frame
+// to frame; a candidate whose centre has stayed within `steady_px` of its running mean for
+// `steady_for_s` is dropped before the gate sees it. The first excursion beyond `steady_px`
+// makes it live again, from that frame on.
+//
+// With the defaults (0.1 px for 0.5 s) a steady light is reported for at most about half a
+// second after it appears, half the 1 s button dwell. On the rendered dwell clips the centre of
+// an LED stays within 0.03 px of its mean for the whole clip, while the resting spot of the
+// simulated user (3 mrad tremor) never stays within 0.05 px for half a second; 0.1 px sits
+// between the two. Real users' heads may be steadier than the simulated one, and a head on a
+// rest with the pointer fixed to it can be very still: steady_s and steady_px are in the
+// daemon's config, and DETECTOR.md ("Steady lights") says what was measured.
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "core/clock.h"
+#include "drivers/types.h"
+#include "perception/spot_detector.h"
+
+namespace laserbt::perception {
+
+struct SteadyLightParams {
+  /// A candidate whose centre stayed within steady_px for this long is dropped [s]; 0 turns
+  /// the filter off.
+  double steady_for_s = 0.5;
+  double steady_px = 0.1;  ///< largest excursion from the running mean of a steady light [px]
+  double match_px = 3.0;   ///< a centre within this of a followed light is that light [px]
+  double forget_s = 1.0;   ///< a light not seen for this long is forgotten [s]
+  int window_half_px = 4;  ///< the centroid window is (2 h + 1)^2 around the brightest pixel
+  /// Centroid only where the brightest pixel rises at least this above the window's border
+  /// (sum of the three channels, 0..765); fainter candidates are never taken for steady.
+  double min_contrast = 24.0;
+};
+
+/// Intensity-weighted centre [px] of the bright blob at `pixel`: in a (2 h + 1)^2 window, the
+/// border's median is the background, and pixels above halfway from background to the window's
+/// peak weigh by their excess (brightness: sum of the channels). The window starts at the
+/// brightest pixel within 2 px of `pixel` and is re-centred on the centroid until it stays put
+/// (at most 4 times), so the centre does not depend on where in the blob `pixel` was.
+/// Nothing when `pixel` is outside the image, the image is malformed, or the peak rises less
+/// than min_contrast above the background.
+std::optional<Eigen::Vector2d> blobCentre(const drivers::ColorImage& image,
+                                          const Eigen::Vector2d& pixel, int window_half_px,
+                                          double min_contrast);
+
+class SteadyLightFilter {
+ public:
+  /// Throws std::invalid_argument for negative steady_for_s, non-positive steady_px, match_px
+  /// or forget_s, window_half_px outside 1..16, or negative min_contrast.
+  explicit SteadyLightFilter(const SteadyLightParams& params = {});
+
+  /// Removes from `candidates` (order kept) those at a steady light in `image`, acquired at
+  /// `stamp`, and follows every candidate's centre for the next frames.
+  void filter(const drivers::ColorImage& image, Timestamp stamp,
+              std::vector<SpotCandidate>& candidates);
+
+  void reset() { lights_.clear(); }
+  /// Candidates removed from the last frame given to filter().
+  std::size_t removedLastFrame() const { return removed_; }
+  const SteadyLightParams& params() const { return params_; }
+
+ private:
+  struct Light {
+    Eigen::Vector2d mean{0.0, 0.0};  ///< running mean of the centre since steady_since [px]
+    int samples = 0;
+    Timestamp steady_since{0};
+    Timestamp last_seen{0};
+    bool updated = false;  ///< already followed in the current frame
+  };
+  Light* nearest(const Eigen::Vector2d& centre);
+
+  SteadyLightParams params_;
+  std::vector<Light> lights_;
+  std::size_t removed_ = 0;
+};
+
+}  // namespace laserbt::perception
