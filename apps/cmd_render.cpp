@@ -1,7 +1,8 @@
 // `laserbt render --out DIR --frames N --seed S [--set easy|hard|no_spot_mix] [--json]`:
 // writes a labelled image folder (DESIGN.md format) from the simulated camera.
-// `laserbt render --out DIR --set dwell_clips --clips N [--clip-frames F] --seed S`: clips of a
-// user resting the spot on a target in the hard conditions (drivers/sim/world/dwell_clips.h).
+// `laserbt render --out DIR --set dwell_clips --clips N [--clip-frames F] [--tremor RAD] --seed S`:
+// clips of a user resting the spot on a target in the hard conditions
+// (drivers/sim/world/dwell_clips.h).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -33,7 +34,9 @@ struct RenderArgs {
   bool bench = false;
   int clips = -1;  // dwell_clips: number of clips (required there, refused elsewhere)
   int clip_frames = drivers::sim::world::ClipSetOptions{}.frames_per_clip;
+  double tremor = drivers::sim::world::ClipSetOptions{}.tremor_amplitude;
   bool frames_given = false;
+  bool tremor_given = false;
 };
 
 int runRenderClips(const RenderArgs& args) {
@@ -47,6 +50,7 @@ int runRenderClips(const RenderArgs& args) {
   options.frames_per_clip = args.clip_frames;
   options.seed = args.seed;
   options.no_spot_fraction = args.no_spot_fraction;
+  options.tremor_amplitude = args.tremor;
   if (args.no_depth) {
     std::cerr << "laserbt render: dwell clips always carry depth (the spot pipeline needs it)\n";
     return 2;
@@ -148,8 +152,8 @@ int runRender(const RenderArgs& args) {
     return 2;
   }
   if (args.set == "dwell_clips") return runRenderClips(args);
-  if (args.clips >= 0) {
-    std::cerr << "laserbt render: --clips is for --set dwell_clips\n";
+  if (args.clips >= 0 || args.tremor_given) {
+    std::cerr << "laserbt render: --clips and --tremor are for --set dwell_clips\n";
     return 2;
   }
   drivers::sim::DatasetOptions options;
@@ -220,12 +224,17 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
   cmd->add_option("--clips", args->clips, "dwell_clips: number of clips");
   cmd->add_option("--clip-frames", args->clip_frames, "dwell_clips: frames per clip (30 Hz)")
       ->capture_default_str();
+  cmd->add_option("--tremor", args->tremor,
+                  "dwell_clips: the simulated user's head tremor, bound per axis [rad]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--no-depth", args->no_depth, "Do not write the depth/ folder");
   cmd->add_flag("--json", args->json, "End with one JSON object on the last line");
   cmd->add_flag("--bench", args->bench,
                 "Write nothing: time rendering (--frames frames, default 100) and print it");
   cmd->callback([cmd, args, &result] {
     args->frames_given = cmd->count("--frames") > 0;
+    args->tremor_given = cmd->count("--tremor") > 0;
     result.exit_code = runRender(*args);
   });
 }

@@ -10,6 +10,11 @@ namespace laserbt::perception {
 
 namespace {
 
+// At most this many lights are followed, so filter() never allocates after construction. A
+// turning spot leaves one per frame until they are forgotten (30 at 30 Hz), and a frame has at
+// most a few dozen candidates.
+constexpr std::size_t kMaxLights = 256;
+
 int brightness(const drivers::ColorImage& image, int x, int y) {
   const std::uint8_t* p = image.bgr.data() + 3 * (static_cast<std::size_t>(y) * image.width + x);
   return p[0] + p[1] + p[2];
@@ -115,7 +120,7 @@ SteadyLightFilter::SteadyLightFilter(const SteadyLightParams& params) : params_(
       << p.window_half_px << " and " << p.min_contrast;
     throw std::invalid_argument(s.str());
   }
-  lights_.reserve(256);  // a turning spot leaves one per frame until forgotten
+  lights_.reserve(kMaxLights);
 }
 
 SteadyLightFilter::Light* SteadyLightFilter::nearest(const Eigen::Vector2d& centre) {
@@ -150,7 +155,14 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
     if (centre) {
       Light* l = nearest(*centre);
       if (l == nullptr) {
-        lights_.push_back(Light{*centre, 1, stamp, stamp, true});
+        const Light fresh{*centre, 1, stamp, stamp, true};
+        if (lights_.size() < kMaxLights) {
+          lights_.push_back(fresh);
+        } else {  // full (never in practice): the light seen longest ago makes room
+          *std::min_element(lights_.begin(), lights_.end(), [](const Light& a, const Light& b) {
+            return a.last_seen < b.last_seen;
+          }) = fresh;
+        }
       } else if (!l->updated) {
         l->updated = true;
         l->last_seen = stamp;

@@ -386,6 +386,8 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_EQ(c["spot_clips"], rendered["spot_clips"]);
   EXPECT_EQ(c["spot_clips"].get<int>() + c["laser_off_clips"].get<int>(), 3);
   EXPECT_EQ(c["frames"], 120);
+  EXPECT_EQ(c["steady_s"], 0.5);  // the daemon's default steady-light filter
+  EXPECT_EQ(c["steady_px"], 0.1);
   for (const char* key : {"dwell_1s", "dwell_3s"}) {
     const auto& t = c[key];
     EXPECT_EQ(t["selected"].get<int>() + t["wrong_place"].get<int>() + t["missed"].get<int>(),
@@ -422,6 +424,21 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_EQ(outcomes_1s["missed"], c["dwell_1s"]["missed"].get<int>());
   EXPECT_EQ(outcomes_1s["false_selection"], c["dwell_1s"]["false_selections"].get<int>());
 
+  // The steady-light filter is the daemon's unless told otherwise; 0 turns it off.
+  r = laserbt("eval-detector --dataset " + dir.string() +
+              " --detector classical --steady-s 0 --steady-px 0.2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto off = nlohmann::json::parse(lastLine(r.out))["clips"];
+  EXPECT_EQ(off["steady_s"], 0.0);
+  EXPECT_EQ(off["steady_px"], 0.2);
+  EXPECT_GE(off["frames_reported"].get<int>(), c["frames_reported"].get<int>());
+  for (const char* bad : {" --steady-s -1", " --steady-px 0"}) {
+    r = laserbt("eval-detector --dataset " + dir.string() + bad);
+    EXPECT_NE(r.exit_code, 0) << bad;
+    const std::string option = std::string(bad).substr(1, std::string(bad).rfind(' ') - 1);
+    EXPECT_NE(r.out.find(option), std::string::npos) << r.out;
+  }
+
   std::filesystem::remove(dir / "depth" / "000077.png");
   r = laserbt("eval-detector --dataset " + dir.string());
   EXPECT_EQ(r.exit_code, 2);
@@ -445,7 +462,14 @@ TEST(CliRender, DwellClipsTakeClipsNotFrames) {
   EXPECT_NE(r.out.find("--clips"), std::string::npos) << r.out;
   r = laserbt("render --out " + dir.string() + " --set hard --clips 3");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("--clips is for --set dwell_clips"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--clips and --tremor are for --set dwell_clips"), std::string::npos)
+      << r.out;
+  r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --tremor 0.001");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--tremor are for --set dwell_clips"), std::string::npos) << r.out;
+  r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --tremor -1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--tremor"), std::string::npos) << r.out;
   r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --clip-frames 1");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("frames_per_clip must be >= 2"), std::string::npos) << r.out;
