@@ -15,11 +15,11 @@
 //
 // With the defaults (0.1 px for 0.5 s) a steady light is reported for at most about half a
 // second after it appears, half the 1 s button dwell. On the rendered dwell clips the centre of
-// an LED stays within 0.03 px of its mean for the whole clip, while the resting spot of the
-// simulated user (3 mrad tremor) never stays within 0.05 px for half a second; 0.1 px sits
-// between the two. Real users' heads may be steadier than the simulated one, and a head on a
-// rest with the pointer fixed to it can be very still: steady_s and steady_px are in the
-// daemon's config, and DETECTOR.md ("Steady lights") says what was measured.
+// an LED stays within 0.03 px of its mean for the whole clip, while the rule at 0.05 px drops
+// no frame of the simulated user's resting spot (3 mrad tremor); 0.1 px sits between the two.
+// Real users' heads may be steadier than the simulated one, and a head on a rest with the
+// pointer fixed to it can be very still: steady_s and steady_px are in the daemon's config, and
+// DETECTOR.md ("Steady lights", "Dwell clips") says what was measured, down to 0.5 mrad.
 
 #include <Eigen/Core>
 
