@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <random>
 
 #include "core/clock.h"
@@ -230,6 +231,63 @@ TEST(SpotPipeline, RejectsBadSetup) {
 // Regression: a window mean of depth was 6.2 mm off at the far corner (0.7, 0.3, 0), where the
 // table is seen at a grazing angle and holes at the spot leave the valid pixels on one side;
 // pixelToPoint now intersects the ray with a plane fitted to the window.
+// Hands the pipeline the candidates a test sets for each frame.
+class ScriptedDetector final : public SpotDetector {
+ public:
+  std::string name() const override { return "scripted"; }
+  DetectStatus detect(const drivers::ColorImage&, std::vector<SpotCandidate>& c) override {
+    c = next;
+    return DetectStatus::kOk;
+  }
+  std::vector<SpotCandidate> next;
+};
+
+// What a steady LED does without the steady-light filter: the gate follows it as a live track,
+// and a live track that keeps its candidate is never handed to a newcomer, so the user's spot
+// appearing elsewhere is not followed at all.
+TEST(SpotPipeline, ASteadyLightIsDroppedAndNoLongerHoldsTheTrackAgainstTheSpot) {
+  auto run = [](const SteadyLightParams& steady, int until_frame) {
+    auto detector = std::make_unique<ScriptedDetector>();
+    ScriptedDetector* script = detector.get();
+    SpotPipelineParams params;
+    params.steady = steady;
+    SpotPipeline pipeline(std::move(detector), Eigen::Isometry3d::Identity(), params);
+    SpotObservation o;
+    for (int k = 0; k <= until_frame; ++k) {
+      drivers::ColorImage img = uniformImage(640, 480, 90, 90, 90);
+      addGaussian(img, 100.0, 100.0, 0.9, 60, 60, 500);  // the LED
+      script->next = {{{100.0, 100.0}, 0.9, 1.5}};
+      const double x = 400.0 + 0.8 * std::sin(1.7 * k);  // the user's spot, trembling
+      if (k >= 30) {
+        drawLaserSpot(img, x, 300.0);
+        script->next.push_back({{std::round(x), 300.0}, 0.8, 3.0});
+      }
+      addNoise(img, 2, 40 + k);
+      drivers::RgbdFrame f;
+      f.color = std::move(img);
+      f.depth = {640, 480, std::vector<std::uint16_t>(640 * 480, 1000)};
+      f.stamp = milliseconds(33 * k);
+      f.sequence = k + 1;
+      o = pipeline.process(f);
+    }
+    return o;
+  };
+  // Before half a second the light is reported: it is followed like anything else.
+  const SpotObservation early = run({}, 10);
+  ASSERT_TRUE(early.present);
+  EXPECT_NEAR(early.pixel.x(), 100.0, 1.0);
+  // Steady for half a second (from frame 16): dropped, nothing is reported.
+  EXPECT_FALSE(run({}, 25).present);
+  // The spot that appears at frame 30 is followed.
+  const SpotObservation later = run({}, 45);
+  ASSERT_TRUE(later.present);
+  EXPECT_NEAR(later.pixel.x(), 400.0, 1.5);
+  // Without the filter the light keeps the track, and the spot is never reported.
+  const SpotObservation unfiltered = run(SteadyLightParams{.steady_for_s = 0.0}, 45);
+  ASSERT_TRUE(unfiltered.present);
+  EXPECT_NEAR(unfiltered.pixel.x(), 100.0, 1.0);
+}
+
 TEST(SpotPipeline, RenderedSpotAtAKnownPointComesBackWithinFiveMillimetres) {
   using namespace laserbt::drivers::sim;
   ReferenceSceneOptions options;
