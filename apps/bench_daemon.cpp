@@ -36,7 +36,9 @@
 #include "core/clock.h"
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/reference_scene.h"
+#include "drivers/sim/scene.h"
 #include "drivers/sim/world/sim_arm.h"
+#include "drivers/sim/world/simulated_user.h"
 #include "motion/reference_scene.h"
 #include "perception/keyboard_layout.h"
 #include "perception/spot_detector.h"
@@ -51,17 +53,20 @@ using Clock_t = SteadyClock;
 
 // ---- latency --------------------------------------------------------------------------------
 
-/// Frames at 30 Hz on wall time: `on_button` frames of the first image, then `off` frames of
-/// the second, repeated. grab() blocks until the next frame is due and stamps it then.
+/// Frames at 30 Hz on wall time: the `on` frames (the spot on the button), then the `off` frames
+/// (the spot on the table), repeated. grab() blocks until the next frame is due and stamps it
+/// then. Each frame is rendered on its own, with the user's tremor: a picture repeated under
+/// fresh stamps is a steady light to the pipeline, and is dropped (perception/
+/// steady_light_filter.h).
 class PacedCamera final : public drivers::Camera {
  public:
-  PacedCamera(const Clock& clock, drivers::RgbdFrame on, drivers::RgbdFrame off, int on_frames,
-              int off_frames)
+  PacedCamera(const Clock& clock, std::vector<drivers::RgbdFrame> on,
+              std::vector<drivers::RgbdFrame> off)
       : clock_(clock),
         on_(std::move(on)),
         off_(std::move(off)),
-        on_frames_(on_frames),
-        off_frames_(off_frames),
+        on_frames_(static_cast<int>(on_.size())),
+        off_frames_(static_cast<int>(off_.size())),
         next_(clock.now()) {}
 
   std::optional<drivers::RgbdFrame> grab(Duration timeout) override {
@@ -74,7 +79,7 @@ class PacedCamera final : public drivers::Camera {
     next_ += period_;
     const int phase =
         static_cast<int>(sequence_ % static_cast<std::uint64_t>(on_frames_ + off_frames_));
-    drivers::RgbdFrame f = phase < on_frames_ ? on_ : off_;
+    drivers::RgbdFrame f = phase < on_frames_ ? on_[phase] : off_[phase - on_frames_];
     f.sequence = ++sequence_;
     f.stamp = clock_.now();
     if (phase == on_frames_) {
@@ -86,7 +91,7 @@ class PacedCamera final : public drivers::Camera {
   drivers::CameraInfo info() const override {
     drivers::CameraInfo i;
     i.name = "bench:paced";
-    i.intrinsics = on_.intrinsics;
+    i.intrinsics = on_.front().intrinsics;
     i.frame_rate_hz = 30.0;
     return i;
   }
@@ -98,7 +103,7 @@ class PacedCamera final : public drivers::Camera {
 
  private:
   const Clock& clock_;
-  drivers::RgbdFrame on_, off_;
+  std::vector<drivers::RgbdFrame> on_, off_;
   int on_frames_, off_frames_;
   Timestamp next_;
   Duration period_ = fromSeconds(1.0 / 30.0);
@@ -212,12 +217,29 @@ class TimedArm final : public drivers::Arm {
   std::thread stepper_;
 };
 
-drivers::RgbdFrame renderWithSpot(drivers::sim::CameraRenderer& renderer,
-                                  const drivers::sim::Scene& scene, const Eigen::Vector3d& p) {
-  std::mt19937_64 rng(5);
-  drivers::sim::LaserSpot spot;
-  spot.point = p;
-  return renderer.render(scene, spot, rng).frame;
+/// `frames` frames at 30 Hz of the simulated user resting the spot on `target`, with the user's
+/// tremor (the beam cast from the head into the scene for every frame).
+std::vector<drivers::RgbdFrame> renderResting(drivers::sim::CameraRenderer& renderer,
+                                              const drivers::sim::Scene& scene,
+                                              const Eigen::Vector3d& target, int frames,
+                                              std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const world::SimulatedUser user(world::UserParams{}, {}, target, seed);
+  std::vector<drivers::RgbdFrame> out;
+  for (int k = 0; k < frames; ++k) {
+    const Timestamp t = fromSeconds(k / 30.0);
+    drivers::sim::LaserSpot spot;
+    spot.emitter = user.head();
+    const auto hit = drivers::sim::castRay(scene, user.head(), user.laserDirection(t));
+    if (hit) {
+      spot.point = hit->point;
+      spot.normal = hit->normal;
+    } else {
+      spot.point = target;
+    }
+    out.push_back(renderer.render(scene, spot, rng).frame);
+  }
+  return out;
 }
 
 }  // namespace
@@ -235,8 +257,8 @@ int runLatencyBench(const BenchOptions& options) {
   const int cycles = options.cycles > 0 ? options.cycles : 10;
   // 1.5 s on the button (1 s dwell, then 0.5 s of jogging), 0.5 s on the table (too short
   // for a 3 s target dwell).
-  auto cam = std::make_unique<PacedCamera>(clock, renderWithSpot(renderer, scene, on_button),
-                                           renderWithSpot(renderer, scene, on_table), 45, 15);
+  auto cam = std::make_unique<PacedCamera>(clock, renderResting(renderer, scene, on_button, 45, 5),
+                                           renderResting(renderer, scene, on_table, 15, 6));
   PacedCamera* camera_ptr = cam.get();
   auto processor = std::make_unique<TimedPipeline>(clock, camera.X_BaseCamera);
   TimedPipeline* processor_ptr = processor.get();

@@ -218,6 +218,17 @@ TEST(CliBench, TickPrintsTheFiguresAsJson) {
   EXPECT_NE(unknown.out.find("unknown benchmark 'nothing'"), std::string::npos);
 }
 
+// The daemon end to end on rendered frames: the spot rests on z_plus until the jog starts, then
+// leaves it, every cycle. Counts only (the timings are the benchmark's figures, not a test).
+TEST(CliBench, LatencyJogsAndStopsEveryCycle) {
+  const RunResult r = laserbt("bench latency --cycles 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["cycles"], 2);
+  EXPECT_EQ(j["jog_cycles"], 2) << r.out;
+  EXPECT_EQ(j["missed"], 0) << r.out;
+}
+
 // eval-detector on a small rendered folder: several detectors side by side on the same frames,
 // and a per-frame file whose outcomes add up to the summary.
 TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
