@@ -302,25 +302,25 @@ int evalDetector(const std::vector<std::string>& dirs,
     with_conditions = with_conditions || !d.conditions.empty();
     datasets.push_back(std::move(d));
   }
+  // An optional CSV output: nothing when `path` is empty, else the file with its header.
+  auto openCsv = [](const std::string& path, const char* header, std::ofstream& out) {
+    if (path.empty()) return true;
+    out.open(path);
+    if (!out) {
+      std::cerr << "laserbt eval-detector: error: cannot write " << path << "\n";
+      return false;
+    }
+    out << header << "\n";
+    return true;
+  };
   std::ofstream per_frame;
-  if (!per_frame_path.empty()) {
-    per_frame.open(per_frame_path);
-    if (!per_frame) {
-      std::cerr << "laserbt eval-detector: error: cannot write " << per_frame_path << "\n";
-      return 2;
-    }
-    per_frame
-        << "dataset,image,detector,visible,label_x,label_y,candidates,reported,x,y,confidence,"
-           "error_px,outcome,all_candidates\n";
-  }
   std::ofstream per_clip;
-  if (!per_clip_path.empty()) {
-    per_clip.open(per_clip_path);
-    if (!per_clip) {
-      std::cerr << "laserbt eval-detector: error: cannot write " << per_clip_path << "\n";
-      return 2;
-    }
-    per_clip << kPerClipHeader << "\n";
+  if (!openCsv(per_frame_path,
+               "dataset,image,detector,visible,label_x,label_y,candidates,reported,x,y,"
+               "confidence,error_px,outcome,all_candidates",
+               per_frame) ||
+      !openCsv(per_clip_path, kPerClipHeader, per_clip)) {
+    return 2;
   }
   SteadyClock clock;  // benchmark timing in an app: the one allowed use of wall time
   std::vector<perception::SpotCandidate> candidates;
@@ -505,8 +505,7 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
   auto per_frame = std::make_shared<std::string>();
   auto per_clip = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  auto steady_s = std::make_shared<double>(perception::SteadyLightParams{}.steady_for_s);
-  auto steady_px = std::make_shared<double>(perception::SteadyLightParams{}.steady_px);
+  auto steady = std::make_shared<perception::SteadyLightParams>();
   cmd->add_option("--dataset", *datasets,
                   "Folder with images and labels.csv; repeat it to pool the metrics over several "
                   "folders, in the given order")
@@ -524,23 +523,20 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "Clip folders: write one CSV row per clip and detector: outcome of the 3 s and "
                   "the 1 s dwell (selected, wrong_place, missed, false_selection, none), seconds "
                   "after arrival, metres from the target, frames reported and without depth");
-  cmd->add_option("--steady-s", *steady_s,
+  cmd->add_option("--steady-s", steady->steady_for_s,
                   "Clip folders: the spot path drops a light whose centre stays within "
                   "--steady-px for this long [s], as the daemon's <perception steady_s>; 0 turns "
                   "that off")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_option("--steady-px", *steady_px,
+  cmd->add_option("--steady-px", steady->steady_px,
                   "Clip folders: how still a steady light is [px] (<perception steady_px>)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
-  cmd->callback([datasets, detectors, per_frame, per_clip, json, steady_s, steady_px, &result] {
+  cmd->callback([datasets, detectors, per_frame, per_clip, json, steady, &result] {
     if (detectors->empty()) detectors->push_back("classical");
-    perception::SteadyLightParams steady;
-    steady.steady_for_s = *steady_s;
-    steady.steady_px = *steady_px;
-    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, steady);
+    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *steady);
   });
 }
 

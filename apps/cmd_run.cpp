@@ -165,11 +165,8 @@ int runDaemon(const RunOptions& opts) {
     if (!cfg.calibration.empty()) {
       const perception::Calibration calibration =
           perception::loadCalibration(cfg.calibration.string());
-      perception::SteadyLightParams steady;
-      steady.steady_for_s = cfg.steady_s;
-      steady.steady_px = cfg.steady_px;
       options.processor = daemon::makePerceptionProcessor(cfg.detector, calibration.X_BaseCamera,
-                                                          cfg.spot_gate, steady);
+                                                          cfg.spot_gate, cfg.steady);
     } else {
       std::cerr << "laserbt run: warning: " << cfg.file.string()
                 << ": no <calibration file>: the spot cannot be placed, detection is off\n";

@@ -54,7 +54,7 @@ struct DwellOutcome {
 class ClipJudge {
  public:
   /// `gate`: the pipeline's confidence gate (the daemon's spot_gate); `steady`: its steady-light
-  /// filter (the daemon's steady_s and steady_px).
+  /// filter (the daemon's DaemonConfig::steady).
   ClipJudge(const ClipRow& clip, double gate, const perception::SteadyLightParams& steady = {});
   ~ClipJudge();
   ClipJudge(ClipJudge&&) noexcept;

@@ -63,8 +63,8 @@ class Parser {
         config.detector = text(e, "detector", "combined");
         if (config.detector.empty()) fail(e->GetLineNum(), "attribute 'detector' is empty");
         config.spot_gate = fraction(e, "gate", config.spot_gate);
-        config.steady_s = nonNegative(e, "steady_s", config.steady_s);
-        config.steady_px = positive(e, "steady_px", config.steady_px);
+        config.steady.steady_for_s = nonNegative(e, "steady_s", config.steady.steady_for_s);
+        config.steady.steady_px = positive(e, "steady_px", config.steady.steady_px);
       } else if (name == "run_log") {
         checkAttributes(e, {"file"});
         config.run_log = path(e, "file", true);

@@ -64,11 +64,9 @@ struct DaemonConfig {
   /// min_confidence), 0 < gate <= 1. Higher: fewer false spots, more dropouts (see the
   /// operating points in perception/models/README.md).
   double spot_gate = perception::TemporalGateParams{}.min_confidence;
-  /// A light that stays within steady_px for steady_s is not a pointer and is ignored
-  /// (perception::SteadyLightParams; `<perception steady_s steady_px>`); steady_s = 0 turns
-  /// that off.
-  double steady_s = perception::SteadyLightParams{}.steady_for_s;
-  double steady_px = perception::SteadyLightParams{}.steady_px;
+  /// A light too steady to be a pointer is ignored: `<perception steady_s steady_px>` set
+  /// steady_for_s and steady_px; steady_s = 0 turns that off.
+  perception::SteadyLightParams steady;
   std::filesystem::path run_log;  ///< JSON-lines run log (empty = none)
   RateConfig rates;
   ApiConfig api;

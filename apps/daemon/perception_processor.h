@@ -16,7 +16,7 @@ namespace laserbt::daemon {
 /// `detector`: a name perception::makeSpotDetector knows ("classical", ...); X_BaseCamera: pose
 /// of the camera optical frame in base_link (from `laserbt calibrate`); `spot_gate`: the
 /// temporal gate's minimum detector confidence (DaemonConfig::spot_gate), 0..1; `steady`: when a
-/// light is too steady to be a pointer (DaemonConfig::steady_s, steady_px). Throws
+/// light is too steady to be a pointer (DaemonConfig::steady). Throws
 /// std::invalid_argument naming an unknown detector.
 std::unique_ptr<FrameProcessor> makePerceptionProcessor(
     const std::string& detector, const Eigen::Isometry3d& X_BaseCamera, double spot_gate,

@@ -46,8 +46,8 @@ TEST(ConfigTest, MinimalConfigHasDocumentedDefaults) {
   EXPECT_FALSE(c.autostart);
   EXPECT_EQ(c.detector, "combined");
   EXPECT_EQ(c.spot_gate, 0.55);
-  EXPECT_EQ(c.steady_s, 0.5);
-  EXPECT_EQ(c.steady_px, 0.1);
+  EXPECT_EQ(c.steady.steady_for_s, 0.5);
+  EXPECT_EQ(c.steady.steady_px, 0.1);
   EXPECT_EQ(c.rates.tree_hz, 50.0);
   EXPECT_EQ(c.rates.control_hz, 250.0);
   EXPECT_EQ(c.rates.camera_timeout, 500ms);
@@ -73,8 +73,8 @@ TEST(ConfigTest, EveryElementIsRead) {
   EXPECT_EQ(c.robot_model, "/r.urdf");
   EXPECT_EQ(c.detector, "hsv_baseline");
   EXPECT_EQ(c.spot_gate, 0.85);
-  EXPECT_EQ(c.steady_s, 0.4);
-  EXPECT_EQ(c.steady_px, 0.3);
+  EXPECT_EQ(c.steady.steady_for_s, 0.4);
+  EXPECT_EQ(c.steady.steady_px, 0.3);
   EXPECT_EQ(c.run_log, "/base/run.jsonl");
   EXPECT_EQ(c.rates.tree_hz, 20.0);
   EXPECT_EQ(c.rates.control_hz, 100.0);
@@ -136,9 +136,9 @@ TEST(ConfigTest, SpotGateMustBeAFractionAboveZero) {
 }
 
 TEST(ConfigTest, SteadyLightSettingsAreCheckedAndZeroTurnsTheFilterOff) {
-  EXPECT_EQ(
-      parseDaemonConfig(withBody("  <perception steady_s=\"0\"/>\n"), "cfg.xml", "/base").steady_s,
-      0.0);
+  EXPECT_EQ(parseDaemonConfig(withBody("  <perception steady_s=\"0\"/>\n"), "cfg.xml", "/base")
+                .steady.steady_for_s,
+            0.0);
   for (const std::string bad : {"-0.5", "abc", "", "1s"}) {
     EXPECT_EQ(errorOf(withBody("  <perception steady_s=\"" + bad + "\"/>\n")),
               "cfg.xml:4: error: attribute 'steady_s': '" + bad + "' is not a number >= 0");
