@@ -38,6 +38,7 @@ json observationJson(const DaemonStatus& s) {
       break;
   }
   return {{"frames", s.frames},
+          {"repeated_pictures", s.repeated_pictures},
           {"sequence", o.sequence},
           {"stamp_ns", o.stamp.count()},
           {"age_s", s.frame_age ? json(toSeconds(*s.frame_age)) : json(nullptr)},

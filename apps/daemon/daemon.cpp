@@ -263,6 +263,45 @@ struct Daemon::Impl final : RobotContext {
     while (errors.size() > kMaxErrors) errors.pop_front();
   }
 
+  /// Camera thread. True when `frame` carries, under a new sequence number, the very picture
+  /// of the last new frame: a driver re-queuing its last buffer with fresh stamps. No sensor
+  /// gives two byte-identical colour pictures in a row (its noise differs in nearly every
+  /// pixel), and a covered lens that gives flat black is as blind, so such a frame is not new:
+  /// the observation goes stale and the camera watchdog faults as for a frozen camera. The
+  /// comparison stops at the first differing byte, so a live camera costs one copy per frame.
+  /// Frames without a picture (fast simulation) are not compared.
+  bool repeatedPicture(const drivers::RgbdFrame& frame) {
+    const std::vector<std::uint8_t>& picture = frame.color.bgr;
+    if (picture.empty()) return false;
+    if (picture == last_picture) {
+      bool first = false;
+      {
+        std::lock_guard lock(obs_mutex);
+        ++repeated_pictures;
+        first = !std::exchange(repeating, true);
+      }
+      if (first) {
+        log.warn("camera '" + devices.camera->info().name + "' sent the picture of frame " +
+                 std::to_string(last_picture_sequence) + " again as frame " +
+                 std::to_string(frame.sequence) +
+                 "; frames are not new until the picture changes (frozen driver or covered "
+                 "lens)");
+      }
+      return true;
+    }
+    last_picture.assign(picture.begin(), picture.end());
+    last_picture_sequence = frame.sequence;
+    bool was_repeating = false;
+    {
+      std::lock_guard lock(obs_mutex);
+      was_repeating = std::exchange(repeating, false);
+    }
+    if (was_repeating) {
+      log.info("camera pictures change again from frame " + std::to_string(frame.sequence));
+    }
+    return false;
+  }
+
   /// Caller holds tree_mutex.
   void haltTreeLocked() {
     if (tree) tree->haltTree();
@@ -564,6 +603,12 @@ struct Daemon::Impl final : RobotContext {
   std::optional<Timestamp> last_frame_arrival;
   bool have_sequence = false;
   std::uint64_t last_sequence = 0;
+  std::uint64_t repeated_pictures = 0;  // frames that re-sent the last new frame's picture
+  bool repeating = false;               // the newest frame did (under obs_mutex)
+  // The colour picture of the last new frame and its sequence number (camera thread only; the
+  // storage is reused).
+  std::vector<std::uint8_t> last_picture;
+  std::uint64_t last_picture_sequence = 0;
 
   mutable std::mutex sample_mutex;  // control loop -> status
   drivers::JointState joint_sample;
@@ -630,6 +675,7 @@ bool Daemon::stepCamera(Duration wait) {
   if (!is_new) return false;  // a frozen camera repeating its last frame is not a new frame
   d.have_sequence = true;
   d.last_sequence = frame->sequence;
+  if (d.repeatedPicture(*frame)) return false;
   const perception::SpotObservation obs = d.options.processor->process(*frame);
   const Timestamp arrival = d.clock_.now();
   {
@@ -694,9 +740,11 @@ void Daemon::stepControl() {
   d.devices.arm->readState(d.joint_scratch);  // the twist controller needs the measured joints
   const drivers::Fault arm_fault = d.devices.arm->fault();
   std::optional<Timestamp> last_frame;
+  bool repeating = false;
   {
     std::lock_guard lock(d.obs_mutex);
     last_frame = d.last_frame_arrival;
+    repeating = d.repeating;
   }
   bool halt_tree = false;
   {
@@ -711,7 +759,10 @@ void Daemon::stepControl() {
       if (now - since > d.config.rates.camera_timeout) {
         d.enterFaultLocked("camera", "",
                            "no camera frame for " + seconds(now - since) + " (camera_timeout_s " +
-                               seconds(d.config.rates.camera_timeout) + ")");
+                               seconds(d.config.rates.camera_timeout) + ")" +
+                               (repeating ? "; the camera re-sends one picture under new "
+                                            "frame numbers"
+                                          : ""));
       }
     }
     const bool fresh = d.have_command && now - d.command_stamp <= d.config.rates.command_timeout;
@@ -942,6 +993,7 @@ DaemonStatus Daemon::status() const {
     std::lock_guard lock(d.obs_mutex);
     s.observation = d.observation;
     s.frames = d.frames;
+    s.repeated_pictures = d.repeated_pictures;
     if (d.last_frame_arrival) s.frame_age = now - *d.last_frame_arrival;
   }
   {

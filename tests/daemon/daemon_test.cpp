@@ -180,6 +180,34 @@ TEST_F(DaemonTest, SilentCameraStopsArmAndHaltsTree) {
   expectArmStopsWithin(200ms);
 }
 
+TEST_F(DaemonTest, CameraResendingOnePictureUnderNewNumbersStopsArmAndFaults) {
+  // Frames 3, 4, ... arrive with new numbers and stamps but the picture of frame 2: they are
+  // not new, so the watchdog ends the jog as for a frozen camera.
+  make(kJogTree, "", "<param key=\"repeat_after\" value=\"3\"/>",
+       "  <rates camera_timeout_s=\"0.2\"/>\n");
+  ASSERT_TRUE(daemon_->start().ok);
+  run(150ms);
+  EXPECT_EQ(daemon_->status().mode, DaemonMode::kRunning);
+  EXPECT_GT(jointVelocity(), 0.0);
+  EXPECT_GE(daemon_->status().repeated_pictures, 1u);
+  run(250ms);
+  const DaemonStatus s = daemon_->status();
+  EXPECT_EQ(s.mode, DaemonMode::kFaulted);
+  ASSERT_FALSE(s.errors.empty());
+  EXPECT_EQ(s.errors.back().kind, "camera");
+  EXPECT_NE(s.errors.back().message.find("the camera re-sends one picture under new frame "
+                                         "numbers"),
+            std::string::npos)
+      << s.errors.back().message;
+  EXPECT_EQ(s.frames, 3u);
+  EXPECT_EQ(s.observation.sequence, 2u);  // the last new frame's observation, going stale
+  EXPECT_GE(s.repeated_pictures, 9u);     // frames 3..11 by 400 ms at 30 Hz
+  EXPECT_NE(allLog().find("sent the picture of frame 2 again as frame 3"), std::string::npos)
+      << allLog();
+  EXPECT_EQ(node(s, "Jog/JogJoint")->status, bt::NodeStatus::Idle);
+  expectArmStopsWithin(200ms);
+}
+
 TEST_F(DaemonTest, EStopRefusesStartUntilReset) {
   make(kJogTree);
   ASSERT_TRUE(daemon_->start().ok);

@@ -1,6 +1,7 @@
 // The example plugin's test-pattern camera through the Camera interface, on a ManualClock.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "drivers/plugins/example/example_camera.h"
@@ -82,6 +83,40 @@ TEST(ExampleCamera, FrozenCameraStopsDelivering) {
   for (int i = 0; i < 5; ++i) {
     clock.advance(milliseconds(10));
     EXPECT_FALSE(cam->grab(Duration{0}).has_value()) << i;
+  }
+}
+
+TEST(ExampleCamera, EveryFrameIsADifferentPictureEvenWhereTheSquareCannotMove) {
+  // At width 4 the square has nowhere to go; the frame number in the first pixel still differs.
+  example::ExampleCameraParams p;
+  p.width = 4;
+  p.height = 4;
+  RgbdFrame a;
+  RgbdFrame b;
+  example::drawTestPattern(p, 7, a);
+  example::drawTestPattern(p, 8, b);
+  EXPECT_NE(a.color.bgr, b.color.bgr);
+  EXPECT_EQ(a.color.bgr[0], 7);
+  EXPECT_EQ(b.color.bgr[0], 8);
+  EXPECT_TRUE(std::equal(a.color.bgr.begin() + 3, a.color.bgr.end(), b.color.bgr.begin() + 3));
+}
+
+TEST(ExampleCamera, RepeatAfterResendsOnePictureUnderNewNumbersAndStamps) {
+  ManualClock clock;
+  const auto cam = testing::examplePlugin().createCamera(
+      {{"width", "16"}, {"height", "8"}, {"rate_hz", "100"}, {"repeat_after", "2"}}, clock);
+  const auto f0 = cam->grab(Duration{0});
+  clock.advance(milliseconds(10));
+  const auto f1 = cam->grab(Duration{0});
+  ASSERT_TRUE(f0 && f1);
+  EXPECT_NE(f0->color.bgr, f1->color.bgr);
+  for (std::uint64_t n = 2; n < 6; ++n) {
+    clock.advance(milliseconds(10));
+    const auto f = cam->grab(Duration{0});
+    ASSERT_TRUE(f.has_value()) << n;
+    EXPECT_EQ(f->sequence, n);
+    EXPECT_EQ(f->stamp, f0->stamp + milliseconds(10) * static_cast<int>(n));
+    EXPECT_EQ(f->color.bgr, f1->color.bgr) << n;
   }
 }
 

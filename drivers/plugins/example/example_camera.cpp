@@ -13,6 +13,7 @@ ExampleCameraParams ExampleCameraParams::fromParameters(plugin::Parameters& p) {
   out.rate_hz = p.getDouble("rate_hz", out.rate_hz);
   out.depth_mm = static_cast<int>(p.getInt("depth_mm", out.depth_mm));
   out.freeze_after = p.getInt("freeze_after", out.freeze_after);
+  out.repeat_after = p.getInt("repeat_after", out.repeat_after);
   return out;
 }
 
@@ -36,6 +37,11 @@ void drawTestPattern(const ExampleCameraParams& params, std::uint64_t sequence, 
       frame.depth.mm[i] = static_cast<std::uint16_t>(std::min(65535, params.depth_mm + y));
     }
   }
+  // The first pixel carries the frame number, so no two frames in a row are the same picture
+  // at any size (the square alone repeats at widths up to 4).
+  for (int c = 0; c < 3; ++c) {
+    frame.color.bgr[static_cast<std::size_t>(c)] = static_cast<std::uint8_t>(sequence >> (8 * c));
+  }
 }
 
 ExampleCamera::ExampleCamera(const ExampleCameraParams& params, const Clock& clock)
@@ -53,6 +59,10 @@ ExampleCamera::ExampleCamera(const ExampleCameraParams& params, const Clock& clo
   if (params.depth_mm < 1 || params.depth_mm > 65000) {
     throw std::invalid_argument("depth_mm must be 1..65000, got " +
                                 std::to_string(params.depth_mm));
+  }
+  if (params.repeat_after < 0) {
+    throw std::invalid_argument("repeat_after must be >= 0, got " +
+                                std::to_string(params.repeat_after));
   }
   if (params.freeze_after < 0) {
     throw std::invalid_argument("freeze_after must be >= 0, got " +
@@ -81,7 +91,11 @@ std::optional<RgbdFrame> ExampleCamera::grab(Duration /*timeout*/) {
   }
   if (any_sent_ && newest <= last_sent_) return std::nullopt;  // nothing new: never re-stamp
   RgbdFrame frame;
-  drawTestPattern(params_, newest, frame);
+  // A broken driver (repeat_after): new numbers and stamps, the picture of one frame.
+  const bool repeat = params_.repeat_after > 0 &&
+                      newest >= static_cast<std::uint64_t>(params_.repeat_after);
+  drawTestPattern(params_, repeat ? static_cast<std::uint64_t>(params_.repeat_after - 1) : newest,
+                  frame);
   frame.intrinsics = info_.intrinsics;
   frame.sequence = newest;
   frame.stamp = start_ + period_ * static_cast<Duration::rep>(newest);

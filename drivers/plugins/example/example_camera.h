@@ -19,12 +19,17 @@ struct ExampleCameraParams {
   /// [freeze_after] > 0: after this many frames no new frame ever arrives (a frozen camera,
   /// for tests of staleness handling); 0 = never freezes.
   long freeze_after = 0;
+  /// [repeat_after] > 0: from frame repeat_after on, frames keep arriving with new sequence
+  /// numbers and stamps but carry the picture of frame repeat_after - 1 (a driver re-sending
+  /// its last buffer, for tests of the daemon's repeated-picture check); 0 = never.
+  long repeat_after = 0;
 
   static ExampleCameraParams fromParameters(plugin::Parameters& p);
 };
 
 /// Draws pattern frame `sequence` (colour gradient plus a bright square moving one step per
-/// frame, depth a plane at depth_mm tilted by one millimetre per row) into `frame`.
+/// frame, the first pixel's bytes the low 24 bits of `sequence`; depth a plane at depth_mm
+/// tilted by one millimetre per row) into `frame`.
 void drawTestPattern(const ExampleCameraParams& params, std::uint64_t sequence, RgbdFrame& frame);
 
 class ExampleCamera final : public Camera {
