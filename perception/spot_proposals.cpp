@@ -32,10 +32,10 @@ struct SpotProposer::Impl {
   // (all features are integers: uint8 maps and counts up to 9 * 9 * 4).
   static constexpr int kMaxValue = 9 * 9 * 4;
   std::vector<float> table;  // kProposalFeatures x (kMaxValue + 1)
-  cv::Mat half, v, c, tmp, tc, tv, ta, dc, dv, da, bg_v, bg_c, clip2, sat2, chroma2, clip_sums,
+  cv::Mat v, c, tmp, tc, tv, ta, dc, dv, da, bg_v, bg_c, clip2, sat2, chroma2, clip_sums,
       sat_sums, peaks, dilated, is_max, tall, pair_clip, pair_sat, pair_chroma, ftmp, fchroma,
       fmask, fclip, fsat;
-  std::vector<cv::Mat> channels, full;
+  std::vector<cv::Mat> channels, full, pair_columns;
   struct Candidate {
     int x = 0, y = 0;
     float score = 0.0f;
@@ -109,22 +109,35 @@ struct SpotProposer::Impl {
     }
   }
 
-  // Sum of the uint8 map `src` over the (2 radius + 1)^2 window at (x, y), with reflect-101
-  // borders (what cv::boxFilter(..., normalize = false) in the Python mirror gives). Inside
-  // the image from the integral image `sums`, near the border pixel by pixel.
-  static int windowSum(const cv::Mat& src, const cv::Mat& sums, int x, int y, int radius) {
+  // Reflect-101 border indices of the half-resolution maps for -kMaxRadius .. size - 1 +
+  // kMaxRadius (cv::borderInterpolate's values, looked up instead of called per pixel).
+  static constexpr int kMaxRadius = 4;
+  std::vector<int> reflect_x, reflect_y;
+  static void fillReflect(std::vector<int>& table, int size) {
+    if (static_cast<int>(table.size()) == size + 2 * kMaxRadius) return;
+    table.resize(static_cast<std::size_t>(size + 2 * kMaxRadius));
+    for (int i = -kMaxRadius; i < size + kMaxRadius; ++i) {
+      table[static_cast<std::size_t>(i + kMaxRadius)] =
+          cv::borderInterpolate(i, size, cv::BORDER_REFLECT_101);
+    }
+  }
+
+  // Sum of the uint8 map `src` over the (2 radius + 1)^2 window at (x, y), radius <=
+  // kMaxRadius, with reflect-101 borders (what cv::boxFilter(..., normalize = false) in the
+  // Python mirror gives). Inside the image from the integral image `sums`, near the border
+  // pixel by pixel.
+  int windowSum(const cv::Mat& src, const cv::Mat& sums, int x, int y, int radius) const {
     if (x - radius >= 0 && y - radius >= 0 && x + radius < src.cols && y + radius < src.rows) {
       const int x0 = x - radius, y0 = y - radius, x1 = x + radius + 1, y1 = y + radius + 1;
       return sums.ptr<int>(y1)[x1] - sums.ptr<int>(y0)[x1] - sums.ptr<int>(y1)[x0] +
              sums.ptr<int>(y0)[x0];
     }
+    const int* rx = reflect_x.data() + kMaxRadius + x;
+    const int* ry = reflect_y.data() + kMaxRadius + y;
     int sum = 0;
     for (int dy = -radius; dy <= radius; ++dy) {
-      const std::uint8_t* row =
-          src.ptr<std::uint8_t>(cv::borderInterpolate(y + dy, src.rows, cv::BORDER_REFLECT_101));
-      for (int dx = -radius; dx <= radius; ++dx) {
-        sum += row[cv::borderInterpolate(x + dx, src.cols, cv::BORDER_REFLECT_101)];
-      }
+      const std::uint8_t* row = src.ptr<std::uint8_t>(ry[dy]);
+      for (int dx = -radius; dx <= radius; ++dx) sum += row[rx[dx]];
     }
     return sum;
   }
@@ -133,8 +146,13 @@ struct SpotProposer::Impl {
     const cv::Mat bgr(image.height, image.width, CV_8UC3,
                       const_cast<std::uint8_t*>(image.bgr.data()));
     const int w = image.width / 2, h = image.height / 2;
-    cv::resize(bgr, half, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-    cv::split(half, channels);
+    // The planes at full resolution, then each one's area average at half resolution (the
+    // same values as the area resize of the colour image, split; one pass over it fewer).
+    cv::split(bgr, full);
+    channels.resize(3);
+    for (std::size_t i = 0; i < 3; ++i) {
+      cv::resize(full[i], channels[i], cv::Size(w, h), 0, 0, cv::INTER_AREA);
+    }
     const cv::Mat& b = channels[0];
     const cv::Mat& g = channels[1];
     const cv::Mat& r = channels[2];
@@ -158,7 +176,6 @@ struct SpotProposer::Impl {
     cv::subtract(v, tv, bg_v);
     cv::subtract(c, tc, bg_c);
     // Full-resolution maps (vectorised), then their 2x2 blocks.
-    cv::split(bgr, full);
     const cv::Mat& fb = full[0];
     const cv::Mat& fg = full[1];
     const cv::Mat& fr = full[2];
@@ -180,22 +197,21 @@ struct SpotProposer::Impl {
     cv::max(rows_of(fchroma, 0), rows_of(fchroma, 1), pair_chroma);
     cv::bitwise_and(fsat, 1, fsat);  // 0 / 1
     cv::add(rows_of(fsat, 0), rows_of(fsat, 1), pair_sat);
-    clip2.create(h, w, CV_8U);
-    sat2.create(h, w, CV_8U);
-    chroma2.create(h, w, CV_8U);
-    for (int y = 0; y < h; ++y) {
-      const std::uint8_t* pc = pair_clip.ptr<std::uint8_t>(y);
-      const std::uint8_t* ps = pair_sat.ptr<std::uint8_t>(y);
-      const std::uint8_t* pr = pair_chroma.ptr<std::uint8_t>(y);
-      std::uint8_t* cl = clip2.ptr<std::uint8_t>(y);
-      std::uint8_t* sa = sat2.ptr<std::uint8_t>(y);
-      std::uint8_t* ch = chroma2.ptr<std::uint8_t>(y);
-      for (int x = 0; x < w; ++x) {
-        cl[x] = static_cast<std::uint8_t>((pc[2 * x] | pc[2 * x + 1]) & 1);
-        sa[x] = static_cast<std::uint8_t>(ps[2 * x] + ps[2 * x + 1]);
-        ch[x] = std::max(pr[2 * x], pr[2 * x + 1]);
-      }
-    }
+    // Column pairs: a row-pair map seen as w two-channel pixels (the last column of an odd
+    // width left out), split into its even and odd columns.
+    const auto column_pairs = [&](const cv::Mat& m) {
+      cv::split(cv::Mat(h, w, CV_8UC2, const_cast<std::uint8_t*>(m.ptr<std::uint8_t>()), m.step),
+                pair_columns);
+    };
+    column_pairs(pair_clip);
+    cv::bitwise_or(pair_columns[0], pair_columns[1], clip2);
+    cv::bitwise_and(clip2, 1, clip2);  // 0 / 1
+    column_pairs(pair_sat);
+    cv::add(pair_columns[0], pair_columns[1], sat2);
+    column_pairs(pair_chroma);
+    cv::max(pair_columns[0], pair_columns[1], chroma2);
+    fillReflect(reflect_x, w);
+    fillReflect(reflect_y, h);
     cv::integral(clip2, clip_sums, CV_32S);
     cv::integral(sat2, sat_sums, CV_32S);
     peaks.create(h, w, CV_8U);
@@ -207,9 +223,18 @@ struct SpotProposer::Impl {
 
   void scoreCandidates() {
     candidates.clear();
-    for (int y = 0; y < peaks.rows; ++y) {
+    const int rows = peaks.rows, cols = peaks.cols;
+    for (int y = 0; y < rows; ++y) {
       const std::uint8_t* mark = peaks.ptr<std::uint8_t>(y);
-      for (int x = 0; x < peaks.cols; ++x) {
+      for (int x = 0; x < cols; ++x) {
+        if (x + 8 <= cols) {  // most of the map has no peak: 8 pixels at a time
+          std::uint64_t word;
+          std::memcpy(&word, mark + x, 8);
+          if (word == 0) {
+            x += 7;
+            continue;
+          }
+        }
         if (mark[x]) candidates.push_back({x, y, 0.0f});
       }
     }
