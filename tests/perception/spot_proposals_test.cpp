@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -105,6 +106,34 @@ TEST(SpotProposer, LaserSpotAmongDistractorsIsTheFirstProposal) {
   ASSERT_EQ(out.size(), 8u);
   EXPECT_GT(proposer.lastCandidateCount(), 8);
   EXPECT_LE(std::hypot(out[0][0] - sx, out[0][1] - sy), 3.0) << out[0][0] << ", " << out[0][1];
+}
+
+// Odd sizes: the half-resolution maps are area averages over a little more than 2x2, and the
+// last full-resolution column and row stay out of the 2x2 block counts.
+TEST(SpotProposer, OddSizedImagesFindTheSpotAndTinyOnesDoNotFail) {
+  auto img = uniformImage(641, 481, 70, 85, 100);
+  addNoise(img, 4, 7);
+  drawLaserSpot(img, 640.0, 240.0);  // on the last column
+  drawLaserSpot(img, 101.0, 61.0);
+  SpotProposer proposer(defaultProposalRankerModel(), {});
+  std::vector<std::array<int, 2>> out;
+  proposer.propose(img, 8, out);
+  ASSERT_GE(out.size(), 2u);
+  const auto near = [&](double x, double y) {
+    return std::any_of(out.begin(), out.begin() + 2,
+                       [&](const auto& q) { return std::hypot(q[0] - x, q[1] - y) <= 3.0; });
+  };
+  EXPECT_TRUE(near(101.0, 61.0));
+  EXPECT_TRUE(near(639.0, 240.0));  // the nearest half-resolution centre 2 x + 1
+  for (const auto& size : {std::array<int, 2>{3, 3}, {2, 5}, {5, 2}, {9, 7}}) {
+    auto tiny = uniformImage(size[0], size[1], 40, 40, 40);
+    tiny.bgr[2] = 255;  // one red pixel
+    proposer.propose(tiny, 8, out);
+    for (const auto& q : out) {
+      EXPECT_LT(q[0], size[0]);
+      EXPECT_LT(q[1], size[1]);
+    }
+  }
 }
 
 TEST(SpotProposer, ProposalsAreCountedSeparatedAndOnHalfResolutionCentres) {
