@@ -1,7 +1,8 @@
 // `laserbt bench perception [--json]`: per-frame cost at 640x480 of each perception stage on
-// rendered hard-set frames (fixed seed), and the plain HSV-threshold + largest-contour baseline
-// on the same frames, accuracy and speed side by side; wall time and the thread CPU time (what a
-// stage costs on one core, less disturbed by other load) per stage. Single-threaded
+// rendered hard-set frames (fixed seed), with the classical detector and with the daemon's
+// default detector ("combined"), and the plain HSV-threshold + largest-contour baseline on the
+// same frames, accuracy and speed side by side; wall time and the thread CPU time (what a stage
+// costs on one core, less disturbed by other load) per stage. Single-threaded
 // (cv::setNumThreads(1)): the targets are for one core. Rendering is not timed.
 
 #include <nlohmann/json.hpp>
@@ -17,6 +18,7 @@
 
 #include "apps/bench_stats.h"
 #include "apps/benches.h"
+#include "apps/daemon/config.h"
 #include "apps/given_candidates.h"
 #include "core/clock.h"
 #include "drivers/sim/camera_renderer.h"
@@ -96,19 +98,26 @@ int runPerceptionBench(const BenchOptions& options) {
   std::mt19937_64 rng(kSeed);
   auto classical = perception::makeClassicalDetector();
   auto baseline = perception::makeHsvBaselineDetector();
+  const std::string default_name = daemon::DaemonConfig{}.detector;
+  auto by_default = perception::makeSpotDetector(default_name);
   // The daemon's spot path after detection (steady lights, gate, point with the surface hint,
-  // smoothing), on the classical candidates of each frame.
+  // smoothing), on the classical candidates of each frame, and on the default detector's.
   auto given = std::make_unique<GivenCandidates>();
   GivenCandidates* given_candidates = given.get();
   perception::SpotPipeline pipeline(std::move(given), renderer.params().X_BaseCamera);
-  int placed = 0;
+  auto given_default = std::make_unique<GivenCandidates>();
+  GivenCandidates* given_default_candidates = given_default.get();
+  perception::SpotPipeline default_pipeline(std::move(given_default),
+                                            renderer.params().X_BaseCamera);
+  int placed = 0, default_placed = 0;
   perception::CloudFilter filter;
   perception::OccupancyMap map;
   const std::vector<perception::LinkShape> arm = armShapes();
-  std::vector<perception::SpotCandidate> candidates, baseline_candidates;
+  std::vector<perception::SpotCandidate> candidates, baseline_candidates, default_candidates;
   perception::Points filtered;
   Stage detect, point, spot_path, cloud, occupancy, total, baseline_detect;
-  Accuracy classical_acc, baseline_acc;
+  Stage default_detect, default_point, default_spot_path, default_total;
+  Accuracy classical_acc, baseline_acc, default_acc;
   RenderedFrame f;
   for (int i = 0; i < kFrames + 1; ++i) {
     const SceneConditions conditions = sampleConditions(DatasetKind::kHard, 0.2, rng);
@@ -135,6 +144,17 @@ int runPerceptionBench(const BenchOptions& options) {
     const Timestamp t4 = clock.now(), c4 = threadCpuNow();
     baseline->detect(f.frame.color, baseline_candidates);
     const Timestamp t5 = clock.now(), c5 = threadCpuNow();
+    by_default->detect(f.frame.color, default_candidates);
+    const Timestamp t6 = clock.now(), c6 = threadCpuNow();
+    given_default_candidates->given = &default_candidates;
+    f.frame.stamp = std::chrono::milliseconds(66 * i);
+    f.frame.sequence = 2 * i + 1;
+    default_pipeline.process(f.frame);
+    f.frame.stamp += std::chrono::milliseconds(33);
+    f.frame.sequence += 1;
+    const Timestamp t6b = clock.now(), c6b = threadCpuNow();
+    const bool default_present = default_pipeline.process(f.frame).present;
+    const Timestamp t7 = clock.now(), c7 = threadCpuNow();
     if (i == 0) continue;  // warm-up frame: buffers are allocated here
     placed += present ? 1 : 0;
     detect.add(t1 - t0, c1 - c0);
@@ -146,6 +166,12 @@ int runPerceptionBench(const BenchOptions& options) {
     baseline_detect.add(t5 - t4, c5 - c4);
     classical_acc.add(candidates, f.spot);
     baseline_acc.add(baseline_candidates, f.spot);
+    default_placed += default_present ? 1 : 0;
+    default_detect.add(t6 - t5, c6 - c5);
+    default_point.add(t7 - t6b, c7 - c6b);
+    default_spot_path.add((t6 - t5) + (t7 - t6b), (c6 - c5) + (c7 - c6b));
+    default_total.add((t6 - t5) + (t7 - t6b) + (t4 - t2), (c6 - c5) + (c7 - c6b) + (c4 - c2));
+    default_acc.add(default_candidates, f.spot);
   }
   auto line = [](const Stage& s) {
     std::ostringstream o;
@@ -164,7 +190,16 @@ int runPerceptionBench(const BenchOptions& options) {
             << "  classical: recall " << classical_acc.recall() << ", false positive rate "
             << classical_acc.fpr() << "\n"
             << "  HSV baseline: " << line(baseline_detect) << ", recall " << baseline_acc.recall()
-            << ", false positive rate " << baseline_acc.fpr() << "\n";
+            << ", false positive rate " << baseline_acc.fpr() << "\n"
+            << "  with the daemon's default detector (" << default_name << "):\n"
+            << "  detection                  " << line(default_detect) << "\n"
+            << "  gate + point + smoothing   " << line(default_point) << "   (a spot placed in "
+            << default_placed << " frames)\n"
+            << "  spot path (both above)     " << line(default_spot_path) << "\n"
+            << "  whole per-frame path       " << line(default_total)
+            << "   (with the cloud filters and occupancy update above)\n"
+            << "  " << default_name << ": recall " << default_acc.recall()
+            << ", false positive rate " << default_acc.fpr() << "\n";
   if (options.json) {
     nlohmann::json j;
     j["frames"] = kFrames;
@@ -192,6 +227,14 @@ int runPerceptionBench(const BenchOptions& options) {
                          {"cpu_ms_per_frame", baseline_detect.cpuMean()},
                          {"recall", baseline_acc.recall()},
                          {"false_positive_rate", baseline_acc.fpr()}};
+    j["default_detector"] = {{"name", default_name},
+                             {"detection", stage(default_detect)},
+                             {"point_and_smoothing", stage(default_point)},
+                             {"frames_placed", default_placed},
+                             {"spot_path", stage(default_spot_path)},
+                             {"total", stage(default_total)},
+                             {"recall", default_acc.recall()},
+                             {"false_positive_rate", default_acc.fpr()}};
     std::cout << j.dump() << "\n";
   }
   return 0;

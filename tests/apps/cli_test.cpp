@@ -229,6 +229,31 @@ TEST(CliBench, LatencyJogsAndStopsEveryCycle) {
   EXPECT_EQ(j["missed"], 0) << r.out;
 }
 
+// Every stage, for the classical and the daemon's default detector, on the same frames.
+// Structure and accuracy counts only (the timings are the benchmark's figures, not a test).
+TEST(CliBench, PerceptionTimesTheClassicalAndTheDefaultDetector) {
+  const RunResult r = laserbt("bench perception --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["frames"], 120);
+  for (const char* stage : {"detection", "point_and_smoothing", "spot_path", "cloud_filters",
+                            "occupancy_update", "total"}) {
+    EXPECT_GT(j[stage]["cpu_mean_ms"].get<double>(), 0.0) << stage;
+  }
+  const auto& d = j["default_detector"];
+  EXPECT_EQ(d["name"], "combined");
+  for (const char* stage : {"detection", "point_and_smoothing", "spot_path", "total"}) {
+    EXPECT_GT(d[stage]["cpu_mean_ms"].get<double>(), 0.0) << stage;
+  }
+  // The whole path holds the detection and the cloud stages.
+  EXPECT_GT(d["total"]["cpu_mean_ms"].get<double>(), d["detection"]["cpu_mean_ms"].get<double>());
+  EXPECT_GT(d["frames_placed"].get<int>(), 60);
+  // Held-out figures rank the detectors so (perception/DETECTOR.md); 120 frames keep the order.
+  EXPECT_GT(d["recall"].get<double>(), j["classical"]["recall"].get<double>());
+  EXPECT_GT(j["classical"]["recall"].get<double>(), j["hsv_baseline"]["recall"].get<double>());
+  EXPECT_LT(d["false_positive_rate"].get<double>(), j["hsv_baseline"]["false_positive_rate"]);
+}
+
 // eval-detector on a small rendered folder: several detectors side by side on the same frames,
 // and a per-frame file whose outcomes add up to the summary.
 TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
