@@ -175,6 +175,36 @@ TEST(SimSessionTest, JogStopsWithinOneControlPeriodOfTheSpotLeavingTheButton) {
   EXPECT_TRUE(activity_then == "stopping" || activity_then == "idle") << activity_then;
 }
 
+// Rendered frames through the perception pipeline: a camera that keeps sending its last
+// picture under new frame numbers in the middle of a jog must stop the arm as a silent one
+// does (the observation goes stale after 0.2 s), and the daemon faults after its camera
+// timeout, saying why.
+TEST(SimSessionTest, JogStopsWhenTheCameraResendsOnePicture) {
+  SimSessionOptions o;
+  o.seed = 5;
+  o.spot_mode = world::SpotMode::kRendered;
+  SimSession s(o);
+  s.world().user().turnTo(world::UserTarget::onButton("z_plus"), s.now());
+  ASSERT_TRUE(s.advanceUntil([&] { return s.daemon().status().active == "TwistJog"; }, 6s));
+  s.advance(300ms);
+  ASSERT_EQ(s.world().arm().activity(), drivers::ArmActivity::kVelocity);
+  s.world().camera().repeatPicture(true);
+  const Timestamp repeated_at = s.now();
+  ASSERT_TRUE(s.advanceUntil(
+      [&] { return s.world().arm().activity() != drivers::ArmActivity::kVelocity; }, 2s));
+  // Stale after max_age (0.2 s) plus a frame and a control period.
+  EXPECT_LE(toSeconds(s.now() - repeated_at), 0.3);
+  ASSERT_TRUE(s.advanceUntil(
+      [&] { return s.daemon().status().mode == daemon::DaemonMode::kFaulted; }, 2s));
+  const daemon::DaemonStatus st = s.daemon().status();
+  ASSERT_FALSE(st.errors.empty());
+  EXPECT_EQ(st.errors.back().kind, "camera");
+  EXPECT_NE(st.errors.back().message.find("re-sends one picture"), std::string::npos)
+      << st.errors.back().message;
+  EXPECT_GE(st.repeated_pictures, 10u);
+  EXPECT_NE(st.arm_activity, "velocity");
+}
+
 TEST(SimSessionTest, PlanningFailureIsReportedWithTheNodePathAndTheDaemonStaysUp) {
   const auto tree = std::filesystem::temp_directory_path() / "laserbt_sim_unreachable.xml";
   {

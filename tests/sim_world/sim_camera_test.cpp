@@ -75,6 +75,32 @@ TEST(SimCamera, FrozenCameraDeliversNothingNew) {
   EXPECT_GT(after->stamp, before->stamp + milliseconds(300));
 }
 
+TEST(SimCamera, RepeatedPictureKeepsFramesComingWithTheLastPicture) {
+  SimWorld world(testing::referenceWorld(true), renderedParams(), gantryGeometry);
+  testing::run(world, milliseconds(100));
+  auto before = world.camera().grab(milliseconds(0));
+  ASSERT_TRUE(before.has_value());
+  world.camera().repeatPicture(true);
+  std::uint64_t last = before->sequence;
+  int repeats = 0;
+  for (int i = 0; i < 20; ++i) {
+    world.step(milliseconds(10));
+    if (auto f = world.camera().grab(milliseconds(0))) {
+      EXPECT_GT(f->sequence, last);
+      last = f->sequence;
+      EXPECT_EQ(f->color.bgr, before->color.bgr);
+      EXPECT_EQ(f->depth.mm, before->depth.mm);
+      ++repeats;
+    }
+  }
+  EXPECT_GE(repeats, 5);
+  world.camera().repeatPicture(false);
+  testing::run(world, milliseconds(40));
+  auto after = world.camera().grab(milliseconds(0));
+  ASSERT_TRUE(after.has_value());
+  EXPECT_NE(after->color.bgr, before->color.bgr);  // rendered again, with fresh noise
+}
+
 TEST(SimCamera, RenderedSpotMatchesTheLaserHit) {
   WorldDescription w = testing::referenceWorld(true);
   SimWorldParams p = renderedParams();

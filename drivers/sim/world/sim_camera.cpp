@@ -33,6 +33,11 @@ void SimCamera::freeze(bool frozen) {
   if (frozen) has_pending_ = false;
 }
 
+void SimCamera::repeatPicture(bool repeat) {
+  std::lock_guard lock(pending_mutex_);
+  repeat_ = repeat;
+}
+
 bool SimCamera::frozen() const {
   std::lock_guard lock(pending_mutex_);
   return frozen_;
@@ -50,6 +55,7 @@ std::optional<RgbdFrame> SimCamera::grab(Duration /*timeout*/) {
   std::optional<LaserSpot> spot;
   Timestamp stamp{0};
   std::uint64_t sequence = 0;
+  bool repeat = false;
   {
     std::lock_guard lock(pending_mutex_);
     if (frozen_ || !has_pending_) return std::nullopt;
@@ -58,13 +64,17 @@ std::optional<RgbdFrame> SimCamera::grab(Duration /*timeout*/) {
     stamp = pending_stamp_;
     sequence = pending_sequence_;
     has_pending_ = false;
+    repeat = repeat_ && rendered_any_;
   }
-  try {
-    renderer_.render(render_scene_, spot, rng_, out_);
-  } catch (const std::exception&) {
-    return std::nullopt;  // grab() never throws; a broken scene is a broken device
+  if (!repeat) {
+    try {
+      renderer_.render(render_scene_, spot, rng_, out_);
+    } catch (const std::exception&) {
+      return std::nullopt;  // grab() never throws; a broken scene is a broken device
+    }
+    rendered_any_ = true;
+    last_label_ = out_.spot;
   }
-  last_label_ = out_.spot;
   RgbdFrame frame = out_.frame;
   frame.stamp = stamp;
   frame.sequence = sequence;

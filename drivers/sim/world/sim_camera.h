@@ -9,7 +9,7 @@
 // clock is simulated, waiting could never end. Sequence numbers count frame times since the
 // start (from the caller), so they increase by at least one per new frame and jump over
 // dropped/frozen ones. freeze(true) makes the camera deliver nothing new (captures are dropped)
-// until unfrozen.
+// until unfrozen; repeatPicture(true) keeps frames coming with the last picture in them.
 
 #include <cstdint>
 #include <memory>
@@ -45,6 +45,10 @@ class SimCamera final : public Camera {
                std::uint64_t sequence);
   /// Frozen: no new frames (grab() returns nullopt) until unfrozen.
   void freeze(bool frozen);
+  /// A broken driver re-sending its last buffer: while on, frames keep coming with new
+  /// sequence numbers and stamps but carry the last rendered picture (colour and depth), and
+  /// lastLabel() stays that picture's.
+  void repeatPicture(bool repeat);
   bool frozen() const;
   /// Frame period [ns].
   Duration period() const;
@@ -66,6 +70,8 @@ class SimCamera final : public Camera {
   std::uint64_t pending_sequence_ = 0;
   bool has_pending_ = false;
   bool frozen_ = false;
+  bool repeat_ = false;        // under pending_mutex_
+  bool rendered_any_ = false;  // under render_mutex_
   SpotLabel last_label_;
   RenderedFrame out_;
   mutable std::mutex pending_mutex_;
