@@ -18,6 +18,12 @@ enum class SpotStatus {
   kStale,    ///< the last frame is older than the allowed age (frozen or dead camera)
 };
 
+/// How far a frame's stamp may lie ahead of the clock reading that judges it and still be
+/// believed. Stamps are acquisition times on the clock the camera was given, so they are never
+/// later than "now"; one that is comes from a driver stamping with another clock, and taking it
+/// as age 0 would keep a frozen camera's last spot fresh for as long as the lead.
+inline constexpr Duration kMaxStampLead = std::chrono::milliseconds(10);
+
 /// One observation of the spot, tied to the camera frame it came from.
 struct SpotObservation {
   bool present = false;  ///< true only when status == kPresent

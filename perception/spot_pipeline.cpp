@@ -7,7 +7,8 @@
 namespace laserbt::perception {
 
 SpotObservation freshObservation(const SpotObservation& obs, Timestamp now, Duration max_age) {
-  if (now - obs.stamp <= max_age) return obs;
+  const Duration age = now - obs.stamp;
+  if (age <= max_age && age >= -kMaxStampLead) return obs;
   SpotObservation stale = obs;
   stale.present = false;
   stale.status = SpotStatus::kStale;

@@ -44,6 +44,7 @@ struct SpotPipelineParams {
 
 /// Returns `obs` unchanged when its frame is at most max_age old at `now`, otherwise a
 /// "no spot" observation with status kStale (pixel, stamp and sequence kept for diagnostics).
+/// A frame stamped more than kMaxStampLead after `now` is not believed either: kStale.
 SpotObservation freshObservation(const SpotObservation& obs, Timestamp now, Duration max_age);
 
 class SpotPipeline {

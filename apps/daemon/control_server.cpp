@@ -38,7 +38,7 @@ json observationJson(const DaemonStatus& s) {
       break;
   }
   return {{"frames", s.frames},
-          {"repeated_pictures", s.repeated_pictures},
+          {"rejected_frames", s.rejected_frames},
           {"sequence", o.sequence},
           {"stamp_ns", o.stamp.count()},
           {"age_s", s.frame_age ? json(toSeconds(*s.frame_age)) : json(nullptr)},

@@ -263,43 +263,53 @@ struct Daemon::Impl final : RobotContext {
     while (errors.size() > kMaxErrors) errors.pop_front();
   }
 
-  /// Camera thread. True when `frame` carries, under a new sequence number, the very picture
-  /// of the last new frame: a driver re-queuing its last buffer with fresh stamps. No sensor
-  /// gives two byte-identical colour pictures in a row (its noise differs in nearly every
-  /// pixel), and a covered lens that gives flat black is as blind, so such a frame is not new:
-  /// the observation goes stale and the camera watchdog faults as for a frozen camera. The
-  /// comparison stops at the first differing byte, so a live camera costs one copy per frame.
-  /// Frames without a picture (fast simulation) are not compared.
-  bool repeatedPicture(const drivers::RgbdFrame& frame) {
+  /// Camera thread. Why `frame`, under a new sequence number, is still not a new frame, or
+  /// empty when it is one:
+  ///  - its stamp lies more than perception::kMaxStampLead ahead of the daemon's clock: the
+  ///    driver stamps with another clock, and such a stamp would keep the last spot "fresh"
+  ///    after the camera froze, for as long as the lead;
+  ///  - it carries the very colour picture of the last new frame: a driver re-queuing its last
+  ///    buffer with fresh numbers. No sensor gives two byte-identical pictures in a row (its
+  ///    noise differs in nearly every pixel), and a covered lens that gives flat black is as
+  ///    blind. The comparison stops at the first differing byte, so a live camera costs one
+  ///    copy per frame (0.02 ms at 640x480). Frames without a picture (fast simulation) are
+  ///    not compared.
+  /// Either way the observation goes stale and the camera watchdog faults as for a frozen
+  /// camera, its message saying why (`rejecting`); the first frame of each episode is logged.
+  std::string rejectedFrame(const drivers::RgbdFrame& frame, Timestamp now) {
+    std::string reason, detail;
     const std::vector<std::uint8_t>& picture = frame.color.bgr;
-    if (picture.empty()) return false;
-    if (picture == last_picture) {
-      bool first = false;
-      {
-        std::lock_guard lock(obs_mutex);
-        ++repeated_pictures;
-        first = !std::exchange(repeating, true);
-      }
-      if (first) {
-        log.warn("camera '" + devices.camera->info().name + "' sent the picture of frame " +
-                 std::to_string(last_picture_sequence) + " again as frame " +
-                 std::to_string(frame.sequence) +
-                 "; frames are not new until the picture changes (frozen driver or covered "
-                 "lens)");
-      }
-      return true;
+    if (frame.stamp - now > perception::kMaxStampLead) {
+      reason = "the camera stamps its frames ahead of the daemon's clock";
+      detail = "stamped frame " + std::to_string(frame.sequence) + " " +
+               seconds(frame.stamp - now) +
+               " ahead of the daemon's clock; frames are not new until their stamps are on it "
+               "(a driver stamping with its own clock?)";
+    } else if (!picture.empty() && picture == last_picture) {
+      reason = "the camera re-sends one picture under new frame numbers";
+      detail = "sent the picture of frame " + std::to_string(last_picture_sequence) +
+               " again as frame " + std::to_string(frame.sequence) +
+               "; frames are not new until the picture changes (frozen driver or covered lens)";
+    } else {
+      last_picture.assign(picture.begin(), picture.end());
+      last_picture_sequence = frame.sequence;
     }
-    last_picture.assign(picture.begin(), picture.end());
-    last_picture_sequence = frame.sequence;
-    bool was_repeating = false;
+    std::string before;
     {
       std::lock_guard lock(obs_mutex);
-      was_repeating = std::exchange(repeating, false);
+      if (reason.empty()) {
+        before = std::exchange(rejecting, std::string());
+      } else {
+        ++rejected_frames;
+        before = std::exchange(rejecting, reason);
+      }
     }
-    if (was_repeating) {
-      log.info("camera pictures change again from frame " + std::to_string(frame.sequence));
+    if (!reason.empty() && reason != before) {
+      log.warn("camera '" + devices.camera->info().name + "' " + detail);
+    } else if (reason.empty() && !before.empty()) {
+      log.info("camera frames are new again from frame " + std::to_string(frame.sequence));
     }
-    return false;
+    return reason;
   }
 
   /// Caller holds tree_mutex.
@@ -603,8 +613,8 @@ struct Daemon::Impl final : RobotContext {
   std::optional<Timestamp> last_frame_arrival;
   bool have_sequence = false;
   std::uint64_t last_sequence = 0;
-  std::uint64_t repeated_pictures = 0;  // frames that re-sent the last new frame's picture
-  bool repeating = false;               // the newest frame did (under obs_mutex)
+  std::uint64_t rejected_frames = 0;  // new numbers, but not new frames (rejectedFrame)
+  std::string rejecting;              // why the newest such frame was not (under obs_mutex)
   // The colour picture of the last new frame and its sequence number (camera thread only; the
   // storage is reused).
   std::vector<std::uint8_t> last_picture;
@@ -675,7 +685,7 @@ bool Daemon::stepCamera(Duration wait) {
   if (!is_new) return false;  // a frozen camera repeating its last frame is not a new frame
   d.have_sequence = true;
   d.last_sequence = frame->sequence;
-  if (d.repeatedPicture(*frame)) return false;
+  if (!d.rejectedFrame(*frame, d.clock_.now()).empty()) return false;
   const perception::SpotObservation obs = d.options.processor->process(*frame);
   const Timestamp arrival = d.clock_.now();
   {
@@ -740,11 +750,11 @@ void Daemon::stepControl() {
   d.devices.arm->readState(d.joint_scratch);  // the twist controller needs the measured joints
   const drivers::Fault arm_fault = d.devices.arm->fault();
   std::optional<Timestamp> last_frame;
-  bool repeating = false;
+  std::string rejecting;
   {
     std::lock_guard lock(d.obs_mutex);
     last_frame = d.last_frame_arrival;
-    repeating = d.repeating;
+    rejecting = d.rejecting;
   }
   bool halt_tree = false;
   {
@@ -760,9 +770,7 @@ void Daemon::stepControl() {
         d.enterFaultLocked("camera", "",
                            "no camera frame for " + seconds(now - since) + " (camera_timeout_s " +
                                seconds(d.config.rates.camera_timeout) + ")" +
-                               (repeating ? "; the camera re-sends one picture under new "
-                                            "frame numbers"
-                                          : ""));
+                               (rejecting.empty() ? "" : "; " + rejecting));
       }
     }
     const bool fresh = d.have_command && now - d.command_stamp <= d.config.rates.command_timeout;
@@ -993,7 +1001,7 @@ DaemonStatus Daemon::status() const {
     std::lock_guard lock(d.obs_mutex);
     s.observation = d.observation;
     s.frames = d.frames;
-    s.repeated_pictures = d.repeated_pictures;
+    s.rejected_frames = d.rejected_frames;
     if (d.last_frame_arrival) s.frame_age = now - *d.last_frame_arrival;
   }
   {

@@ -86,8 +86,9 @@ struct DaemonStatus {
   std::vector<NodeStatusInfo> nodes;          ///< parents before children
   perception::SpotObservation observation;    ///< newest observation
   std::uint64_t frames = 0;                   ///< new frames received
-  /// Frames that re-sent the last new frame's picture under a new sequence number (not new).
-  std::uint64_t repeated_pictures = 0;
+  /// Frames with a new sequence number that were still not new: the last new frame's picture
+  /// again, or a stamp ahead of the daemon's clock (apps/daemon/README.md).
+  std::uint64_t rejected_frames = 0;
   std::optional<Duration> frame_age;  ///< now - arrival of the newest frame (none yet: empty)
   drivers::JointState joints;         ///< newest arm state (control loop)
   std::string arm_activity;           ///< drivers::toString(ArmActivity)

@@ -71,7 +71,8 @@ void writeOutput(bt::TreeNode& node, std::string_view port, T value) {
 
 /// True when `obs` is a present spot acquired at most `max_age_s` [s] before `now` (stamps on
 /// the context clock). A frozen camera keeps an old stamp, so its last spot is not fresh. A
-/// stamp later than `now` counts as age 0.
+/// stamp later than `now` counts as age 0 up to perception::kMaxStampLead, and beyond it as not
+/// fresh (a driver stamping with another clock).
 bool isFresh(const perception::SpotObservation& obs, Timestamp now, double max_age_s);
 
 /// The newest observation when it is a fresh present spot, else nullopt.

@@ -189,7 +189,7 @@ TEST_F(DaemonTest, CameraResendingOnePictureUnderNewNumbersStopsArmAndFaults) {
   run(150ms);
   EXPECT_EQ(daemon_->status().mode, DaemonMode::kRunning);
   EXPECT_GT(jointVelocity(), 0.0);
-  EXPECT_GE(daemon_->status().repeated_pictures, 1u);
+  EXPECT_GE(daemon_->status().rejected_frames, 1u);
   run(250ms);
   const DaemonStatus s = daemon_->status();
   EXPECT_EQ(s.mode, DaemonMode::kFaulted);
@@ -201,11 +201,33 @@ TEST_F(DaemonTest, CameraResendingOnePictureUnderNewNumbersStopsArmAndFaults) {
       << s.errors.back().message;
   EXPECT_EQ(s.frames, 3u);
   EXPECT_EQ(s.observation.sequence, 2u);  // the last new frame's observation, going stale
-  EXPECT_GE(s.repeated_pictures, 9u);     // frames 3..11 by 400 ms at 30 Hz
+  EXPECT_GE(s.rejected_frames, 9u);     // frames 3..11 by 400 ms at 30 Hz
   EXPECT_NE(allLog().find("sent the picture of frame 2 again as frame 3"), std::string::npos)
       << allLog();
   EXPECT_EQ(node(s, "Jog/JogJoint")->status, bt::NodeStatus::Idle);
   expectArmStopsWithin(200ms);
+}
+
+TEST_F(DaemonTest, FramesStampedAheadOfTheDaemonClockAreNotNewAndTheWatchdogSaysWhy) {
+  // A driver stamping with its own clock, 5 s ahead: believed, such a stamp would keep the
+  // last spot fresh for 5 s after the camera froze.
+  make(kJogTree, "", "<param key=\"stamp_lead_ms\" value=\"5000\"/>",
+       "  <rates camera_timeout_s=\"0.2\"/>\n");
+  ASSERT_TRUE(daemon_->start().ok);
+  run(400ms);
+  const DaemonStatus s = daemon_->status();
+  EXPECT_EQ(s.frames, 0u);
+  EXPECT_GE(s.rejected_frames, 10u);
+  EXPECT_EQ(s.mode, DaemonMode::kFaulted);
+  ASSERT_FALSE(s.errors.empty());
+  EXPECT_EQ(s.errors.back().kind, "camera");
+  EXPECT_NE(s.errors.back().message.find("the camera stamps its frames ahead of the daemon's clock"),
+            std::string::npos)
+      << s.errors.back().message;
+  EXPECT_NE(allLog().find("stamped frame 0 4.996 s ahead of the daemon's clock"),
+            std::string::npos)
+      << allLog();
+  expectArmStopsWithin(100ms);
 }
 
 TEST_F(DaemonTest, EStopRefusesStartUntilReset) {

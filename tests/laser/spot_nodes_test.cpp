@@ -85,6 +85,29 @@ TEST_F(SpotNodesTest, FrozenCameraSpotIsNotSeenOnceOlderThanMaxAge) {
   EXPECT_EQ(relaxed.tickOnce(), NodeStatus::Success);
 }
 
+// A stamp later than the clock's reading comes from a driver on another clock: up to
+// kMaxStampLead it counts as age 0, beyond it as not fresh (it would keep a frozen camera's
+// spot fresh for the whole lead).
+TEST_F(SpotNodesTest, SpotStampedAheadOfTheClockIsNotSeenBeyondTheAllowedLead) {
+  auto tree = build(R"(<SpotSeen max_age="1.0"/>)");
+  perception::SpotObservation obs;
+  obs.present = true;
+  obs.status = perception::SpotStatus::kPresent;
+  obs.point = kTarget;
+  obs.sequence = 3;
+  obs.stamp = ctx_.clock().now() + perception::kMaxStampLead;
+  ctx_.setObservation(obs);
+  EXPECT_EQ(tree.tickOnce(), NodeStatus::Success);
+  obs.stamp = ctx_.clock().now() + perception::kMaxStampLead + std::chrono::milliseconds(1);
+  obs.sequence = 4;
+  ctx_.setObservation(obs);
+  EXPECT_EQ(tree.tickOnce(), NodeStatus::Failure);
+  obs.stamp = ctx_.clock().now() + std::chrono::seconds(5);
+  obs.sequence = 5;
+  ctx_.setObservation(obs);
+  EXPECT_EQ(tree.tickOnce(), NodeStatus::Failure);
+}
+
 TEST_F(SpotNodesTest, SpotSeenIgnoresObservationsWithoutASpot) {
   auto tree = build(R"(<SpotSeen/>)");
   perception::SpotObservation no_depth;

@@ -127,6 +127,22 @@ TEST(SpotPipeline, ResentFrameWithNewSequenceButOldStampStillAges) {
   EXPECT_EQ(pipeline.latest(milliseconds(300)).status, SpotStatus::kStale);
 }
 
+TEST(SpotPipeline, FreshObservationDoesNotBelieveAStampAheadOfTheClock) {
+  SpotObservation obs;
+  obs.present = true;
+  obs.status = SpotStatus::kPresent;
+  obs.stamp = milliseconds(1000);
+  const Duration max_age = milliseconds(200);
+  EXPECT_EQ(freshObservation(obs, milliseconds(1000) - kMaxStampLead, max_age).status,
+            SpotStatus::kPresent);
+  const SpotObservation ahead =
+      freshObservation(obs, milliseconds(1000) - kMaxStampLead - milliseconds(1), max_age);
+  EXPECT_EQ(ahead.status, SpotStatus::kStale);
+  EXPECT_FALSE(ahead.present);
+  EXPECT_EQ(freshObservation(obs, milliseconds(1200), max_age).status, SpotStatus::kPresent);
+  EXPECT_EQ(freshObservation(obs, milliseconds(1201), max_age).status, SpotStatus::kStale);
+}
+
 TEST(SpotPipeline, NoDepthUnderTheSpotIsReportedNotInvented) {
   SpotPipeline pipeline(fake(), Eigen::Isometry3d::Identity());
   auto f1 = syntheticFrame(300, 200, true, milliseconds(0), 1);

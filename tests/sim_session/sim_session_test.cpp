@@ -201,7 +201,7 @@ TEST(SimSessionTest, JogStopsWhenTheCameraResendsOnePicture) {
   EXPECT_EQ(st.errors.back().kind, "camera");
   EXPECT_NE(st.errors.back().message.find("re-sends one picture"), std::string::npos)
       << st.errors.back().message;
-  EXPECT_GE(st.repeated_pictures, 10u);
+  EXPECT_GE(st.rejected_frames, 10u);
   EXPECT_NE(st.arm_activity, "velocity");
 }
 

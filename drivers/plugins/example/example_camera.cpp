@@ -1,6 +1,7 @@
 #include "drivers/plugins/example/example_camera.h"
 
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
@@ -14,6 +15,7 @@ ExampleCameraParams ExampleCameraParams::fromParameters(plugin::Parameters& p) {
   out.depth_mm = static_cast<int>(p.getInt("depth_mm", out.depth_mm));
   out.freeze_after = p.getInt("freeze_after", out.freeze_after);
   out.repeat_after = p.getInt("repeat_after", out.repeat_after);
+  out.stamp_lead_ms = p.getInt("stamp_lead_ms", out.stamp_lead_ms);
   return out;
 }
 
@@ -60,6 +62,10 @@ ExampleCamera::ExampleCamera(const ExampleCameraParams& params, const Clock& clo
     throw std::invalid_argument("depth_mm must be 1..65000, got " +
                                 std::to_string(params.depth_mm));
   }
+  if (params.stamp_lead_ms < 0) {
+    throw std::invalid_argument("stamp_lead_ms must be >= 0, got " +
+                                std::to_string(params.stamp_lead_ms));
+  }
   if (params.repeat_after < 0) {
     throw std::invalid_argument("repeat_after must be >= 0, got " +
                                 std::to_string(params.repeat_after));
@@ -98,7 +104,8 @@ std::optional<RgbdFrame> ExampleCamera::grab(Duration /*timeout*/) {
                   frame);
   frame.intrinsics = info_.intrinsics;
   frame.sequence = newest;
-  frame.stamp = start_ + period_ * static_cast<Duration::rep>(newest);
+  frame.stamp = start_ + period_ * static_cast<Duration::rep>(newest) +
+                std::chrono::milliseconds(params_.stamp_lead_ms);
   any_sent_ = true;
   last_sent_ = newest;
   return frame;
