@@ -32,9 +32,9 @@ struct SpotProposer::Impl {
   // (all features are integers: uint8 maps and counts up to 9 * 9 * 4).
   static constexpr int kMaxValue = 9 * 9 * 4;
   std::vector<float> table;  // kProposalFeatures x (kMaxValue + 1)
-  cv::Mat v, c, tmp, tc, tv, ta, dc, dv, da, bg_v, bg_c, clip2, sat2, chroma2, clip_sums,
-      sat_sums, peaks, dilated, is_max, tall, pair_clip, pair_sat, pair_chroma, ftmp, fchroma,
-      fmask, fclip, fsat;
+  cv::Mat v, c, tmp, tc, tv, ta, dc, dv, da, bg_v, bg_c, clip2, sat2, chroma2, clip_sums, sat_sums,
+      peaks, dilated, is_max, tall, pair_clip, pair_sat, pair_chroma, ftmp, fchroma, fmask, fclip,
+      fsat;
   std::vector<cv::Mat> channels, full, pair_columns;
   struct Candidate {
     int x = 0, y = 0;

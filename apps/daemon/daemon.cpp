@@ -268,6 +268,9 @@ struct Daemon::Impl final : RobotContext {
   ///  - its stamp lies more than perception::kMaxStampLead ahead of the daemon's clock: the
   ///    driver stamps with another clock, and such a stamp would keep the last spot "fresh"
   ///    after the camera froze, for as long as the lead;
+  ///  - it arrives more than camera_timeout after its stamp: a driver on a clock that lags, or
+  ///    a stalled queue. Its spot would be stale on arrival, so the arm would never move and
+  ///    nobody would know why; as "no frame", the watchdog says so;
   ///  - it carries the very colour picture of the last new frame: a driver re-queuing its last
   ///    buffer with fresh numbers. No sensor gives two byte-identical pictures in a row (its
   ///    noise differs in nearly every pixel), and a covered lens that gives flat black is as
@@ -285,6 +288,13 @@ struct Daemon::Impl final : RobotContext {
                seconds(frame.stamp - now) +
                " ahead of the daemon's clock; frames are not new until their stamps are on it "
                "(a driver stamping with its own clock?)";
+    } else if (now - frame.stamp > config.rates.camera_timeout) {
+      reason = "the camera's frames arrive later than camera_timeout_s after their stamps";
+      detail = "delivered frame " + std::to_string(frame.sequence) + " " +
+               seconds(now - frame.stamp) + " after its stamp (camera_timeout_s " +
+               seconds(config.rates.camera_timeout) +
+               "); frames are not new until they arrive in time (a driver stamping with a "
+               "lagging clock, or a stalled queue?)";
     } else if (!picture.empty() && picture == last_picture) {
       reason = "the camera re-sends one picture under new frame numbers";
       detail = "sent the picture of frame " + std::to_string(last_picture_sequence) +

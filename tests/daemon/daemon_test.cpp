@@ -201,7 +201,7 @@ TEST_F(DaemonTest, CameraResendingOnePictureUnderNewNumbersStopsArmAndFaults) {
       << s.errors.back().message;
   EXPECT_EQ(s.frames, 3u);
   EXPECT_EQ(s.observation.sequence, 2u);  // the last new frame's observation, going stale
-  EXPECT_GE(s.rejected_frames, 9u);     // frames 3..11 by 400 ms at 30 Hz
+  EXPECT_GE(s.rejected_frames, 9u);       // frames 3..11 by 400 ms at 30 Hz
   EXPECT_NE(allLog().find("sent the picture of frame 2 again as frame 3"), std::string::npos)
       << allLog();
   EXPECT_EQ(node(s, "Jog/JogJoint")->status, bt::NodeStatus::Idle);
@@ -209,8 +209,9 @@ TEST_F(DaemonTest, CameraResendingOnePictureUnderNewNumbersStopsArmAndFaults) {
 }
 
 TEST_F(DaemonTest, FramesStampedAheadOfTheDaemonClockAreNotNewAndTheWatchdogSaysWhy) {
-  // A driver stamping with its own clock, 5 s ahead: believed, such a stamp would keep the
-  // last spot fresh for 5 s after the camera froze.
+  // A driver stamping with its own clock, 5 s ahead (frame 0, acquired at 1.000 s, is grabbed
+  // at 1.004 s): believed, such a stamp would keep the last spot fresh for 5 s after the camera
+  // froze.
   make(kJogTree, "", "<param key=\"stamp_lead_ms\" value=\"5000\"/>",
        "  <rates camera_timeout_s=\"0.2\"/>\n");
   ASSERT_TRUE(daemon_->start().ok);
@@ -221,10 +222,32 @@ TEST_F(DaemonTest, FramesStampedAheadOfTheDaemonClockAreNotNewAndTheWatchdogSays
   EXPECT_EQ(s.mode, DaemonMode::kFaulted);
   ASSERT_FALSE(s.errors.empty());
   EXPECT_EQ(s.errors.back().kind, "camera");
-  EXPECT_NE(s.errors.back().message.find("the camera stamps its frames ahead of the daemon's clock"),
+  EXPECT_NE(
+      s.errors.back().message.find("the camera stamps its frames ahead of the daemon's clock"),
+      std::string::npos)
+      << s.errors.back().message;
+  EXPECT_NE(allLog().find("stamped frame 0 4.996 s ahead of the daemon's clock"), std::string::npos)
+      << allLog();
+  expectArmStopsWithin(100ms);
+}
+
+TEST_F(DaemonTest, FramesArrivingLaterThanTheCameraTimeoutAfterTheirStampsAreNotNew) {
+  // A driver whose clock lags 2 s: every spot would be stale on arrival, the arm would never
+  // move, and nothing would say why. The watchdog says why.
+  make(kJogTree, "", "<param key=\"stamp_lead_ms\" value=\"-2000\"/>",
+       "  <rates camera_timeout_s=\"0.2\"/>\n");
+  ASSERT_TRUE(daemon_->start().ok);
+  run(400ms);
+  const DaemonStatus s = daemon_->status();
+  EXPECT_EQ(s.frames, 0u);
+  EXPECT_GE(s.rejected_frames, 10u);
+  EXPECT_EQ(s.mode, DaemonMode::kFaulted);
+  ASSERT_FALSE(s.errors.empty());
+  EXPECT_NE(s.errors.back().message.find("the camera's frames arrive later than "
+                                         "camera_timeout_s after their stamps"),
             std::string::npos)
       << s.errors.back().message;
-  EXPECT_NE(allLog().find("stamped frame 0 4.996 s ahead of the daemon's clock"),
+  EXPECT_NE(allLog().find("delivered frame 0 2.004 s after its stamp (camera_timeout_s 0.200 s)"),
             std::string::npos)
       << allLog();
   expectArmStopsWithin(100ms);
@@ -284,18 +307,22 @@ TEST_F(DaemonTest, HotReloadKeepsOldTreeOnInvalidFileAndSwapsValidOne) {
 
 TEST_F(DaemonTest, HotReloadFollowsIncludedFiles) {
   const auto included = dir_ / "sub.xml";
-  writeFile(included, "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Sub\">\n"
-                      "    <Sleep msec=\"100000\"/>\n  </BehaviorTree>\n</root>\n");
-  make("<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n"
-       "  <include path=\"sub.xml\"/>\n"
-       "  <BehaviorTree ID=\"Main\">\n    <SubTree ID=\"Sub\"/>\n  </BehaviorTree>\n</root>\n");
+  writeFile(included,
+            "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Sub\">\n"
+            "    <Sleep msec=\"100000\"/>\n  </BehaviorTree>\n</root>\n");
+  make(
+      "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n"
+      "  <include path=\"sub.xml\"/>\n"
+      "  <BehaviorTree ID=\"Main\">\n    <SubTree ID=\"Sub\"/>\n  </BehaviorTree>\n</root>\n");
   ASSERT_TRUE(daemon_->start().ok);
   run(100ms);
   ASSERT_NE(node(daemon_->status(), "Main/Sub/Sleep"), nullptr);
 
   // An invalid include is reported with its own file and line; the running tree is kept.
-  writeFile(included, "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Sub\">\n"
-                      "    <NoSuchNode/>\n  </BehaviorTree>\n</root>\n", 5);
+  writeFile(included,
+            "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Sub\">\n"
+            "    <NoSuchNode/>\n  </BehaviorTree>\n</root>\n",
+            5);
   run(600ms);
   DaemonStatus s = daemon_->status();
   EXPECT_FALSE(s.last_reload_ok);
@@ -306,9 +333,12 @@ TEST_F(DaemonTest, HotReloadFollowsIncludedFiles) {
   EXPECT_EQ(s.mode, DaemonMode::kRunning);
 
   // A valid change of the include alone replaces the tree.
-  writeFile(included, "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Sub\">\n"
-                      "    <KeepRunningUntilFailure>\n      <AlwaysSuccess/>\n    </KeepRunningUntilFailure>\n"
-                      "  </BehaviorTree>\n</root>\n", 10);
+  writeFile(
+      included,
+      "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Sub\">\n"
+      "    <KeepRunningUntilFailure>\n      <AlwaysSuccess/>\n    </KeepRunningUntilFailure>\n"
+      "  </BehaviorTree>\n</root>\n",
+      10);
   run(600ms);
   s = daemon_->status();
   EXPECT_TRUE(s.last_reload_ok);
@@ -361,7 +391,10 @@ TEST_F(DaemonTest, LayoutReloadReportsInvalidFile) {
   ASSERT_NE(daemon_->context().keyboardLayout(), nullptr);
   EXPECT_NE(daemon_->context().keyboardLayout()->find("a"), nullptr);
   // Well-formed XML, but a button without its centre.
-  writeFile(layout, "<keyboard name=\"k\">\n  <pose x=\"0\" y=\"0\" z=\"0\"/>\n  <button name=\"b\"/>\n</keyboard>\n", 5);
+  writeFile(layout,
+            "<keyboard name=\"k\">\n  <pose x=\"0\" y=\"0\" z=\"0\"/>\n  <button "
+            "name=\"b\"/>\n</keyboard>\n",
+            5);
   run(600ms);
   DaemonStatus s = daemon_->status();
   EXPECT_FALSE(s.last_reload_ok);

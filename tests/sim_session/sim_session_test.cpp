@@ -194,8 +194,8 @@ TEST(SimSessionTest, JogStopsWhenTheCameraResendsOnePicture) {
       [&] { return s.world().arm().activity() != drivers::ArmActivity::kVelocity; }, 2s));
   // Stale after max_age (0.2 s) plus a frame and a control period.
   EXPECT_LE(toSeconds(s.now() - repeated_at), 0.3);
-  ASSERT_TRUE(s.advanceUntil(
-      [&] { return s.daemon().status().mode == daemon::DaemonMode::kFaulted; }, 2s));
+  ASSERT_TRUE(
+      s.advanceUntil([&] { return s.daemon().status().mode == daemon::DaemonMode::kFaulted; }, 2s));
   const daemon::DaemonStatus st = s.daemon().status();
   ASSERT_FALSE(st.errors.empty());
   EXPECT_EQ(st.errors.back().kind, "camera");

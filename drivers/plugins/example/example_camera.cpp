@@ -62,10 +62,6 @@ ExampleCamera::ExampleCamera(const ExampleCameraParams& params, const Clock& clo
     throw std::invalid_argument("depth_mm must be 1..65000, got " +
                                 std::to_string(params.depth_mm));
   }
-  if (params.stamp_lead_ms < 0) {
-    throw std::invalid_argument("stamp_lead_ms must be >= 0, got " +
-                                std::to_string(params.stamp_lead_ms));
-  }
   if (params.repeat_after < 0) {
     throw std::invalid_argument("repeat_after must be >= 0, got " +
                                 std::to_string(params.repeat_after));
@@ -98,8 +94,8 @@ std::optional<RgbdFrame> ExampleCamera::grab(Duration /*timeout*/) {
   if (any_sent_ && newest <= last_sent_) return std::nullopt;  // nothing new: never re-stamp
   RgbdFrame frame;
   // A broken driver (repeat_after): new numbers and stamps, the picture of one frame.
-  const bool repeat = params_.repeat_after > 0 &&
-                      newest >= static_cast<std::uint64_t>(params_.repeat_after);
+  const bool repeat =
+      params_.repeat_after > 0 && newest >= static_cast<std::uint64_t>(params_.repeat_after);
   drawTestPattern(params_, repeat ? static_cast<std::uint64_t>(params_.repeat_after - 1) : newest,
                   frame);
   frame.intrinsics = info_.intrinsics;

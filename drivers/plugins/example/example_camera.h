@@ -23,9 +23,9 @@ struct ExampleCameraParams {
   /// numbers and stamps but carry the picture of frame repeat_after - 1 (a driver re-sending
   /// its last buffer, for tests of the daemon's repeated-picture check); 0 = never.
   long repeat_after = 0;
-  /// [stamp_lead_ms] >= 0: frames are stamped this much after their acquisition time on the
-  /// given clock (a driver stamping with a clock of its own, for tests of the daemon's stamp
-  /// check); 0 = on the given clock.
+  /// [stamp_lead_ms]: frames are stamped this much after their acquisition time on the given
+  /// clock, or before it when negative (a driver stamping with a clock of its own, for tests
+  /// of the daemon's stamp checks); 0 = on the given clock.
   long stamp_lead_ms = 0;
 
   static ExampleCameraParams fromParameters(plugin::Parameters& p);
