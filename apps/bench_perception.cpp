@@ -12,8 +12,11 @@
 #include <cmath>
 #include <ctime>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <sstream>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "apps/bench_stats.h"
@@ -75,6 +78,64 @@ struct Accuracy {
   double fpr() const { return without ? static_cast<double>(false_positives) / without : 0.0; }
 };
 
+// One detector and the daemon's spot path after it (steady lights, gate, point with the surface
+// hint, smoothing) on its candidates, timed per frame.
+struct SpotPath {
+  explicit SpotPath(std::unique_ptr<perception::SpotDetector> d)
+      : detector(std::move(d)), pipeline(givenCandidates(), Eigen::Isometry3d::Identity()) {}
+
+  // Detects on frame `i`, seen from X_BaseCamera, and runs the spot path on the candidates;
+  // returns the wall and CPU time of both.
+  std::pair<Duration, Duration> run(drivers::RgbdFrame& frame, int i,
+                                    const Eigen::Isometry3d& X_BaseCamera, const Clock& clock) {
+    pipeline.setCameraPose(X_BaseCamera);  // hard-set scenes move the camera
+    const Timestamp t0 = clock.now(), c0 = threadCpuNow();
+    detector->detect(frame.color, candidates);
+    const Timestamp t1 = clock.now(), c1 = threadCpuNow();
+    // Bench frames are independent scenes, so each is given to the pipeline twice, as two
+    // frames 33 ms apart, and the second (in which the gate has confirmed the spot) is timed.
+    given->given = &candidates;
+    frame.stamp = std::chrono::milliseconds(66 * i);
+    frame.sequence = 2 * static_cast<std::uint64_t>(i) + 1;
+    pipeline.process(frame);
+    frame.stamp += std::chrono::milliseconds(33);
+    frame.sequence += 1;
+    const Timestamp t2 = clock.now(), c2 = threadCpuNow();
+    present = pipeline.process(frame).present;
+    const Timestamp t3 = clock.now(), c3 = threadCpuNow();
+    wall_detect = t1 - t0;
+    cpu_detect = c1 - c0;
+    wall_point = t3 - t2;
+    cpu_point = c3 - c2;
+    return {wall_detect + wall_point, cpu_detect + cpu_point};
+  }
+  // Adds the last run's figures; `label` is that frame's ground truth.
+  void record(const drivers::sim::SpotLabel& label) {
+    placed += present ? 1 : 0;
+    detect.add(wall_detect, cpu_detect);
+    point.add(wall_point, cpu_point);
+    spot_path.add(wall_detect + wall_point, cpu_detect + cpu_point);
+    accuracy.add(candidates, label);
+  }
+
+  std::unique_ptr<perception::SpotDetector> detector;
+  GivenCandidates* given = nullptr;  // owned by the pipeline
+  perception::SpotPipeline pipeline;
+  std::vector<perception::SpotCandidate> candidates;
+  bool present = false;
+  Duration wall_detect{0}, cpu_detect{0}, wall_point{0}, cpu_point{0};
+  Stage detect, point, spot_path, total;
+  Accuracy accuracy;
+  int placed = 0;
+
+ private:
+  std::unique_ptr<perception::SpotDetector> givenCandidates() {
+    auto g = std::make_unique<GivenCandidates>();
+    given = g.get();
+    return g;
+  }
+};
+
 // Link shapes standing in for the arm in its home pose (the bench has no robot model).
 std::vector<perception::LinkShape> armShapes() {
   std::vector<perception::LinkShape> shapes;
@@ -96,82 +157,39 @@ int runPerceptionBench(const BenchOptions& options) {
   const SteadyClock clock;  // benchmark timing: the one allowed use of wall time
   CameraRenderer renderer{CameraParams{}};
   std::mt19937_64 rng(kSeed);
-  auto classical = perception::makeClassicalDetector();
-  auto baseline = perception::makeHsvBaselineDetector();
+  SpotPath classical(perception::makeClassicalDetector());
   const std::string default_name = daemon::DaemonConfig{}.detector;
-  auto by_default = perception::makeSpotDetector(default_name);
-  // The daemon's spot path after detection (steady lights, gate, point with the surface hint,
-  // smoothing), on the classical candidates of each frame, and on the default detector's.
-  auto given = std::make_unique<GivenCandidates>();
-  GivenCandidates* given_candidates = given.get();
-  perception::SpotPipeline pipeline(std::move(given), renderer.params().X_BaseCamera);
-  auto given_default = std::make_unique<GivenCandidates>();
-  GivenCandidates* given_default_candidates = given_default.get();
-  perception::SpotPipeline default_pipeline(std::move(given_default),
-                                            renderer.params().X_BaseCamera);
-  int placed = 0, default_placed = 0;
+  SpotPath by_default(perception::makeSpotDetector(default_name));
+  auto baseline = perception::makeHsvBaselineDetector();
   perception::CloudFilter filter;
   perception::OccupancyMap map;
   const std::vector<perception::LinkShape> arm = armShapes();
-  std::vector<perception::SpotCandidate> candidates, baseline_candidates, default_candidates;
+  std::vector<perception::SpotCandidate> baseline_candidates;
   perception::Points filtered;
-  Stage detect, point, spot_path, cloud, occupancy, total, baseline_detect;
-  Stage default_detect, default_point, default_spot_path, default_total;
-  Accuracy classical_acc, baseline_acc, default_acc;
+  Stage cloud, occupancy, baseline_detect;
+  Accuracy baseline_acc;
   RenderedFrame f;
   for (int i = 0; i < kFrames + 1; ++i) {
     const SceneConditions conditions = sampleConditions(DatasetKind::kHard, 0.2, rng);
     f = renderConditions(conditions, renderer, rng);
     const Eigen::Isometry3d X_BaseCamera = renderer.params().X_BaseCamera;
-
+    const auto [classical_wall, classical_cpu] = classical.run(f.frame, i, X_BaseCamera, clock);
     const Timestamp t0 = clock.now(), c0 = threadCpuNow();
-    classical->detect(f.frame.color, candidates);
-    const Timestamp t1 = clock.now(), c1 = threadCpuNow();
-    // Bench frames are independent scenes, so each is given to the pipeline twice, as two
-    // frames 33 ms apart, and the second (in which the gate has confirmed the spot) is timed.
-    given_candidates->given = &candidates;
-    f.frame.stamp = std::chrono::milliseconds(66 * i);
-    f.frame.sequence = 2 * i + 1;
-    pipeline.process(f.frame);
-    f.frame.stamp += std::chrono::milliseconds(33);
-    f.frame.sequence += 1;
-    const Timestamp t1b = clock.now(), c1b = threadCpuNow();
-    const bool present = pipeline.process(f.frame).present;
-    const Timestamp t2 = clock.now(), c2 = threadCpuNow();
     filter.filterDepth(f.frame.depth, f.frame.intrinsics, X_BaseCamera, arm, filtered);
-    const Timestamp t3 = clock.now(), c3 = threadCpuNow();
+    const Timestamp t1 = clock.now(), c1 = threadCpuNow();
     map.update(filtered, X_BaseCamera.translation());
-    const Timestamp t4 = clock.now(), c4 = threadCpuNow();
+    const Timestamp t2 = clock.now(), c2 = threadCpuNow();
     baseline->detect(f.frame.color, baseline_candidates);
-    const Timestamp t5 = clock.now(), c5 = threadCpuNow();
-    by_default->detect(f.frame.color, default_candidates);
-    const Timestamp t6 = clock.now(), c6 = threadCpuNow();
-    given_default_candidates->given = &default_candidates;
-    f.frame.stamp = std::chrono::milliseconds(66 * i);
-    f.frame.sequence = 2 * i + 1;
-    default_pipeline.process(f.frame);
-    f.frame.stamp += std::chrono::milliseconds(33);
-    f.frame.sequence += 1;
-    const Timestamp t6b = clock.now(), c6b = threadCpuNow();
-    const bool default_present = default_pipeline.process(f.frame).present;
-    const Timestamp t7 = clock.now(), c7 = threadCpuNow();
+    const Timestamp t3 = clock.now(), c3 = threadCpuNow();
+    const auto [default_wall, default_cpu] = by_default.run(f.frame, i, X_BaseCamera, clock);
     if (i == 0) continue;  // warm-up frame: buffers are allocated here
-    placed += present ? 1 : 0;
-    detect.add(t1 - t0, c1 - c0);
-    point.add(t2 - t1b, c2 - c1b);
-    spot_path.add((t1 - t0) + (t2 - t1b), (c1 - c0) + (c2 - c1b));
-    cloud.add(t3 - t2, c3 - c2);
-    occupancy.add(t4 - t3, c4 - c3);
-    total.add(t4 - t0, c4 - c0);
-    baseline_detect.add(t5 - t4, c5 - c4);
-    classical_acc.add(candidates, f.spot);
+    cloud.add(t1 - t0, c1 - c0);
+    occupancy.add(t2 - t1, c2 - c1);
+    baseline_detect.add(t3 - t2, c3 - c2);
     baseline_acc.add(baseline_candidates, f.spot);
-    default_placed += default_present ? 1 : 0;
-    default_detect.add(t6 - t5, c6 - c5);
-    default_point.add(t7 - t6b, c7 - c6b);
-    default_spot_path.add((t6 - t5) + (t7 - t6b), (c6 - c5) + (c7 - c6b));
-    default_total.add((t6 - t5) + (t7 - t6b) + (t4 - t2), (c6 - c5) + (c7 - c6b) + (c4 - c2));
-    default_acc.add(default_candidates, f.spot);
+    for (SpotPath* path : {&classical, &by_default}) path->record(f.spot);
+    classical.total.add(classical_wall + (t2 - t0), classical_cpu + (c2 - c0));
+    by_default.total.add(default_wall + (t2 - t0), default_cpu + (c2 - c0));
   }
   auto line = [](const Stage& s) {
     std::ostringstream o;
@@ -180,26 +198,28 @@ int runPerceptionBench(const BenchOptions& options) {
   };
   std::cout << "bench perception: " << kFrames << " rendered hard frames at 640x480 (seed " << kSeed
             << "), one thread; mean / p95 ms per frame, wall and thread CPU time\n"
-            << "  detection (classical)      " << line(detect) << "\n"
-            << "  gate + point + smoothing   " << line(point) << "   (steady lights, gate, "
-            << "point, smoothing: SpotPipeline; a spot placed in " << placed << " frames)\n"
-            << "  spot path (both above)     " << line(spot_path) << "\n"
+            << "  detection (classical)      " << line(classical.detect) << "\n"
+            << "  gate + point + smoothing   " << line(classical.point)
+            << "   (steady lights, gate, "
+            << "point, smoothing: SpotPipeline; a spot placed in " << classical.placed
+            << " frames)\n"
+            << "  spot path (both above)     " << line(classical.spot_path) << "\n"
             << "  cloud filters              " << line(cloud) << "\n"
             << "  occupancy update           " << line(occupancy) << "\n"
-            << "  whole per-frame path       " << line(total) << "\n"
-            << "  classical: recall " << classical_acc.recall() << ", false positive rate "
-            << classical_acc.fpr() << "\n"
+            << "  whole per-frame path       " << line(classical.total) << "\n"
+            << "  classical: recall " << classical.accuracy.recall() << ", false positive rate "
+            << classical.accuracy.fpr() << "\n"
             << "  HSV baseline: " << line(baseline_detect) << ", recall " << baseline_acc.recall()
             << ", false positive rate " << baseline_acc.fpr() << "\n"
             << "  with the daemon's default detector (" << default_name << "):\n"
-            << "  detection                  " << line(default_detect) << "\n"
-            << "  gate + point + smoothing   " << line(default_point) << "   (a spot placed in "
-            << default_placed << " frames)\n"
-            << "  spot path (both above)     " << line(default_spot_path) << "\n"
-            << "  whole per-frame path       " << line(default_total)
+            << "  detection                  " << line(by_default.detect) << "\n"
+            << "  gate + point + smoothing   " << line(by_default.point) << "   (a spot placed in "
+            << by_default.placed << " frames)\n"
+            << "  spot path (both above)     " << line(by_default.spot_path) << "\n"
+            << "  whole per-frame path       " << line(by_default.total)
             << "   (with the cloud filters and occupancy update above)\n"
-            << "  " << default_name << ": recall " << default_acc.recall()
-            << ", false positive rate " << default_acc.fpr() << "\n";
+            << "  " << default_name << ": recall " << by_default.accuracy.recall()
+            << ", false positive rate " << by_default.accuracy.fpr() << "\n";
   if (options.json) {
     nlohmann::json j;
     j["frames"] = kFrames;
@@ -210,31 +230,31 @@ int runPerceptionBench(const BenchOptions& options) {
                             {"cpu_mean_ms", s.cpuMean()},
                             {"cpu_p95_ms", s.cpuP95()}};
     };
-    j["detection"] = stage(detect);
-    j["point_and_smoothing"] = stage(point);
-    j["frames_placed"] = placed;
-    j["spot_path"] = stage(spot_path);
-    j["spot_path_ms"] = spot_path.mean();
-    j["spot_path_cpu_ms"] = spot_path.cpuMean();
+    j["detection"] = stage(classical.detect);
+    j["point_and_smoothing"] = stage(classical.point);
+    j["frames_placed"] = classical.placed;
+    j["spot_path"] = stage(classical.spot_path);
+    j["spot_path_ms"] = classical.spot_path.mean();
+    j["spot_path_cpu_ms"] = classical.spot_path.cpuMean();
     j["cloud_filters"] = stage(cloud);
     j["occupancy_update"] = stage(occupancy);
-    j["total"] = stage(total);
-    j["classical"] = {{"ms_per_frame", detect.mean()},
-                      {"cpu_ms_per_frame", detect.cpuMean()},
-                      {"recall", classical_acc.recall()},
-                      {"false_positive_rate", classical_acc.fpr()}};
+    j["total"] = stage(classical.total);
+    j["classical"] = {{"ms_per_frame", classical.detect.mean()},
+                      {"cpu_ms_per_frame", classical.detect.cpuMean()},
+                      {"recall", classical.accuracy.recall()},
+                      {"false_positive_rate", classical.accuracy.fpr()}};
     j["hsv_baseline"] = {{"ms_per_frame", baseline_detect.mean()},
                          {"cpu_ms_per_frame", baseline_detect.cpuMean()},
                          {"recall", baseline_acc.recall()},
                          {"false_positive_rate", baseline_acc.fpr()}};
     j["default_detector"] = {{"name", default_name},
-                             {"detection", stage(default_detect)},
-                             {"point_and_smoothing", stage(default_point)},
-                             {"frames_placed", default_placed},
-                             {"spot_path", stage(default_spot_path)},
-                             {"total", stage(default_total)},
-                             {"recall", default_acc.recall()},
-                             {"false_positive_rate", default_acc.fpr()}};
+                             {"detection", stage(by_default.detect)},
+                             {"point_and_smoothing", stage(by_default.point)},
+                             {"frames_placed", by_default.placed},
+                             {"spot_path", stage(by_default.spot_path)},
+                             {"total", stage(by_default.total)},
+                             {"recall", by_default.accuracy.recall()},
+                             {"false_positive_rate", by_default.accuracy.fpr()}};
     std::cout << j.dump() << "\n";
   }
   return 0;
