@@ -51,6 +51,26 @@ class DaemonTest : public ::testing::Test {
   }
 
   double jointVelocity() { return daemon_->context().arm().state().velocity.at(0); }
+
+  /// The example camera stamping `lead_ms` off its clock, every frame rejected for it: after
+  /// 0.4 s no frame was new, the watchdog faulted giving `reason`, the log has `first_log`, and
+  /// the arm is stopped.
+  void expectStampsRejected(const std::string& lead_ms, const std::string& reason,
+                            const std::string& first_log) {
+    make(kJogTree, "", "<param key=\"stamp_lead_ms\" value=\"" + lead_ms + "\"/>",
+         "  <rates camera_timeout_s=\"0.2\"/>\n");
+    ASSERT_TRUE(daemon_->start().ok);
+    run(400ms);
+    const DaemonStatus s = daemon_->status();
+    EXPECT_EQ(s.frames, 0u);
+    EXPECT_GE(s.rejected_frames, 10u);
+    EXPECT_EQ(s.mode, DaemonMode::kFaulted);
+    ASSERT_FALSE(s.errors.empty());
+    EXPECT_EQ(s.errors.back().kind, "camera");
+    EXPECT_NE(s.errors.back().message.find(reason), std::string::npos) << s.errors.back().message;
+    EXPECT_NE(allLog().find(first_log), std::string::npos) << allLog();
+    expectArmStopsWithin(100ms);
+  }
   void expectArmStopsWithin(Duration span) {
     run(span);
     const auto s = daemon_->context().arm().state();
@@ -212,45 +232,16 @@ TEST_F(DaemonTest, FramesStampedAheadOfTheDaemonClockAreNotNewAndTheWatchdogSays
   // A driver stamping with its own clock, 5 s ahead (frame 0, acquired at 1.000 s, is grabbed
   // at 1.004 s): believed, such a stamp would keep the last spot fresh for 5 s after the camera
   // froze.
-  make(kJogTree, "", "<param key=\"stamp_lead_ms\" value=\"5000\"/>",
-       "  <rates camera_timeout_s=\"0.2\"/>\n");
-  ASSERT_TRUE(daemon_->start().ok);
-  run(400ms);
-  const DaemonStatus s = daemon_->status();
-  EXPECT_EQ(s.frames, 0u);
-  EXPECT_GE(s.rejected_frames, 10u);
-  EXPECT_EQ(s.mode, DaemonMode::kFaulted);
-  ASSERT_FALSE(s.errors.empty());
-  EXPECT_EQ(s.errors.back().kind, "camera");
-  EXPECT_NE(
-      s.errors.back().message.find("the camera stamps its frames ahead of the daemon's clock"),
-      std::string::npos)
-      << s.errors.back().message;
-  EXPECT_NE(allLog().find("stamped frame 0 4.996 s ahead of the daemon's clock"), std::string::npos)
-      << allLog();
-  expectArmStopsWithin(100ms);
+  expectStampsRejected("5000", "the camera stamps its frames ahead of the daemon's clock",
+                       "stamped frame 0 4.996 s ahead of the daemon's clock");
 }
 
 TEST_F(DaemonTest, FramesArrivingLaterThanTheCameraTimeoutAfterTheirStampsAreNotNew) {
   // A driver whose clock lags 2 s: every spot would be stale on arrival, the arm would never
   // move, and nothing would say why. The watchdog says why.
-  make(kJogTree, "", "<param key=\"stamp_lead_ms\" value=\"-2000\"/>",
-       "  <rates camera_timeout_s=\"0.2\"/>\n");
-  ASSERT_TRUE(daemon_->start().ok);
-  run(400ms);
-  const DaemonStatus s = daemon_->status();
-  EXPECT_EQ(s.frames, 0u);
-  EXPECT_GE(s.rejected_frames, 10u);
-  EXPECT_EQ(s.mode, DaemonMode::kFaulted);
-  ASSERT_FALSE(s.errors.empty());
-  EXPECT_NE(s.errors.back().message.find("the camera's frames arrive later than "
-                                         "camera_timeout_s after their stamps"),
-            std::string::npos)
-      << s.errors.back().message;
-  EXPECT_NE(allLog().find("delivered frame 0 2.004 s after its stamp (camera_timeout_s 0.200 s)"),
-            std::string::npos)
-      << allLog();
-  expectArmStopsWithin(100ms);
+  expectStampsRejected("-2000",
+                       "the camera's frames arrive later than camera_timeout_s after their stamps",
+                       "delivered frame 0 2.004 s after its stamp (camera_timeout_s 0.200 s)");
 }
 
 TEST_F(DaemonTest, EStopRefusesStartUntilReset) {
