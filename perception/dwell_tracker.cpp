@@ -25,6 +25,10 @@ void DwellTracker::reset() {
   state_ = DwellState{};
   sum_.setZero();
   count_ = 0;
+  forgetExcursion();
+}
+
+void DwellTracker::forgetExcursion() {
   excursion_sum_.setZero();
   excursion_count_ = 0;
 }
@@ -44,16 +48,14 @@ const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now
       ++count_;
       state_.point = sum_ / static_cast<double>(count_);
       last_seen_ = now;
-      excursion_sum_.setZero();  // back in time: the excursion is forgotten
-      excursion_count_ = 0;
+      forgetExcursion();  // back in time
     } else {
       const bool continues =
           excursion_count_ > 0 &&
           (obs.point - excursion_sum_ / static_cast<double>(excursion_count_)).norm() <=
               params_.radius_m;
       if (!continues) {
-        excursion_sum_.setZero();
-        excursion_count_ = 0;
+        forgetExcursion();
         excursion_start_ = now;
       }
       excursion_sum_ += obs.point;
@@ -65,8 +67,7 @@ const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now
         start_ = excursion_start_;
         state_.point = sum_ / static_cast<double>(count_);
         last_seen_ = now;
-        excursion_sum_.setZero();
-        excursion_count_ = 0;
+        forgetExcursion();
       }
     }
   } else if (state_.dwelling && overdue) {

@@ -56,6 +56,8 @@ class DwellTracker {
   void reset();
 
  private:
+  void forgetExcursion();
+
   DwellParams params_;
   DwellState state_;
   Eigen::Vector3d sum_{0.0, 0.0, 0.0};
