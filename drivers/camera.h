@@ -27,6 +27,10 @@ struct CameraInfo {
 ///   RgbdFrame::sequence increases by at least one per new frame. A camera never hands out an
 ///   old frame with a new stamp: a frozen camera returns std::nullopt (or, if it cannot tell,
 ///   the same sequence number again), so consumers can detect staleness.
+/// - The daemon enforces the contract it can check (apps/daemon/README.md, "Faults"): a frame
+///   stamped more than 10 ms after its grab, one grabbed more than camera_timeout_s after its
+///   stamp, and one whose colour picture is byte for byte the last new frame's are not new
+///   frames, and a camera that delivers only such frames faults like a silent one.
 /// - Cameras whose time comes from a simulated clock that nobody advances concurrently return
 ///   at once instead of waiting (waiting could never end).
 /// - grab() never throws; a broken device returns std::nullopt. It is called from one thread.
