@@ -12,6 +12,7 @@
 
 #include "drivers/sim/geometry_detail.h"
 #include "drivers/sim/patterns_detail.h"
+#include "drivers/sim/random_detail.h"
 
 namespace laserbt::drivers::sim {
 namespace {
@@ -93,7 +94,7 @@ class FastRng {
   int left_ = 0;
 };
 
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+using detail::uniform01;
 
 int poisson(std::mt19937_64& rng, double mean) {
   const double limit = std::exp(-mean);

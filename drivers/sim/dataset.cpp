@@ -13,6 +13,7 @@
 #include <system_error>
 #include <vector>
 
+#include "drivers/sim/random_detail.h"
 #include "drivers/sim/reference_scene.h"
 
 namespace laserbt::drivers::sim {
@@ -22,9 +23,7 @@ const Eigen::Vector3d kPolePosition(0.4, -0.9, 0.9);
 const Eigen::Vector3d kWorkspaceCenter(0.45, 0.0, 0.0);
 const Eigen::Vector3d kUserHead(1.05, 0.0, 0.45);
 
-double uniform(std::mt19937_64& rng, double lo, double hi) {
-  return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
-}
+using detail::uniform;
 int uniformInt(std::mt19937_64& rng, int lo, int hi) {  // inclusive
   return lo + static_cast<int>(rng() % static_cast<std::uint64_t>(hi - lo + 1));
 }

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/clock.h"
+#include "drivers/sim/random_detail.h"
 #include "drivers/sim/world/simulated_user.h"
 
 namespace laserbt::drivers::sim::world {
@@ -23,9 +24,7 @@ void check(bool ok, const std::string& what, double value) {
   throw std::invalid_argument(m.str());
 }
 
-double uniform(std::mt19937_64& rng, double lo, double hi) {
-  return lo + (hi - lo) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
-}
+using detail::uniform;
 
 /// The spot of the user's beam at `t`, drawn as the streak it makes while the shutter is open.
 std::optional<LaserSpot> spotAt(const Scene& scene, const SimulatedUser& user, double power,
