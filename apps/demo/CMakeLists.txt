@@ -17,6 +17,7 @@ target_link_libraries(laserbt_demo
     laserbt::sim
   PRIVATE
     laserbt::build_options
+    laserbt::daemon
     laserbt::scenario
     laserbt::sim_world
     laserbt::perception

@@ -1,7 +1,7 @@
 #pragma once
 // The demo's picture of what the camera saw: a handful of camera frames rendered at chosen
-// moments of a simulated run, the classical detector run on each, the detection drawn, all
-// tiled into one PNG ("camera strip").
+// moments of a simulated run, a detector run on each (the demo: the daemon's default), the
+// detection drawn, all tiled into one PNG ("camera strip").
 
 #include <Eigen/Core>
 

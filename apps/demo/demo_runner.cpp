@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "apps/daemon/config.h"
 #include "apps/demo/camera_strip.h"
 #include "apps/scenario/scenario_file.h"
 #include "apps/scenario/scenario_runner.h"
@@ -109,7 +110,8 @@ class StripRecorder {
         task_ + " " + fixed(toSeconds(session.now()), 1) + " s: " + *pending_;
     pending_.reset();
     if (!camera_)
-      camera_ = std::make_unique<CameraSnapshotter>(session.world().cameraParams(), seed_);
+      camera_ = std::make_unique<CameraSnapshotter>(session.world().cameraParams(), seed_,
+                                                    daemon::DaemonConfig{}.detector);
     tiles_.push_back(camera_->snapshot(session.world(), caption));
   }
 

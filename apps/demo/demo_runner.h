@@ -5,7 +5,7 @@
 //   <task>_run.jsonl     the daemon's run log (JSON lines, every 0.1 s of daemon time)
 //   <task>_plot.png/svg  the run log as the paper's figures (tools/plot_run.py)
 //   camera_strip.png     camera frames at the moments the user rests the laser, with the
-//                        classical detector's detection drawn
+//                        detection of the daemon's default detector ("combined") drawn
 //   summary.json         every step's outcome, the measurements, the reaching comparison
 // and, when a reaching scenario is given, the paper's comparison figures (time to complete,
 // final error per target) for our interface next to the paper's laser figures.
