@@ -47,6 +47,7 @@ void SpotPipeline::reset() {
   latest_.status = SpotStatus::kStale;
   any_frame_ = false;
   surface_depth_m_ = 0.0;
+  surface_track_ = 0;
   surface_change_run_ = 0;
 }
 
@@ -76,9 +77,12 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   obs.confidence = spot->confidence;
   // The surface the spot was on a frame ago settles which side of an outline it is on when
   // the depth hole at the spot straddles the outline (pixel_to_point.h, step 2).
-  // A jump to another track forgets it.
+  // Another track (the gate says so, even one confirmed next to the last) forgets it, and so
+  // does a jump beyond the gate (a track that moved on through frames without depth).
   const double moved_px = (spot->pixel - surface_pixel_).norm();
-  if (moved_px > params_.gate.gate_radius_px) surface_depth_m_ = 0.0;
+  if (gate_.trackId() != surface_track_ || moved_px > params_.gate.gate_radius_px) {
+    surface_depth_m_ = 0.0;
+  }
   const PointResult r =
       pixelToPoint(frame.depth, frame.intrinsics, spot->pixel, params_.depth, surface_depth_m_);
   const bool left_surface =
@@ -95,6 +99,7 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   surface_change_run_ = 0;
   surface_depth_m_ = r.point_camera.z();
   surface_pixel_ = spot->pixel;
+  surface_track_ = gate_.trackId();
   obs.point = smoother_.update(X_BaseCamera_ * r.point_camera, frame.stamp);
   obs.status = SpotStatus::kPresent;
   obs.present = true;

@@ -82,6 +82,7 @@ class SpotPipeline {
   bool any_frame_ = false;
   double surface_depth_m_ = 0.0;  ///< depth of the spot's surface in the last placed frame
   Eigen::Vector2d surface_pixel_{0.0, 0.0};  ///< the spot's pixel in that frame
+  std::uint64_t surface_track_ = 0;          ///< the gate's track in that frame
   int surface_change_run_ = 0;               ///< frames in a row whose depth left that surface
 };
 

@@ -86,6 +86,7 @@ std::optional<SpotCandidate> TemporalGate::update(const std::vector<SpotCandidat
       (!track_ || track_->missed >= params_.takeover_missed_frames)) {
     track_ = tentative_;
     track_->missed = 0;
+    track_->id = ++tracks_confirmed_;
     tentative_.reset();
     return track_->last;
   }

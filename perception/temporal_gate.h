@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -49,12 +50,16 @@ class TemporalGate {
 
   void reset();
   bool tracking() const { return track_.has_value(); }
+  /// The confirmed track's number (1, 2, ... in the order tracks were confirmed; a takeover is a
+  /// new track), or 0 without one. Kept through the track's tolerated dropouts.
+  std::uint64_t trackId() const { return track_ ? track_->id : 0; }
 
  private:
   struct Track {
     SpotCandidate last;
     int hits = 0;
     int missed = 0;
+    std::uint64_t id = 0;
   };
   const SpotCandidate* nearest(const std::vector<SpotCandidate>& candidates,
                                const Eigen::Vector2d& pixel, const SpotCandidate* exclude) const;
@@ -62,6 +67,7 @@ class TemporalGate {
   TemporalGateParams params_;
   std::optional<Track> track_;      // confirmed track
   std::optional<Track> tentative_;  // new track waiting for confirmation
+  std::uint64_t tracks_confirmed_ = 0;
 };
 
 }  // namespace laserbt::perception

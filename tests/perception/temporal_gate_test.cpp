@@ -84,6 +84,30 @@ TEST(TemporalGate, ASteadyDistractorTakesOverOnlyAfterTwoMissedFrames) {
   EXPECT_DOUBLE_EQ(s->pixel.x(), 500);
 }
 
+TEST(TemporalGate, EveryConfirmedTrackHasItsOwnNumber) {
+  TemporalGate gate(TemporalGateParams{.max_missed_frames = 2});
+  EXPECT_EQ(gate.trackId(), 0u);
+  gate.update({at(100, 100)});
+  EXPECT_EQ(gate.trackId(), 0u);  // tentative only
+  gate.update({at(101, 100)});
+  EXPECT_EQ(gate.trackId(), 1u);
+  gate.update({});
+  EXPECT_EQ(gate.trackId(), 1u);  // kept through a tolerated dropout
+  gate.update({at(102, 100)});
+  EXPECT_EQ(gate.trackId(), 1u);
+  // Another spot takes over after two missed frames: a new track.
+  gate.update({at(400, 300)});
+  gate.update({at(401, 300)});
+  EXPECT_EQ(gate.trackId(), 2u);
+  for (int i = 0; i < 3; ++i) gate.update({});
+  EXPECT_EQ(gate.trackId(), 0u);  // lost
+  gate.update({at(402, 300)});
+  gate.update({at(402, 301)});
+  EXPECT_EQ(gate.trackId(), 3u);  // the same place again is a new track
+  gate.reset();
+  EXPECT_EQ(gate.trackId(), 0u);
+}
+
 TEST(TemporalGate, TrackSurvivesShortDropoutsOnly) {
   TemporalGate gate(TemporalGateParams{.max_missed_frames = 2});
   gate.update({at(100, 100)});
