@@ -24,6 +24,9 @@ enum class SpotStatus {
 /// as age 0 would keep a frozen camera's last spot fresh for as long as the lead.
 inline constexpr Duration kMaxStampLead = std::chrono::milliseconds(10);
 
+/// True when `stamp` lies more than kMaxStampLead after `now`: not to be believed.
+inline bool stampAhead(Timestamp stamp, Timestamp now) { return stamp - now > kMaxStampLead; }
+
 /// One observation of the spot, tied to the camera frame it came from.
 struct SpotObservation {
   bool present = false;  ///< true only when status == kPresent

@@ -7,8 +7,7 @@
 namespace laserbt::perception {
 
 SpotObservation freshObservation(const SpotObservation& obs, Timestamp now, Duration max_age) {
-  const Duration age = now - obs.stamp;
-  if (age <= max_age && age >= -kMaxStampLead) return obs;
+  if (now - obs.stamp <= max_age && !stampAhead(obs.stamp, now)) return obs;
   SpotObservation stale = obs;
   stale.present = false;
   stale.status = SpotStatus::kStale;

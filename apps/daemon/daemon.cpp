@@ -42,6 +42,13 @@ namespace {
 
 constexpr std::size_t kMaxErrors = 20;
 
+// Why a frame with a new sequence number is still not new (Daemon::Impl::rejectedFrame): the
+// camera fault's message ends with one of these.
+constexpr const char* kRejectedAhead = "the camera stamps its frames ahead of the daemon's clock";
+constexpr const char* kRejectedLate =
+    "the camera's frames arrive later than camera_timeout_s after their stamps";
+constexpr const char* kRejectedRepeat = "the camera re-sends one picture under new frame numbers";
+
 std::string seconds(Duration d) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f s", toSeconds(d));
@@ -264,7 +271,7 @@ struct Daemon::Impl final : RobotContext {
   }
 
   /// Camera thread. Why `frame`, under a new sequence number, is still not a new frame, or
-  /// empty when it is one:
+  /// null when it is one (one of the kRejected... reasons, compared by address):
   ///  - its stamp lies more than perception::kMaxStampLead ahead of the daemon's clock: the
   ///    driver stamps with another clock, and such a stamp would keep the last spot "fresh"
   ///    after the camera froze, for as long as the lead;
@@ -279,24 +286,25 @@ struct Daemon::Impl final : RobotContext {
   ///    not compared.
   /// Either way the observation goes stale and the camera watchdog faults as for a frozen
   /// camera, its message saying why (`rejecting`); the first frame of each episode is logged.
-  std::string rejectedFrame(const drivers::RgbdFrame& frame, Timestamp now) {
-    std::string reason, detail;
+  const char* rejectedFrame(const drivers::RgbdFrame& frame, Timestamp now) {
+    const char* reason = nullptr;
+    std::string detail;
     const std::vector<std::uint8_t>& picture = frame.color.bgr;
-    if (frame.stamp - now > perception::kMaxStampLead) {
-      reason = "the camera stamps its frames ahead of the daemon's clock";
+    if (perception::stampAhead(frame.stamp, now)) {
+      reason = kRejectedAhead;
       detail = "stamped frame " + std::to_string(frame.sequence) + " " +
                seconds(frame.stamp - now) +
                " ahead of the daemon's clock; frames are not new until their stamps are on it "
                "(a driver stamping with its own clock?)";
     } else if (now - frame.stamp > config.rates.camera_timeout) {
-      reason = "the camera's frames arrive later than camera_timeout_s after their stamps";
+      reason = kRejectedLate;
       detail = "delivered frame " + std::to_string(frame.sequence) + " " +
                seconds(now - frame.stamp) + " after its stamp (camera_timeout_s " +
                seconds(config.rates.camera_timeout) +
                "); frames are not new until they arrive in time (a driver stamping with a "
                "lagging clock, or a stalled queue?)";
     } else if (!picture.empty() && picture == last_picture) {
-      reason = "the camera re-sends one picture under new frame numbers";
+      reason = kRejectedRepeat;
       detail = "sent the picture of frame " + std::to_string(last_picture_sequence) +
                " again as frame " + std::to_string(frame.sequence) +
                "; frames are not new until the picture changes (frozen driver or covered lens)";
@@ -304,19 +312,15 @@ struct Daemon::Impl final : RobotContext {
       last_picture.assign(picture.begin(), picture.end());
       last_picture_sequence = frame.sequence;
     }
-    std::string before;
+    const char* before = nullptr;
     {
       std::lock_guard lock(obs_mutex);
-      if (reason.empty()) {
-        before = std::exchange(rejecting, std::string());
-      } else {
-        ++rejected_frames;
-        before = std::exchange(rejecting, reason);
-      }
+      if (reason != nullptr) ++rejected_frames;
+      before = std::exchange(rejecting, reason);
     }
-    if (!reason.empty() && reason != before) {
+    if (reason != nullptr && reason != before) {
       log.warn("camera '" + devices.camera->info().name + "' " + detail);
-    } else if (reason.empty() && !before.empty()) {
+    } else if (reason == nullptr && before != nullptr) {
       log.info("camera frames are new again from frame " + std::to_string(frame.sequence));
     }
     return reason;
@@ -624,7 +628,8 @@ struct Daemon::Impl final : RobotContext {
   bool have_sequence = false;
   std::uint64_t last_sequence = 0;
   std::uint64_t rejected_frames = 0;  // new numbers, but not new frames (rejectedFrame)
-  std::string rejecting;              // why the newest such frame was not (under obs_mutex)
+  // Why the newest frame was not new (rejectedFrame()), or null (under obs_mutex).
+  const char* rejecting = nullptr;
   // The colour picture of the last new frame and its sequence number (camera thread only; the
   // storage is reused).
   std::vector<std::uint8_t> last_picture;
@@ -695,7 +700,7 @@ bool Daemon::stepCamera(Duration wait) {
   if (!is_new) return false;  // a frozen camera repeating its last frame is not a new frame
   d.have_sequence = true;
   d.last_sequence = frame->sequence;
-  if (!d.rejectedFrame(*frame, d.clock_.now()).empty()) return false;
+  if (d.rejectedFrame(*frame, d.clock_.now()) != nullptr) return false;
   const perception::SpotObservation obs = d.options.processor->process(*frame);
   const Timestamp arrival = d.clock_.now();
   {
@@ -760,7 +765,7 @@ void Daemon::stepControl() {
   d.devices.arm->readState(d.joint_scratch);  // the twist controller needs the measured joints
   const drivers::Fault arm_fault = d.devices.arm->fault();
   std::optional<Timestamp> last_frame;
-  std::string rejecting;
+  const char* rejecting = nullptr;  // a kRejected... reason: copied without allocating
   {
     std::lock_guard lock(d.obs_mutex);
     last_frame = d.last_frame_arrival;
@@ -780,7 +785,7 @@ void Daemon::stepControl() {
         d.enterFaultLocked("camera", "",
                            "no camera frame for " + seconds(now - since) + " (camera_timeout_s " +
                                seconds(d.config.rates.camera_timeout) + ")" +
-                               (rejecting.empty() ? "" : "; " + rejecting));
+                               (rejecting == nullptr ? "" : "; " + std::string(rejecting)));
       }
     }
     const bool fresh = d.have_command && now - d.command_stamp <= d.config.rates.command_timeout;

@@ -47,7 +47,7 @@ double requireNonNegative(const bt::TreeNode& node, std::string_view port) {
 bool isFresh(const perception::SpotObservation& obs, Timestamp now, double max_age_s) {
   if (!obs.present || obs.status != perception::SpotStatus::kPresent) return false;
   if (!obs.point.allFinite()) return false;
-  if (obs.stamp - now > perception::kMaxStampLead) return false;  // another clock's stamp
+  if (perception::stampAhead(obs.stamp, now)) return false;  // another clock's stamp
   const double age_s = obs.stamp >= now ? 0.0 : toSeconds(now - obs.stamp);
   return age_s <= max_age_s;
 }
