@@ -1,5 +1,5 @@
 // `laserbt eval-detector --dataset DIR... [--detector NAME]... [--per-frame CSV] [--per-clip CSV]
-// [--steady-s S] [--json]`:
+// [--steady-s S] [--steady-px P] [--json]`:
 // detection metrics on one or several labelled image folders (DESIGN.md: images, optional depth/,
 // labels.csv "image,x,y,visible"), pooled over the folders in the given order, for one or several
 // detectors side by side on the same frames. Several folders let a held-out set with spots and a
@@ -32,16 +32,16 @@
 
 #include "apps/commands.h"
 #include "apps/csv_file.h"
+#include "apps/daemon/perception_processor.h"
 #include "apps/eval_clips.h"
 #include "core/clock.h"
 #include "perception/spot_detector.h"
-#include "perception/steady_light_filter.h"
+#include "perception/spot_pipeline.h"
 
 namespace laserbt::apps {
 
 namespace {
 
-constexpr double kCorrectPx = 8.0;
 constexpr double kGate = 0.55;
 // Gates at which recall and false-positive rate are also given ("operating_points"): what a
 // stricter or looser gate in the daemon's config would trade.
@@ -271,7 +271,7 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
 int evalDetector(const std::vector<std::string>& dirs,
                  const std::vector<std::string>& detector_names, const std::string& per_frame_path,
                  const std::string& per_clip_path, bool json,
-                 const perception::SteadyLightParams& steady) {
+                 const perception::SpotPipelineParams& path) {
   std::vector<DetectorRun> runs;
   for (const std::string& name : detector_names) {
     DetectorRun run;
@@ -334,7 +334,7 @@ int evalDetector(const std::vector<std::string>& dirs,
     for (std::size_t li = 0; li < d.labels.size(); ++li) {
       const Label& l = d.labels[li];
       if (next_clip < d.clips.size() && d.clip_first_label[next_clip] == static_cast<int>(li)) {
-        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], kGate, steady);
+        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], path);
         clip_frame = 0;
         ++next_clip;
       }
@@ -360,6 +360,8 @@ int evalDetector(const std::vector<std::string>& dirs,
         depth.mm.assign(mm.ptr<std::uint16_t>(), mm.ptr<std::uint16_t>() + mm.total());
       }
       const auto cond = d.conditions.find(l.image);
+      const std::optional<Eigen::Vector2d> label_pixel =
+          l.visible ? std::optional<Eigen::Vector2d>(Eigen::Vector2d(l.x, l.y)) : std::nullopt;
       for (DetectorRun& run : runs) {
         const Timestamp t0 = clock.now();
         run.detector->detect(image, candidates);
@@ -407,7 +409,7 @@ int evalDetector(const std::vector<std::string>& dirs,
           writeRow(per_frame, d.dir, l, run.detector->name(), candidates, report, e,
                    frame.correct == 1);
         }
-        if (clip_frame >= 0) run.clip->frame(clip_frame, candidates, rgbd);
+        if (clip_frame >= 0) run.clip->frame(clip_frame, candidates, rgbd, &label_pixel);
       }
       if (clip_frame >= 0 && ++clip_frame == d.clips[next_clip - 1].frames) {
         for (DetectorRun& run : runs) {
@@ -451,11 +453,16 @@ int evalDetector(const std::vector<std::string>& dirs,
               << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
               << " ms per frame\n";
     if (out.contains("clips")) {
+      const perception::SteadyLightParams& steady = path.steady;
       out["clips"]["steady_s"] = steady.steady_for_s;
       out["clips"]["steady_px"] = steady.steady_px;
       const nlohmann::json& c = out["clips"];
       std::cout << "  clips: lights steady within " << steady.steady_px << " px for "
-                << steady.steady_for_s << " s are dropped (0 s: never)\n";
+                << steady.steady_for_s << " s are dropped (0 s: never)\n"
+                << "  clips: spot reported within " << kCorrectPx << " px in "
+                << c["tracked_recall"].get<double>() << " of " << c["spot_frames"].get<int>()
+                << " frames with a spot; wrongly in " << c["wrong_frames"].get<int>() << " of "
+                << c["frames"].get<int>() << " frames\n";
       for (const char* key : {"dwell_3s", "dwell_1s"}) {
         const nlohmann::json& t = c[key];
         std::cout << "  clips, " << key << ": selected " << t["selected"].get<int>() << " of "
@@ -505,7 +512,10 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
   auto per_frame = std::make_shared<std::string>();
   auto per_clip = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  auto steady = std::make_shared<perception::SteadyLightParams>();
+  // The daemon's spot path with its default config; the options below change what they name.
+  auto path = std::make_shared<perception::SpotPipelineParams>(
+      daemon::spotPathParams(daemon::DaemonConfig{}));
+  perception::SteadyLightParams* steady = &path->steady;
   cmd->add_option("--dataset", *datasets,
                   "Folder with images and labels.csv; repeat it to pool the metrics over several "
                   "folders, in the given order")
@@ -534,9 +544,9 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
-  cmd->callback([datasets, detectors, per_frame, per_clip, json, steady, &result] {
+  cmd->callback([datasets, detectors, per_frame, per_clip, json, path, &result] {
     if (detectors->empty()) detectors->push_back("classical");
-    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *steady);
+    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *path);
   });
 }
 

@@ -166,7 +166,7 @@ int runDaemon(const RunOptions& opts) {
       const perception::Calibration calibration =
           perception::loadCalibration(cfg.calibration.string());
       options.processor = daemon::makePerceptionProcessor(cfg.detector, calibration.X_BaseCamera,
-                                                          cfg.spot_gate, cfg.steady);
+                                                          daemon::spotPathParams(cfg));
     } else {
       std::cerr << "laserbt run: warning: " << cfg.file.string()
                 << ": no <calibration file>: the spot cannot be placed, detection is off\n";

@@ -77,7 +77,7 @@ bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips, s
 }
 
 struct ClipJudge::Impl {
-  Impl(const ClipRow& c, double gate, const perception::SteadyLightParams& steady)
+  Impl(const ClipRow& c, const perception::SpotPipelineParams& path)
       : clip(c),
         pipeline(
             [&] {
@@ -85,13 +85,7 @@ struct ClipJudge::Impl {
               given = d.get();
               return d;
             }(),
-            c.X_BaseCamera,
-            [&] {
-              perception::SpotPipelineParams p;
-              p.gate.min_confidence = gate;
-              p.steady = steady;
-              return p;
-            }()),
+            c.X_BaseCamera, path),
         environment(perception::DwellParams{}),
         button([] {
           perception::DwellParams p;
@@ -121,16 +115,17 @@ struct ClipJudge::Impl {
   DwellOutcome environment_outcome, button_outcome;
   int reported = 0;
   int no_depth = 0;
+  int spot_frames = 0, right = 0, wrong = 0;
 };
 
-ClipJudge::ClipJudge(const ClipRow& clip, double gate, const perception::SteadyLightParams& steady)
-    : impl_(std::make_unique<Impl>(clip, gate, steady)) {}
+ClipJudge::ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path)
+    : impl_(std::make_unique<Impl>(clip, path)) {}
 ClipJudge::~ClipJudge() = default;
 ClipJudge::ClipJudge(ClipJudge&&) noexcept = default;
 ClipJudge& ClipJudge::operator=(ClipJudge&&) noexcept = default;
 
 void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& candidates,
-                      drivers::RgbdFrame& frame) {
+                      drivers::RgbdFrame& frame, const std::optional<Eigen::Vector2d>* label) {
   Impl& m = *impl_;
   frame.intrinsics = m.clip.intrinsics;
   frame.intrinsics.width = frame.color.width;
@@ -144,6 +139,13 @@ void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& c
   const perception::SpotObservation obs = m.pipeline.latest(frame.stamp);
   m.reported += obs.present ? 1 : 0;
   m.no_depth += obs.status == perception::SpotStatus::kNoDepth ? 1 : 0;
+  if (label != nullptr) {
+    const bool right =
+        obs.present && label->has_value() && (obs.pixel - **label).norm() <= kCorrectPx;
+    m.spot_frames += label->has_value() ? 1 : 0;
+    m.right += right ? 1 : 0;
+    m.wrong += obs.present && !right ? 1 : 0;
+  }
   m.track(m.environment, m.environment_outcome, obs, frame.stamp);
   m.track(m.button, m.button_outcome, obs, frame.stamp);
 }
@@ -153,6 +155,9 @@ DwellOutcome ClipJudge::button() const { return impl_->button_outcome; }
 
 int ClipJudge::reportedFrames() const { return impl_->reported; }
 int ClipJudge::noDepthFrames() const { return impl_->no_depth; }
+int ClipJudge::spotFrames() const { return impl_->spot_frames; }
+int ClipJudge::rightFrames() const { return impl_->right; }
+int ClipJudge::wrongFrames() const { return impl_->wrong; }
 
 const char* const kPerClipHeader =
     "dataset,clip,detector,spot,arrive_s,frames,reported,no_depth,outcome_3s,after_arrival_3s,"
@@ -227,6 +232,9 @@ void ClipTally::add(const ClipRow& clip, const ClipJudge& judge) {
   spot_clips_ += clip.spot ? 1 : 0;
   reported_frames_ += judge.reportedFrames();
   frames_ += clip.frames;
+  spot_frames_ += judge.spotFrames();
+  right_frames_ += judge.rightFrames();
+  wrong_frames_ += judge.wrongFrames();
   environment_.add(judge.environment());
   button_.add(judge.button());
 }
@@ -238,6 +246,10 @@ nlohmann::json ClipTally::json() const {
   j["laser_off_clips"] = clips_ - spot_clips_;
   j["frames"] = frames_;
   j["frames_reported"] = reported_frames_;
+  j["spot_frames"] = spot_frames_;
+  j["tracked_recall"] = spot_frames_ > 0 ? static_cast<double>(right_frames_) / spot_frames_ : 0.0;
+  j["wrong_frames"] = wrong_frames_;
+  j["wrong_frame_rate"] = frames_ > 0 ? static_cast<double>(wrong_frames_) / frames_ : 0.0;
   j["dwell_3s"] = environment_.json(spot_clips_);
   j["dwell_1s"] = button_.json(spot_clips_);
   return j;

@@ -17,14 +17,18 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "drivers/types.h"
 #include "perception/spot_detector.h"
-#include "perception/steady_light_filter.h"
+#include "perception/spot_pipeline.h"
 
 namespace laserbt::apps {
+
+/// A reported spot farther than this from the label is not the spot [px] (eval-detector's rule).
+inline constexpr double kCorrectPx = 8.0;
 
 /// One row of clips.csv.
 struct ClipRow {
@@ -53,9 +57,9 @@ struct DwellOutcome {
 /// Feeds one clip's frames, in order, through the spot path and the dwell trackers.
 class ClipJudge {
  public:
-  /// `gate`: the pipeline's confidence gate (the daemon's spot_gate); `steady`: its steady-light
-  /// filter (the daemon's DaemonConfig::steady).
-  ClipJudge(const ClipRow& clip, double gate, const perception::SteadyLightParams& steady = {});
+  /// `path`: the spot path's settings, the daemon's (gate, steady lights; camera pose and
+  /// intrinsics come from the clip).
+  explicit ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path = {});
   ~ClipJudge();
   ClipJudge(ClipJudge&&) noexcept;
   ClipJudge& operator=(ClipJudge&&) noexcept;
@@ -63,10 +67,19 @@ class ClipJudge {
   /// Frame `index` (0-based in the clip) with the candidates the detector found in it.
   /// `frame` holds the colour and depth images as read; its stamp, sequence and intrinsics are
   /// set here from the clip (so one frame buffer serves every detector's judge unchanged).
+  /// `label`: where the spot is in this frame (nothing: the camera does not record one), for
+  /// the per-frame counts below; without it they stay 0.
   void frame(int index, const std::vector<perception::SpotCandidate>& candidates,
-             drivers::RgbdFrame& frame);
+             drivers::RgbdFrame& frame, const std::optional<Eigen::Vector2d>* label = nullptr);
   /// Frames of the clip in which the pipeline reported a spot.
   int reportedFrames() const;
+  /// Labelled frames with a visible spot, and those of them in which the pipeline reported it
+  /// within kCorrectPx.
+  int spotFrames() const;
+  int rightFrames() const;
+  /// Labelled frames in which the pipeline reported a spot that is not there (no visible spot,
+  /// or farther than kCorrectPx from it): what the dwell trackers are fed that is wrong.
+  int wrongFrames() const;
   /// Frames in which the gate passed a spot but depth could not place it (SpotStatus::kNoDepth).
   int noDepthFrames() const;
   DwellOutcome environment() const;  ///< the 3 s tracker
@@ -89,7 +102,9 @@ class ClipTally {
  public:
   void add(const ClipRow& clip, const ClipJudge& judge);
   int clips() const { return clips_; }
-  /// {"clips", "spot_clips", "laser_off_clips", "dwell_3s": {...}, "dwell_1s": {...}}; each
+  /// {"clips", "spot_clips", "laser_off_clips", "frames", "frames_reported", "spot_frames",
+  /// "tracked_recall" (right / spot frames), "wrong_frames", "wrong_frame_rate" (wrong / all
+  /// frames), "dwell_3s": {...}, "dwell_1s": {...}}; each
   /// dwell object: selected, wrong_place, missed, selection_rate, false_selections,
   /// median_s_after_arrival, max_s_after_arrival.
   nlohmann::json json() const;
@@ -102,6 +117,7 @@ class ClipTally {
     nlohmann::json json(int spot_clips) const;
   };
   int clips_ = 0, spot_clips_ = 0, reported_frames_ = 0, frames_ = 0;
+  int spot_frames_ = 0, right_frames_ = 0, wrong_frames_ = 0;
   PerTracker environment_, button_;
 };
 

@@ -23,12 +23,16 @@ class PerceptionProcessor final : public FrameProcessor {
 
 }  // namespace
 
-std::unique_ptr<FrameProcessor> makePerceptionProcessor(
-    const std::string& detector, const Eigen::Isometry3d& X_BaseCamera, double spot_gate,
-    const perception::SteadyLightParams& steady) {
+perception::SpotPipelineParams spotPathParams(const DaemonConfig& config) {
   perception::SpotPipelineParams params;
-  params.gate.min_confidence = spot_gate;
-  params.steady = steady;
+  params.gate.min_confidence = config.spot_gate;
+  params.steady = config.steady;
+  return params;
+}
+
+std::unique_ptr<FrameProcessor> makePerceptionProcessor(
+    const std::string& detector, const Eigen::Isometry3d& X_BaseCamera,
+    const perception::SpotPipelineParams& params) {
   return std::make_unique<PerceptionProcessor>(perception::makeSpotDetector(detector), X_BaseCamera,
                                                params);
 }

@@ -8,18 +8,22 @@
 #include <memory>
 #include <string>
 
+#include "apps/daemon/config.h"
 #include "apps/daemon/frame_processor.h"
-#include "perception/steady_light_filter.h"
+#include "perception/spot_pipeline.h"
 
 namespace laserbt::daemon {
 
+/// The spot path's settings of a config: the gate (spot_gate) and the steady-light filter
+/// (steady); the other pipeline parameters keep their defaults.
+perception::SpotPipelineParams spotPathParams(const DaemonConfig& config);
+
 /// `detector`: a name perception::makeSpotDetector knows ("classical", ...); X_BaseCamera: pose
-/// of the camera optical frame in base_link (from `laserbt calibrate`); `spot_gate`: the
-/// temporal gate's minimum detector confidence (DaemonConfig::spot_gate), 0..1; `steady`: when a
-/// light is too steady to be a pointer (DaemonConfig::steady). Throws
-/// std::invalid_argument naming an unknown detector.
+/// of the camera optical frame in base_link (from `laserbt calibrate`); `params`: the spot
+/// path's settings (spotPathParams). Throws std::invalid_argument naming an unknown detector
+/// or a bad parameter.
 std::unique_ptr<FrameProcessor> makePerceptionProcessor(
-    const std::string& detector, const Eigen::Isometry3d& X_BaseCamera, double spot_gate,
-    const perception::SteadyLightParams& steady = {});
+    const std::string& detector, const Eigen::Isometry3d& X_BaseCamera,
+    const perception::SpotPipelineParams& params = {});
 
 }  // namespace laserbt::daemon

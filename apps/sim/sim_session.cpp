@@ -263,9 +263,8 @@ SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>
   } else {
     devices.camera = std::make_unique<CameraForward>(d.world->camera());
     const daemon::DaemonConfig defaults;
-    dopts.processor =
-        daemon::makePerceptionProcessor(defaults.detector, d.world->cameraParams().X_BaseCamera,
-                                        defaults.spot_gate, defaults.steady);
+    dopts.processor = daemon::makePerceptionProcessor(
+        defaults.detector, d.world->cameraParams().X_BaseCamera, daemon::spotPathParams(defaults));
   }
   dopts.robot = std::move(robot);
   dopts.include_roots.push_back(shippedTreesDirectory());

@@ -424,6 +424,15 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_EQ(c["frames"], 120);
   EXPECT_EQ(c["steady_s"], 0.5);  // the daemon's default steady-light filter
   EXPECT_EQ(c["steady_px"], 0.1);
+  // The per-frame counts of the spot path: every labelled spot frame, reported or not.
+  EXPECT_EQ(c["spot_frames"], j["frames_with_spot"]);
+  const double tracked = c["tracked_recall"].get<double>();
+  EXPECT_GE(tracked, 0.0);
+  EXPECT_LE(tracked, 1.0);
+  // Every reported frame is right (within 8 px of a labelled spot) or wrong.
+  EXPECT_EQ(c["wrong_frames"].get<long>() + std::lround(tracked * c["spot_frames"].get<int>()),
+            c["frames_reported"].get<long>());
+  EXPECT_NEAR(c["wrong_frame_rate"].get<double>(), c["wrong_frames"].get<double>() / 120.0, 1e-12);
   for (const char* key : {"dwell_1s", "dwell_3s"}) {
     const auto& t = c[key];
     EXPECT_EQ(t["selected"].get<int>() + t["wrong_place"].get<int>() + t["missed"].get<int>(),

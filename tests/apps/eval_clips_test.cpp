@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -67,7 +68,7 @@ void feed(ClipJudge& judge, int frames, F at) {
 const auto steady = [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24)}; };
 
 TEST(ClipJudge, ASteadySpotSelectsTheTargetOnceEachDwellTimeHasPassed) {
-  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}), 0.55);
+  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}));
   feed(judge, 40, steady);
   // The gate confirms the spot in the second frame (t = 1/30 s): the 1 s dwell is stable at
   // t = 31/30 s, 0.533 s after the user arrived (0.5 s).
@@ -79,33 +80,33 @@ TEST(ClipJudge, ASteadySpotSelectsTheTargetOnceEachDwellTimeHasPassed) {
 }
 
 TEST(ClipJudge, TheThreeSecondDwellNeedsThreeSeconds) {
-  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}), 0.55);
+  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}));
   feed(judge, 120, steady);
   EXPECT_EQ(judge.environment().kind, DwellOutcome::Kind::kSelected);
   EXPECT_NEAR(judge.environment().after_arrival_s, 91.0 / 30.0 - 0.5, 1e-6);
 }
 
 TEST(ClipJudge, ADwellAwayFromTheTargetIsAWrongPlace) {
-  ClipJudge judge(clipRow(true, {0.2, 0.0, 1.0}), 0.55);
+  ClipJudge judge(clipRow(true, {0.2, 0.0, 1.0}));
   feed(judge, 40, steady);
   EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kWrongPlace);
   EXPECT_NEAR(judge.button().error_m, 0.2, 0.005);
 }
 
 TEST(ClipJudge, AnyDwellWithTheLaserOffIsAFalseSelection) {
-  ClipJudge judge(clipRow(false, {0.0, 0.0, 0.0}), 0.55);
+  ClipJudge judge(clipRow(false, {0.0, 0.0, 0.0}));
   feed(judge, 40, steady);
   EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kFalseSelection);
 }
 
 TEST(ClipJudge, CandidatesBelowTheGateAndOneFrameFlickersSelectNothing) {
-  ClipJudge weak(clipRow(false, {0.0, 0.0, 0.0}), 0.55);
+  ClipJudge weak(clipRow(false, {0.0, 0.0, 0.0}));
   feed(weak, 60,
        [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24, 0.5)}; });
   EXPECT_EQ(weak.reportedFrames(), 0);
   EXPECT_EQ(weak.button().kind, DwellOutcome::Kind::kNone);
   // A glint every fifth frame is never confirmed by the gate.
-  ClipJudge flicker(clipRow(false, {0.0, 0.0, 0.0}), 0.55);
+  ClipJudge flicker(clipRow(false, {0.0, 0.0, 0.0}));
   feed(flicker, 60, [](int j) {
     return j % 5 == 0 ? std::vector<perception::SpotCandidate>{candidateAt(32, 24)}
                       : std::vector<perception::SpotCandidate>{};
@@ -113,14 +114,16 @@ TEST(ClipJudge, CandidatesBelowTheGateAndOneFrameFlickersSelectNothing) {
   EXPECT_EQ(flicker.reportedFrames(), 0);
   EXPECT_EQ(flicker.button().kind, DwellOutcome::Kind::kNone);
   // The gate of the judge is the one given: at 0.45 the weak candidate is a spot.
-  ClipJudge loose(clipRow(false, {0.0, 0.0, 0.0}), 0.45);
+  perception::SpotPipelineParams loose_path;
+  loose_path.gate.min_confidence = 0.45;
+  ClipJudge loose(clipRow(false, {0.0, 0.0, 0.0}), loose_path);
   feed(loose, 40,
        [](int) { return std::vector<perception::SpotCandidate>{candidateAt(32, 24, 0.5)}; });
   EXPECT_EQ(loose.button().kind, DwellOutcome::Kind::kFalseSelection);
 }
 
 TEST(ClipJudge, ASpotWithoutDepthSelectsNothing) {
-  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}), 0.55);
+  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}));
   drivers::RgbdFrame frame = images();
   std::fill(frame.depth.mm.begin(), frame.depth.mm.end(), 0);
   const std::vector<perception::SpotCandidate> c{candidateAt(32, 24)};
@@ -129,13 +132,32 @@ TEST(ClipJudge, ASpotWithoutDepthSelectsNothing) {
   EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kNone);
 }
 
+TEST(ClipJudge, CountsTheFramesReportedRightAndWrongAgainstTheLabels) {
+  ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}));
+  drivers::RgbdFrame frame = images();
+  const std::vector<perception::SpotCandidate> c{candidateAt(32, 24)};
+  const std::optional<Eigen::Vector2d> here(Eigen::Vector2d(30, 24));   // 2 px off: right
+  const std::optional<Eigen::Vector2d> there(Eigen::Vector2d(41, 24));  // 9 px off: wrong
+  const std::optional<Eigen::Vector2d> none;
+  int j = 0;
+  for (; j < 10; ++j) judge.frame(j, c, frame, &here);  // frame 0 waits for confirmation
+  for (; j < 15; ++j) judge.frame(j, c, frame, &there);
+  for (; j < 18; ++j) judge.frame(j, c, frame, &none);
+  judge.frame(j++, {}, frame, &here);  // missed: neither right nor wrong
+  judge.frame(j++, c, frame);          // no label given: not counted
+  EXPECT_EQ(judge.spotFrames(), 16);
+  EXPECT_EQ(judge.rightFrames(), 9);
+  EXPECT_EQ(judge.wrongFrames(), 8);
+  EXPECT_EQ(judge.reportedFrames(), 18);
+}
+
 TEST(ClipTally, CountsEachOutcomeOnce) {
   ClipTally tally;
   const ClipRow on = clipRow(true, {0.0, 0.0, 1.0});
   const ClipRow elsewhere = clipRow(true, {0.3, 0.0, 1.0});
   const ClipRow off = clipRow(false, {0.0, 0.0, 0.0});
   const auto judged = [](const ClipRow& row, int frames, bool with_spot) {
-    ClipJudge judge(row, 0.55);
+    ClipJudge judge(row);
     feed(judge, frames, [&](int) {
       return with_spot ? std::vector<perception::SpotCandidate>{candidateAt(32, 24)}
                        : std::vector<perception::SpotCandidate>{};
@@ -153,6 +175,8 @@ TEST(ClipTally, CountsEachOutcomeOnce) {
   EXPECT_EQ(j["laser_off_clips"], 2);
   EXPECT_EQ(j["frames"], 5 * 120);
   EXPECT_EQ(j["frames_reported"], 3 * 39);
+  EXPECT_EQ(j["spot_frames"], 0);  // fed without labels
+  EXPECT_EQ(j["wrong_frames"], 0);
   const nlohmann::json& b = j["dwell_1s"];
   EXPECT_EQ(b["selected"], 1);
   EXPECT_EQ(b["wrong_place"], 1);

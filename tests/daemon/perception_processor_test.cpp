@@ -32,7 +32,9 @@ drivers::RgbdFrame spotFrame(std::uint64_t seq) {
 
 // Whether the processor reports a spot after three frames of a steady one.
 bool spotAfterThreeFrames(const std::string& detector, double gate) {
-  auto processor = makePerceptionProcessor(detector, Eigen::Isometry3d::Identity(), gate);
+  perception::SpotPipelineParams params;
+  params.gate.min_confidence = gate;
+  auto processor = makePerceptionProcessor(detector, Eigen::Isometry3d::Identity(), params);
   perception::SpotObservation o;
   for (std::uint64_t seq = 1; seq <= 3; ++seq) o = processor->process(spotFrame(seq));
   return o.present;
@@ -59,8 +61,10 @@ TEST(PerceptionProcessor, ASpotThatNeverMovesIsDroppedUnlessTheSteadyFilterIsOff
   ASSERT_FALSE(c.empty());
   const double gate = c.front().confidence - 0.05;
   auto count = [&](const perception::SteadyLightParams& steady) {
-    auto processor =
-        makePerceptionProcessor("classical", Eigen::Isometry3d::Identity(), gate, steady);
+    perception::SpotPipelineParams params;
+    params.gate.min_confidence = gate;
+    params.steady = steady;
+    auto processor = makePerceptionProcessor("classical", Eigen::Isometry3d::Identity(), params);
     int present = 0;
     for (std::uint64_t seq = 1; seq <= 30; ++seq)
       present += processor->process(spotFrame(seq)).present;
@@ -73,9 +77,23 @@ TEST(PerceptionProcessor, ASpotThatNeverMovesIsDroppedUnlessTheSteadyFilterIsOff
   EXPECT_EQ(count(perception::SteadyLightParams{.steady_for_s = 0.2}), 6);  // frames 2..7
 }
 
+TEST(PerceptionProcessor, TheConfigsSettingsReachThePipeline) {
+  DaemonConfig config;
+  config.spot_gate = 0.7;
+  config.steady.steady_for_s = 0.8;
+  config.steady.steady_px = 0.2;
+  const perception::SpotPipelineParams p = spotPathParams(config);
+  EXPECT_EQ(p.gate.min_confidence, 0.7);
+  EXPECT_EQ(p.steady.steady_for_s, 0.8);
+  EXPECT_EQ(p.steady.steady_px, 0.2);
+  // The rest are the pipeline's own defaults.
+  EXPECT_EQ(p.max_age_s, perception::SpotPipelineParams{}.max_age_s);
+  EXPECT_EQ(p.gate.gate_radius_px, perception::TemporalGateParams{}.gate_radius_px);
+}
+
 TEST(PerceptionProcessor, UnknownDetectorIsNamed) {
   try {
-    makePerceptionProcessor("no_such_detector", Eigen::Isometry3d::Identity(), 0.55);
+    makePerceptionProcessor("no_such_detector", Eigen::Isometry3d::Identity());
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("no_such_detector"), std::string::npos) << e.what();
