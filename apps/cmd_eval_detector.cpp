@@ -532,7 +532,8 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
   cmd->add_option("--per-clip", *per_clip,
                   "Clip folders: write one CSV row per clip and detector: outcome of the 3 s and "
                   "the 1 s dwell (selected, wrong_place, missed, false_selection, none), seconds "
-                  "after arrival, metres from the target, frames reported and without depth");
+                  "after arrival, metres from the target, frames reported and without depth, "
+                  "labelled spot frames, frames reported right and wrong");
   cmd->add_option("--steady-s", steady->steady_for_s,
                   "Clip folders: the spot path drops a light whose centre stays within "
                   "--steady-px for this long [s], as the daemon's <perception steady_s>; 0 turns "

@@ -161,7 +161,7 @@ int ClipJudge::wrongFrames() const { return impl_->wrong; }
 
 const char* const kPerClipHeader =
     "dataset,clip,detector,spot,arrive_s,frames,reported,no_depth,outcome_3s,after_arrival_3s,"
-    "error_m_3s,outcome_1s,after_arrival_1s,error_m_1s";
+    "error_m_3s,outcome_1s,after_arrival_1s,error_m_1s,spot_frames,right_frames,wrong_frames";
 
 namespace {
 const char* outcomeName(DwellOutcome::Kind kind, bool spot) {
@@ -193,6 +193,7 @@ std::string perClipRow(const std::string& dataset, const ClipRow& clip, const st
       row << o.error_m;
     }
   }
+  row << ',' << judge.spotFrames() << ',' << judge.rightFrames() << ',' << judge.wrongFrames();
   return row.str();
 }
 

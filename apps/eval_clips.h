@@ -92,7 +92,8 @@ class ClipJudge {
 
 /// Header and one row of the per-clip file (`eval-detector --per-clip`): the clip's outcome
 /// for one detector (selected, wrong_place, missed, false_selection, none), seconds after
-/// arrival and metres from the target of each tracker's first stable dwell.
+/// arrival and metres from the target of each tracker's first stable dwell, then the labelled
+/// spot frames and the frames reported right and wrong (ClipJudge::rightFrames, wrongFrames).
 extern const char* const kPerClipHeader;
 std::string perClipRow(const std::string& dataset, const ClipRow& clip, const std::string& detector,
                        const ClipJudge& judge);
