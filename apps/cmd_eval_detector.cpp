@@ -462,7 +462,8 @@ int evalDetector(const std::vector<std::string>& dirs,
                 << "  clips: spot reported within " << kCorrectPx << " px in "
                 << c["tracked_recall"].get<double>() << " of " << c["spot_frames"].get<int>()
                 << " frames with a spot; wrongly in " << c["wrong_frames"].get<int>() << " of "
-                << c["frames"].get<int>() << " frames\n";
+                << c["frames"].get<int>() << " frames; " << c["unrecorded_spot_clips"].get<int>()
+                << " clips with a target whose spot no frame records\n";
       for (const char* key : {"dwell_3s", "dwell_1s"}) {
         const nlohmann::json& t = c[key];
         std::cout << "  clips, " << key << ": selected " << t["selected"].get<int>() << " of "

@@ -115,7 +115,7 @@ struct ClipJudge::Impl {
   DwellOutcome environment_outcome, button_outcome;
   int reported = 0;
   int no_depth = 0;
-  int spot_frames = 0, right = 0, wrong = 0;
+  int labelled = 0, spot_frames = 0, right = 0, wrong = 0;
 };
 
 ClipJudge::ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path)
@@ -142,6 +142,7 @@ void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& c
   if (label != nullptr) {
     const bool right =
         obs.present && label->has_value() && (obs.pixel - **label).norm() <= kCorrectPx;
+    ++m.labelled;
     m.spot_frames += label->has_value() ? 1 : 0;
     m.right += right ? 1 : 0;
     m.wrong += obs.present && !right ? 1 : 0;
@@ -155,6 +156,7 @@ DwellOutcome ClipJudge::button() const { return impl_->button_outcome; }
 
 int ClipJudge::reportedFrames() const { return impl_->reported; }
 int ClipJudge::noDepthFrames() const { return impl_->no_depth; }
+int ClipJudge::labelledFrames() const { return impl_->labelled; }
 int ClipJudge::spotFrames() const { return impl_->spot_frames; }
 int ClipJudge::rightFrames() const { return impl_->right; }
 int ClipJudge::wrongFrames() const { return impl_->wrong; }
@@ -234,6 +236,9 @@ void ClipTally::add(const ClipRow& clip, const ClipJudge& judge) {
   reported_frames_ += judge.reportedFrames();
   frames_ += clip.frames;
   spot_frames_ += judge.spotFrames();
+  // A target the camera never records (labelled, not one visible frame): no detector can
+  // select it, which the selection rate alone does not say.
+  unrecorded_spot_clips_ += clip.spot && judge.labelledFrames() > 0 && judge.spotFrames() == 0;
   right_frames_ += judge.rightFrames();
   wrong_frames_ += judge.wrongFrames();
   environment_.add(judge.environment());
@@ -247,6 +252,7 @@ nlohmann::json ClipTally::json() const {
   j["laser_off_clips"] = clips_ - spot_clips_;
   j["frames"] = frames_;
   j["frames_reported"] = reported_frames_;
+  j["unrecorded_spot_clips"] = unrecorded_spot_clips_;
   j["spot_frames"] = spot_frames_;
   j["tracked_recall"] = spot_frames_ > 0 ? static_cast<double>(right_frames_) / spot_frames_ : 0.0;
   j["wrong_frames"] = wrong_frames_;

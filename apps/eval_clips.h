@@ -73,8 +73,9 @@ class ClipJudge {
              drivers::RgbdFrame& frame, const std::optional<Eigen::Vector2d>* label = nullptr);
   /// Frames of the clip in which the pipeline reported a spot.
   int reportedFrames() const;
-  /// Labelled frames with a visible spot, and those of them in which the pipeline reported it
-  /// within kCorrectPx.
+  /// Frames given with a label; those with a visible spot, and those of them in which the
+  /// pipeline reported it within kCorrectPx.
+  int labelledFrames() const;
   int spotFrames() const;
   int rightFrames() const;
   /// Labelled frames in which the pipeline reported a spot that is not there (no visible spot,
@@ -103,7 +104,8 @@ class ClipTally {
  public:
   void add(const ClipRow& clip, const ClipJudge& judge);
   int clips() const { return clips_; }
-  /// {"clips", "spot_clips", "laser_off_clips", "frames", "frames_reported", "spot_frames",
+  /// {"clips", "spot_clips", "laser_off_clips", "frames", "frames_reported",
+  /// "unrecorded_spot_clips" (clips with a target whose spot no frame records), "spot_frames",
   /// "tracked_recall" (right / spot frames), "wrong_frames", "wrong_frame_rate" (wrong / all
   /// frames), "dwell_3s": {...}, "dwell_1s": {...}}; each
   /// dwell object: selected, wrong_place, missed, selection_rate, false_selections,
@@ -118,7 +120,7 @@ class ClipTally {
     nlohmann::json json(int spot_clips) const;
   };
   int clips_ = 0, spot_clips_ = 0, reported_frames_ = 0, frames_ = 0;
-  int spot_frames_ = 0, right_frames_ = 0, wrong_frames_ = 0;
+  int spot_frames_ = 0, right_frames_ = 0, wrong_frames_ = 0, unrecorded_spot_clips_ = 0;
   PerTracker environment_, button_;
 };
 

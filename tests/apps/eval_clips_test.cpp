@@ -145,10 +145,29 @@ TEST(ClipJudge, CountsTheFramesReportedRightAndWrongAgainstTheLabels) {
   for (; j < 18; ++j) judge.frame(j, c, frame, &none);
   judge.frame(j++, {}, frame, &here);  // missed: neither right nor wrong
   judge.frame(j++, c, frame);          // no label given: not counted
+  EXPECT_EQ(judge.labelledFrames(), 19);
   EXPECT_EQ(judge.spotFrames(), 16);
   EXPECT_EQ(judge.rightFrames(), 9);
   EXPECT_EQ(judge.wrongFrames(), 8);
   EXPECT_EQ(judge.reportedFrames(), 18);
+}
+
+TEST(ClipTally, CountsTheTargetsTheCameraNeverRecords) {
+  ClipTally tally;
+  const ClipRow on = clipRow(true, {0.0, 0.0, 1.0});
+  const ClipRow off = clipRow(false, {0.0, 0.0, 0.0});
+  drivers::RgbdFrame frame = images();
+  const std::optional<Eigen::Vector2d> none;
+  const std::optional<Eigen::Vector2d> here(Eigen::Vector2d(32, 24));
+  const auto judged = [&](const ClipRow& row, const std::optional<Eigen::Vector2d>& label) {
+    ClipJudge judge(row);
+    for (int j = 0; j < 10; ++j) judge.frame(j, {}, frame, &label);
+    return judge;
+  };
+  tally.add(on, judged(on, none));    // a target, never recorded
+  tally.add(on, judged(on, here));    // a target, recorded (and missed)
+  tally.add(off, judged(off, none));  // the laser off: not a target
+  EXPECT_EQ(tally.json()["unrecorded_spot_clips"], 1);
 }
 
 TEST(ClipTally, CountsEachOutcomeOnce) {
@@ -175,7 +194,8 @@ TEST(ClipTally, CountsEachOutcomeOnce) {
   EXPECT_EQ(j["laser_off_clips"], 2);
   EXPECT_EQ(j["frames"], 5 * 120);
   EXPECT_EQ(j["frames_reported"], 3 * 39);
-  EXPECT_EQ(j["spot_frames"], 0);  // fed without labels
+  EXPECT_EQ(j["spot_frames"], 0);            // fed without labels
+  EXPECT_EQ(j["unrecorded_spot_clips"], 0);  // not known without labels
   EXPECT_EQ(j["wrong_frames"], 0);
   const nlohmann::json& b = j["dwell_1s"];
   EXPECT_EQ(b["selected"], 1);
