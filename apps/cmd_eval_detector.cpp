@@ -461,8 +461,11 @@ int evalDetector(const std::vector<std::string>& dirs,
                 << steady.steady_for_s << " s are dropped (0 s: never)\n"
                 << "  clips: spot reported within " << kCorrectPx << " px in "
                 << c["tracked_recall"].get<double>() << " of " << c["spot_frames"].get<int>()
-                << " frames with a spot; wrongly in " << c["wrong_frames"].get<int>() << " of "
-                << c["frames"].get<int>() << " frames; " << c["unrecorded_spot_clips"].get<int>()
+                << " frames with a spot, one where there was none in "
+                << c["tracked_false_positive_rate"].get<double>() << " of the others ("
+                << c["false_frames"].get<int>() << "); wrong (none there, or farther) in "
+                << c["wrong_frames"].get<int>() << " of " << c["frames"].get<int>() << " frames; "
+                << c["unrecorded_spot_clips"].get<int>()
                 << " clips with a target whose spot no frame records\n";
       for (const char* key : {"dwell_3s", "dwell_1s"}) {
         const nlohmann::json& t = c[key];
@@ -534,7 +537,8 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "Clip folders: write one CSV row per clip and detector: outcome of the 3 s and "
                   "the 1 s dwell (selected, wrong_place, missed, false_selection, none), seconds "
                   "after arrival, metres from the target, frames reported and without depth, "
-                  "labelled spot frames, frames reported right and wrong");
+                  "labelled spot frames, frames reported right, wrong (no spot there, or farther "
+                  "than 8 px) and false (no spot in view)");
   cmd->add_option("--steady-s", steady->steady_for_s,
                   "Clip folders: the spot path drops a light whose centre stays within "
                   "--steady-px for this long [s], as the daemon's <perception steady_s>; 0 turns "

@@ -115,7 +115,7 @@ struct ClipJudge::Impl {
   DwellOutcome environment_outcome, button_outcome;
   int reported = 0;
   int no_depth = 0;
-  int labelled = 0, spot_frames = 0, right = 0, wrong = 0;
+  int labelled = 0, spot_frames = 0, right = 0, wrong = 0, false_frames = 0;
 };
 
 ClipJudge::ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path)
@@ -146,6 +146,7 @@ void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& c
     m.spot_frames += label->has_value() ? 1 : 0;
     m.right += right ? 1 : 0;
     m.wrong += obs.present && !right ? 1 : 0;
+    m.false_frames += obs.present && !label->has_value() ? 1 : 0;
   }
   m.track(m.environment, m.environment_outcome, obs, frame.stamp);
   m.track(m.button, m.button_outcome, obs, frame.stamp);
@@ -160,10 +161,12 @@ int ClipJudge::labelledFrames() const { return impl_->labelled; }
 int ClipJudge::spotFrames() const { return impl_->spot_frames; }
 int ClipJudge::rightFrames() const { return impl_->right; }
 int ClipJudge::wrongFrames() const { return impl_->wrong; }
+int ClipJudge::falseFrames() const { return impl_->false_frames; }
 
 const char* const kPerClipHeader =
     "dataset,clip,detector,spot,arrive_s,frames,reported,no_depth,outcome_3s,after_arrival_3s,"
-    "error_m_3s,outcome_1s,after_arrival_1s,error_m_1s,spot_frames,right_frames,wrong_frames";
+    "error_m_3s,outcome_1s,after_arrival_1s,error_m_1s,spot_frames,right_frames,wrong_frames,"
+    "false_frames";
 
 namespace {
 const char* outcomeName(DwellOutcome::Kind kind, bool spot) {
@@ -195,7 +198,8 @@ std::string perClipRow(const std::string& dataset, const ClipRow& clip, const st
       row << o.error_m;
     }
   }
-  row << ',' << judge.spotFrames() << ',' << judge.rightFrames() << ',' << judge.wrongFrames();
+  row << ',' << judge.spotFrames() << ',' << judge.rightFrames() << ',' << judge.wrongFrames()
+      << ',' << judge.falseFrames();
   return row.str();
 }
 
@@ -241,6 +245,8 @@ void ClipTally::add(const ClipRow& clip, const ClipJudge& judge) {
   unrecorded_spot_clips_ += clip.spot && judge.labelledFrames() > 0 && judge.spotFrames() == 0;
   right_frames_ += judge.rightFrames();
   wrong_frames_ += judge.wrongFrames();
+  false_frames_ += judge.falseFrames();
+  labelled_frames_ += judge.labelledFrames();
   environment_.add(judge.environment());
   button_.add(judge.button());
 }
@@ -255,6 +261,10 @@ nlohmann::json ClipTally::json() const {
   j["unrecorded_spot_clips"] = unrecorded_spot_clips_;
   j["spot_frames"] = spot_frames_;
   j["tracked_recall"] = spot_frames_ > 0 ? static_cast<double>(right_frames_) / spot_frames_ : 0.0;
+  const int without_spot = labelled_frames_ - spot_frames_;
+  j["false_frames"] = false_frames_;
+  j["tracked_false_positive_rate"] =
+      without_spot > 0 ? static_cast<double>(false_frames_) / without_spot : 0.0;
   j["wrong_frames"] = wrong_frames_;
   j["wrong_frame_rate"] = frames_ > 0 ? static_cast<double>(wrong_frames_) / frames_ : 0.0;
   j["dwell_3s"] = environment_.json(spot_clips_);

@@ -81,6 +81,8 @@ class ClipJudge {
   /// Labelled frames in which the pipeline reported a spot that is not there (no visible spot,
   /// or farther than kCorrectPx from it): what the dwell trackers are fed that is wrong.
   int wrongFrames() const;
+  /// Those of them with no visible spot at all (the spot path's false positives).
+  int falseFrames() const;
   /// Frames in which the gate passed a spot but depth could not place it (SpotStatus::kNoDepth).
   int noDepthFrames() const;
   DwellOutcome environment() const;  ///< the 3 s tracker
@@ -94,7 +96,7 @@ class ClipJudge {
 /// Header and one row of the per-clip file (`eval-detector --per-clip`): the clip's outcome
 /// for one detector (selected, wrong_place, missed, false_selection, none), seconds after
 /// arrival and metres from the target of each tracker's first stable dwell, then the labelled
-/// spot frames and the frames reported right and wrong (ClipJudge::rightFrames, wrongFrames).
+/// spot frames and the frames reported right, wrong and false (ClipJudge::rightFrames, ...).
 extern const char* const kPerClipHeader;
 std::string perClipRow(const std::string& dataset, const ClipRow& clip, const std::string& detector,
                        const ClipJudge& judge);
@@ -106,7 +108,8 @@ class ClipTally {
   int clips() const { return clips_; }
   /// {"clips", "spot_clips", "laser_off_clips", "frames", "frames_reported",
   /// "unrecorded_spot_clips" (clips with a target whose spot no frame records), "spot_frames",
-  /// "tracked_recall" (right / spot frames), "wrong_frames", "wrong_frame_rate" (wrong / all
+  /// "tracked_recall" (right / spot frames), "false_frames", "tracked_false_positive_rate" (false
+  /// frames / labelled frames without a spot), "wrong_frames", "wrong_frame_rate" (wrong / all
   /// frames), "dwell_3s": {...}, "dwell_1s": {...}}; each
   /// dwell object: selected, wrong_place, missed, selection_rate, false_selections,
   /// median_s_after_arrival, max_s_after_arrival.
@@ -120,7 +123,8 @@ class ClipTally {
     nlohmann::json json(int spot_clips) const;
   };
   int clips_ = 0, spot_clips_ = 0, reported_frames_ = 0, frames_ = 0;
-  int spot_frames_ = 0, right_frames_ = 0, wrong_frames_ = 0, unrecorded_spot_clips_ = 0;
+  int labelled_frames_ = 0, spot_frames_ = 0, right_frames_ = 0, wrong_frames_ = 0;
+  int false_frames_ = 0, unrecorded_spot_clips_ = 0;
   PerTracker environment_, button_;
 };
 

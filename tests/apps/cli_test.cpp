@@ -450,12 +450,14 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_EQ(line,
             "dataset,clip,detector,spot,arrive_s,frames,reported,no_depth,outcome_3s,"
             "after_arrival_3s,error_m_3s,outcome_1s,after_arrival_1s,error_m_1s,spot_frames,"
-            "right_frames,wrong_frames");
+            "right_frames,wrong_frames,false_frames");
   std::map<std::string, int> outcomes_1s;
-  int n = 0, spot_rows = 0, spot_frames = 0, wrong_frames = 0;
+  int n = 0, spot_rows = 0, spot_frames = 0, wrong_frames = 0, false_frames = 0;
   while (std::getline(rows, line)) {
     const std::vector<std::string> cells = csvFields(line);
-    ASSERT_EQ(cells.size(), 17u) << line;
+    ASSERT_EQ(cells.size(), 18u) << line;
+    EXPECT_LE(std::stoi(cells[17]), std::stoi(cells[16])) << line;  // false frames are wrong
+    false_frames += std::stoi(cells[17]);
     spot_frames += std::stoi(cells[14]);
     wrong_frames += std::stoi(cells[16]);
     EXPECT_EQ(std::stoi(cells[15]) + std::stoi(cells[16]), std::stoi(cells[6])) << line;
@@ -470,6 +472,9 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_EQ(spot_rows, c["spot_clips"].get<int>());
   EXPECT_EQ(spot_frames, c["spot_frames"].get<int>());
   EXPECT_EQ(wrong_frames, c["wrong_frames"].get<int>());
+  EXPECT_EQ(false_frames, c["false_frames"].get<int>());
+  EXPECT_NEAR(c["tracked_false_positive_rate"].get<double>(),
+              false_frames / (120.0 - c["spot_frames"].get<double>()), 1e-12);
   EXPECT_EQ(outcomes_1s["selected"], c["dwell_1s"]["selected"].get<int>());
   EXPECT_EQ(outcomes_1s["wrong_place"], c["dwell_1s"]["wrong_place"].get<int>());
   EXPECT_EQ(outcomes_1s["missed"], c["dwell_1s"]["missed"].get<int>());

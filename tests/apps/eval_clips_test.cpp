@@ -149,6 +149,7 @@ TEST(ClipJudge, CountsTheFramesReportedRightAndWrongAgainstTheLabels) {
   EXPECT_EQ(judge.spotFrames(), 16);
   EXPECT_EQ(judge.rightFrames(), 9);
   EXPECT_EQ(judge.wrongFrames(), 8);
+  EXPECT_EQ(judge.falseFrames(), 3);
   EXPECT_EQ(judge.reportedFrames(), 18);
 }
 
@@ -167,7 +168,11 @@ TEST(ClipTally, CountsTheTargetsTheCameraNeverRecords) {
   tally.add(on, judged(on, none));    // a target, never recorded
   tally.add(on, judged(on, here));    // a target, recorded (and missed)
   tally.add(off, judged(off, none));  // the laser off: not a target
-  EXPECT_EQ(tally.json()["unrecorded_spot_clips"], 1);
+  const nlohmann::json j = tally.json();
+  EXPECT_EQ(j["unrecorded_spot_clips"], 1);
+  EXPECT_EQ(j["spot_frames"], 10);
+  EXPECT_EQ(j["false_frames"], 0);
+  EXPECT_EQ(j["tracked_false_positive_rate"], 0.0);
 }
 
 TEST(ClipTally, CountsEachOutcomeOnce) {
@@ -197,6 +202,7 @@ TEST(ClipTally, CountsEachOutcomeOnce) {
   EXPECT_EQ(j["spot_frames"], 0);            // fed without labels
   EXPECT_EQ(j["unrecorded_spot_clips"], 0);  // not known without labels
   EXPECT_EQ(j["wrong_frames"], 0);
+  EXPECT_EQ(j["false_frames"], 0);
   const nlohmann::json& b = j["dwell_1s"];
   EXPECT_EQ(b["selected"], 1);
   EXPECT_EQ(b["wrong_place"], 1);
