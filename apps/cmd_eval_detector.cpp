@@ -42,7 +42,6 @@ namespace laserbt::apps {
 
 namespace {
 
-constexpr double kGate = 0.55;
 // Gates at which recall and false-positive rate are also given ("operating_points"): what a
 // stricter or looser gate in the daemon's config would trade.
 constexpr double kOperatingGates[] = {0.3, 0.4, 0.5, 0.55, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.98};
@@ -271,7 +270,7 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
 int evalDetector(const std::vector<std::string>& dirs,
                  const std::vector<std::string>& detector_names, const std::string& per_frame_path,
                  const std::string& per_clip_path, bool json,
-                 const perception::SpotPipelineParams& path) {
+                 const perception::SpotPipelineParams& spot_path) {
   std::vector<DetectorRun> runs;
   for (const std::string& name : detector_names) {
     DetectorRun run;
@@ -334,7 +333,7 @@ int evalDetector(const std::vector<std::string>& dirs,
     for (std::size_t li = 0; li < d.labels.size(); ++li) {
       const Label& l = d.labels[li];
       if (next_clip < d.clips.size() && d.clip_first_label[next_clip] == static_cast<int>(li)) {
-        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], path);
+        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], spot_path);
         clip_frame = 0;
         ++next_clip;
       }
@@ -378,7 +377,7 @@ int evalDetector(const std::vector<std::string>& dirs,
           }
         }
         run.best.push_back(best);
-        const bool report = best.confidence >= kGate;
+        const bool report = best.confidence >= spot_path.gate.min_confidence;  // the daemon's gate
         run.reported += report ? 1 : 0;
         Tally frame;
         const double e = report ? best_error : -1.0;
@@ -453,7 +452,7 @@ int evalDetector(const std::vector<std::string>& dirs,
               << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
               << " ms per frame\n";
     if (out.contains("clips")) {
-      const perception::SteadyLightParams& steady = path.steady;
+      const perception::SteadyLightParams& steady = spot_path.steady;
       out["clips"]["steady_s"] = steady.steady_for_s;
       out["clips"]["steady_px"] = steady.steady_px;
       const nlohmann::json& c = out["clips"];

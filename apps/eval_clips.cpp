@@ -266,7 +266,8 @@ nlohmann::json ClipTally::json() const {
   j["tracked_false_positive_rate"] =
       without_spot > 0 ? static_cast<double>(false_frames_) / without_spot : 0.0;
   j["wrong_frames"] = wrong_frames_;
-  j["wrong_frame_rate"] = frames_ > 0 ? static_cast<double>(wrong_frames_) / frames_ : 0.0;
+  j["wrong_frame_rate"] =
+      labelled_frames_ > 0 ? static_cast<double>(wrong_frames_) / labelled_frames_ : 0.0;
   j["dwell_3s"] = environment_.json(spot_clips_);
   j["dwell_1s"] = button_.json(spot_clips_);
   return j;

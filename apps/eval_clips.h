@@ -109,7 +109,7 @@ class ClipTally {
   /// {"clips", "spot_clips", "laser_off_clips", "frames", "frames_reported",
   /// "unrecorded_spot_clips" (clips with a target whose spot no frame records), "spot_frames",
   /// "tracked_recall" (right / spot frames), "false_frames", "tracked_false_positive_rate" (false
-  /// frames / labelled frames without a spot), "wrong_frames", "wrong_frame_rate" (wrong / all
+  /// frames / labelled frames without a spot), "wrong_frames", "wrong_frame_rate" (wrong / labelled
   /// frames), "dwell_3s": {...}, "dwell_1s": {...}}; each
   /// dwell object: selected, wrong_place, missed, selection_rate, false_selections,
   /// median_s_after_arrival, max_s_after_arrival.
