@@ -521,7 +521,13 @@ TEST_F(ValidationTest, FiftyMegabyteFileIsHandledQuickly) {
   ASSERT_EQ(e.size(), 1u) << r.toString().substr(0, 1000);
   EXPECT_EQ(e[0].line, lines + 1);
   EXPECT_NE(e[0].message.find("unknown node 'NoSuchNode'"), std::string::npos);
+#if !defined(__SANITIZE_ADDRESS__)
+  // The processor-time bound holds for the optimised build (about 2.7 s here). Under
+  // AddressSanitizer the same work takes twice as long and nears the bound (5.1 s once, on a
+  // loaded machine), so there only the hang guard below applies: the sanitizer suite looks for
+  // memory errors, and speed is measured on the plain build.
   EXPECT_LT(cpu_seconds, 5.0);
+#endif
   EXPECT_LT(wall_seconds, 60.0);
   RecordProperty("validate_cpu_seconds", std::to_string(cpu_seconds));
   std::printf("validated a %d-line 50 MB file in %.2f s processor time (%.2f s wall)\n", lines,
