@@ -1,5 +1,6 @@
 #include "perception/learned_detector.h"
 
+#include "perception/motion_cue.h"
 #include "perception/spot_proposals.h"
 
 #include <opencv2/core.hpp>
@@ -171,11 +172,22 @@ class LearnedDetector final : public SpotDetector {
     net_ = loadOnnx("learned detector", p_.model_path);
     checkLayout();
     if (p_.add_classical_candidates) classical_ = makeClassicalDetector(p_.classical);
+    if (p_.motion_proposals > 0) {
+      MotionCueParams m = p_.motion;
+      m.max_peaks = p_.motion_proposals;
+      motion_ = std::make_unique<MotionCue>(m);
+    }
+  }
+
+  void reset() override {
+    if (motion_) motion_->reset();
   }
 
   std::string name() const override {
     const std::string base = p_.add_classical_candidates ? "combined" : "learned";
-    return p_.model_path == defaultLearnedModelPath() ? base : base + ":" + p_.model_path;
+    const std::string named =
+        p_.model_path == defaultLearnedModelPath() ? base : base + ":" + p_.model_path;
+    return p_.motion_proposals > 0 ? named + "+motion" : named;
   }
 
   DetectStatus detect(const drivers::ColorImage& image,
@@ -193,6 +205,10 @@ class LearnedDetector final : public SpotDetector {
                            static_cast<int>(std::lround(c.pixel.y())), c.confidence);
       }
     }
+    if (motion_) {
+      motion_->observe(image, motion_peaks_);
+      for (const MotionPeak& m : motion_peaks_) addMotionCentre(m);
+    }
     if (centres_.empty()) return DetectStatus::kOk;
     runNetwork(image, centres_, out_);
     recentre(image);
@@ -205,6 +221,7 @@ class LearnedDetector final : public SpotDetector {
     int x = 0, y = 0;       // full-resolution crop centre [px]
     double prior = -1.0;    // classical confidence, negative without a classical candidate
     bool proposal = false;  // a ranked proposal (else a classical candidate's own crop)
+    double motion = 0.0;    // height of a motion peak here [noise units], 0 without one
   };
 
   // The parameters, checked before any member is built from them (the proposer checks its
@@ -223,6 +240,14 @@ class LearnedDetector final : public SpotDetector {
     if (p.proposals < 0 || p.max_candidates < 1) {
       bad("proposals must be >= 0 and max_candidates >= 1, got " + std::to_string(p.proposals) +
           " and " + std::to_string(p.max_candidates));
+    }
+    if (p.motion_proposals < 0 || !(p.motion_lift_snr >= 0.0) ||
+        !(p.motion_lift_floor >= 0.0 && p.motion_lift_floor <= 1.0)) {
+      std::ostringstream s;
+      s << "motion_proposals and motion_lift_snr must be >= 0 and motion_lift_floor in [0, 1], "
+           "got "
+        << p.motion_proposals << ", " << p.motion_lift_snr << " and " << p.motion_lift_floor;
+      bad(s.str());
     }
     if (!(p.recentre_min_confidence >= 0.0 && p.recentre_min_confidence <= 1.0) ||
         !(p.recentre_min_offset_px >= 0.0)) {
@@ -254,6 +279,22 @@ class LearnedDetector final : public SpotDetector {
       }
     }
     centres_.push_back({cx, cy, confidence, false});
+  }
+
+  // A motion peak is one more place to look, judged like a ranked proposal, and its height may
+  // lift the network's confidence there (refine()): it says that light a pointer could have
+  // added appeared, not that it is a spot (motion_cue.h). A crop within 1 px already covers it.
+  void addMotionCentre(const MotionPeak& m) {
+    const int cx = static_cast<int>(std::lround(m.pixel.x()));
+    const int cy = static_cast<int>(std::lround(m.pixel.y()));
+    for (Centre& c : centres_) {
+      if (std::abs(c.x - cx) <= 1 && std::abs(c.y - cy) <= 1) {
+        c.motion = std::max(c.motion, m.snr);
+        c.proposal = true;
+        return;
+      }
+    }
+    centres_.push_back({cx, cy, -1.0, true, m.snr});
   }
 
   // The proposer already keeps its proposals apart (suppress_radius_px).
@@ -335,6 +376,10 @@ class LearnedDetector final : public SpotDetector {
         const double both = std::sqrt(network * centre.prior);
         confidence = centre.proposal ? std::max(network, both) : both;
       }
+      if (centre.motion > 0.0 && p_.motion_lift_snr > 0.0 && network >= p_.motion_lift_floor) {
+        // Light a pointer could have added, newly, where the network does not rule a spot out.
+        confidence = std::max(confidence, centre.motion / (centre.motion + p_.motion_lift_snr));
+      }
       if (confidence < p_.min_confidence) continue;
       SpotCandidate c;
       c.pixel = Eigen::Vector2d(centre.x + o[1], centre.y + o[2]);
@@ -362,6 +407,8 @@ class LearnedDetector final : public SpotDetector {
   std::vector<int> second_rows_;
   SpotProposer proposer_;
   std::vector<std::array<int, 2>> proposals_;
+  std::unique_ptr<MotionCue> motion_;
+  std::vector<MotionPeak> motion_peaks_;
   cv::Mat blob_, out_, second_out_;
 };
 

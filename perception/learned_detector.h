@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 
+#include "perception/motion_cue.h"
 #include "perception/spot_detector.h"
 
 namespace laserbt::perception {
@@ -52,6 +53,18 @@ struct LearnedDetectorParams {
   /// classical one.
   bool add_classical_candidates = false;
   ClassicalDetectorParams classical{};  ///< used when combined
+  /// Also crop the strongest places where light newly appeared in the image stream
+  /// (perception/motion_cue.h), at most this many per frame, judged by the network alone like
+  /// the ranked proposals. 0 turns the cue off; then every image is judged on its own.
+  int motion_proposals = 0;
+  MotionCueParams motion{};  ///< the cue's settings (its max_peaks is motion_proposals)
+  /// At a motion peak of `snr` noise units the confidence is raised to snr / (snr +
+  /// motion_lift_snr) where that is higher and the network gives at least motion_lift_floor:
+  /// light a pointer could have added, newly, where the network does not rule a spot out (a
+  /// small red dot on a dark surface looks like an LED in one image; an LED does not appear).
+  /// 0: no lift, the peaks are only places to look.
+  double motion_lift_snr = 0.0;
+  double motion_lift_floor = 0.03;
 };
 
 /// The "combined" detector's parameters: the candidates of the classical detector limited to
@@ -62,6 +75,13 @@ struct LearnedDetectorParams {
 /// geometric mean of both confidences.
 LearnedDetectorParams combinedDetectorParams(
     const std::string& model_path = defaultLearnedModelPath());
+
+/// The "+motion" detectors ("combined+motion", "learned+motion", with or without :PATH): at
+/// most 2 motion peaks cropped per frame, and the lift of LearnedDetectorParams at 8 noise
+/// units (a peak of 10 or more passes the pipeline's gate of 0.55). Chosen on the tuning clips
+/// 8101 and 8103 (perception/DETECTOR.md, "The motion cue").
+inline constexpr int kDefaultMotionProposals = 2;
+inline constexpr double kDefaultMotionLiftSnr = 8.0;
 
 /// Parameters of a YOLOv5-layout detector.
 struct YoloV5DetectorParams {

@@ -7,6 +7,23 @@
 namespace laserbt::perception {
 
 std::unique_ptr<SpotDetector> makeSpotDetector(const std::string& name) {
+  static const std::string kMotion = "+motion";
+  if (name.size() > kMotion.size() &&
+      name.compare(name.size() - kMotion.size(), kMotion.size(), kMotion) == 0) {
+    const std::string base = name.substr(0, name.size() - kMotion.size());
+    LearnedDetectorParams p;
+    if (base == "combined" || base.rfind("combined:", 0) == 0) {
+      p = combinedDetectorParams(base == "combined" ? defaultLearnedModelPath() : base.substr(9));
+    } else if (base == "learned" || base.rfind("learned:", 0) == 0) {
+      if (base != "learned") p.model_path = base.substr(8);
+    } else {
+      throw std::invalid_argument("spot detector '" + name +
+                                  "': only learned and combined detectors take '+motion'");
+    }
+    p.motion_proposals = kDefaultMotionProposals;
+    p.motion_lift_snr = kDefaultMotionLiftSnr;
+    return makeLearnedDetector(p);
+  }
   if (name == "classical") return makeClassicalDetector();
   if (name == "hsv_baseline") return makeHsvBaselineDetector();
   if (name == "learned") return makeLearnedDetector();

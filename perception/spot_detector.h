@@ -38,6 +38,10 @@ class SpotDetector {
   /// confidence. On kInvalidImage the list is empty.
   virtual DetectStatus detect(const drivers::ColorImage& image,
                               std::vector<SpotCandidate>& candidates) = 0;
+  /// Forgets what earlier images taught the detector, for a detector that also learns from the
+  /// image sequence (the motion cue of "learned" and "combined"): call it when the stream
+  /// starts again. A detector that judges every image on its own does nothing.
+  virtual void reset() {}
 };
 
 /// Number of features the classical detector scores (see perception/DETECTOR.md).

@@ -38,6 +38,7 @@ SpotPipeline::SpotPipeline(std::unique_ptr<SpotDetector> detector,
 }
 
 void SpotPipeline::reset() {
+  detector_->reset();
   steady_.reset();
   gate_.reset();
   smoother_.reset();

@@ -12,6 +12,7 @@ endfunction()
 
 laserbt_perception_test(cloud_filters_test)
 laserbt_perception_test(dwell_tracker_test)
+laserbt_perception_test(motion_cue_test)
 laserbt_perception_test(keyboard_layout_test)
 laserbt_perception_test(occupancy_map_test)
 laserbt_perception_test(pixel_to_point_test)

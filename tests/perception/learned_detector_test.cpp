@@ -469,5 +469,92 @@ TEST(LearnedDetector, SecondLookMakesTheConfidenceDependLessOnTheProposal) {
       << "summed spread of the confidence over 4 shifts of " << spots << " spots";
 }
 
+// "+motion": the names, and what does not take it.
+TEST(MotionDetector, NamesAndWhatCannotTakeIt) {
+  EXPECT_EQ(makeSpotDetector("combined+motion")->name(), "combined+motion");
+  EXPECT_EQ(makeSpotDetector("learned+motion")->name(), "learned+motion");
+  EXPECT_EQ(makeSpotDetector("combined:" + kCrop32 + "+motion")->name(),
+            "combined:" + kCrop32 + "+motion");
+  EXPECT_EQ(errorOf([] { makeSpotDetector("classical+motion"); }),
+            "spot detector 'classical+motion': only learned and combined detectors take "
+            "'+motion'");
+  EXPECT_EQ(errorOf([] { makeLearnedDetector({.motion_proposals = -1}); }),
+            "learned detector: motion_proposals and motion_lift_snr must be >= 0 and "
+            "motion_lift_floor in [0, 1], got -1, 0 and 0.03");
+}
+
+// Images that are not a stream (every one a new scene, as in the hard sets) give exactly what
+// the detector without the cue gives: the cue restarts on each.
+TEST(MotionDetector, UnrelatedImagesAreJudgedAsWithoutTheCue) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(24680);
+  auto plain = makeSpotDetector("combined");
+  auto with_motion = makeSpotDetector("combined+motion");
+  std::vector<SpotCandidate> a, b;
+  int candidates = 0;
+  for (int i = 0; i < 8; ++i) {
+    SCOPED_TRACE(i);
+    const RenderedFrame f =
+        renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
+    ASSERT_EQ(plain->detect(f.frame.color, a), DetectStatus::kOk);
+    ASSERT_EQ(with_motion->detect(f.frame.color, b), DetectStatus::kOk);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].pixel, b[k].pixel);
+      EXPECT_EQ(a[k].confidence, b[k].confidence);
+    }
+    candidates += static_cast<int>(a.size());
+  }
+  EXPECT_GT(candidates, 0);
+}
+
+// A small red dot on a dark table looks like an LED in one image (the network alone takes it
+// in 3 of these 30 frames). In a stream, one that appears and moves with a tremor is lifted to
+// a spot in every frame; the same dot there from the first frame on (an
+// LED) is not, and after reset() the detector judges as without the cue again.
+TEST(MotionDetector, ADotThatAppearsIsLiftedOneThatWasThereIsNot) {
+  auto plain = makeSpotDetector("combined");
+  auto with_motion = makeSpotDetector("combined+motion");
+  const auto dotAt = [](double x, double y, std::uint32_t seed) {
+    drivers::ColorImage img = uniformImage(640, 480, 38, 36, 40);
+    addGaussian(img, x, y, 0.9, 40, 30, 200);
+    addNoise(img, 2, seed);
+    return img;
+  };
+  const auto best = [](const std::vector<SpotCandidate>& c, double x, double y) {
+    double conf = 0.0;
+    for (const SpotCandidate& k : c) {
+      if (std::hypot(k.pixel.x() - x, k.pixel.y() - y) <= 3.0) conf = std::max(conf, k.confidence);
+    }
+    return conf;
+  };
+  std::vector<SpotCandidate> a, b;
+  for (std::uint32_t i = 0; i < 5; ++i) {
+    const drivers::ColorImage empty = dotAt(-50.0, -50.0, i);
+    plain->detect(empty, a);
+    with_motion->detect(empty, b);
+  }
+  int taken = 0, lifted = 0;
+  for (std::uint32_t i = 5; i < 35; ++i) {
+    const double x = 300.4 + std::sin(0.7 * i), y = 200.2 + std::cos(1.1 * i);
+    const drivers::ColorImage img = dotAt(x, y, i);
+    ASSERT_EQ(plain->detect(img, a), DetectStatus::kOk);
+    ASSERT_EQ(with_motion->detect(img, b), DetectStatus::kOk);
+    taken += best(a, x, y) >= 0.55 ? 1 : 0;
+    lifted += best(b, x, y) >= 0.55 ? 1 : 0;
+  }
+  EXPECT_LE(taken, 6) << "the network alone takes the dot";
+  EXPECT_EQ(lifted, 30);
+
+  with_motion->reset();
+  for (std::uint32_t i = 0; i < 60; ++i) {
+    const drivers::ColorImage img = dotAt(420.0, 300.0, 100 + i);
+    ASSERT_EQ(plain->detect(img, a), DetectStatus::kOk);
+    ASSERT_EQ(with_motion->detect(img, b), DetectStatus::kOk);
+    EXPECT_EQ(best(b, 420.0, 300.0), best(a, 420.0, 300.0)) << "frame " << i;
+  }
+}
+
 }  // namespace
 }  // namespace laserbt::perception

@@ -49,6 +49,21 @@ class BrightestPixelDetector final : public SpotDetector {
 
 std::unique_ptr<SpotDetector> fake() { return std::make_unique<BrightestPixelDetector>(); }
 
+// Counts the detector resets (a detector that learns from the image sequence).
+class ResetCountingDetector final : public SpotDetector {
+ public:
+  explicit ResetCountingDetector(int& resets) : resets_(resets) {}
+  std::string name() const override { return "counting"; }
+  DetectStatus detect(const drivers::ColorImage&, std::vector<SpotCandidate>& c) override {
+    c.clear();
+    return DetectStatus::kOk;
+  }
+  void reset() override { ++resets_; }
+
+ private:
+  int& resets_;
+};
+
 // A synthetic frame: grey image with a spot at (u, v) over a flat depth of 1 m.
 drivers::RgbdFrame syntheticFrame(double u, double v, bool spot, Timestamp stamp,
                                   std::uint64_t seq) {
@@ -75,6 +90,17 @@ TEST(SpotPipeline, ReportsAConfirmedSpotInTheBaseFrame) {
   EXPECT_NEAR(o.point.x(), 0.1, 0.005);
   EXPECT_NEAR(o.point.y(), 0.0, 0.005);
   EXPECT_NEAR(o.point.z(), 1.0, 0.001);
+}
+
+// A new stream (reset) also starts the detector's memory of earlier images again.
+TEST(SpotPipeline, ResetAlsoResetsTheDetector) {
+  int resets = 0;
+  SpotPipeline pipeline(std::make_unique<ResetCountingDetector>(resets),
+                        Eigen::Isometry3d::Identity());
+  EXPECT_EQ(resets, 0);
+  pipeline.reset();
+  pipeline.reset();
+  EXPECT_EQ(resets, 2);
 }
 
 TEST(SpotPipeline, GateParameterDecidesWhichConfidencesPass) {
