@@ -524,8 +524,10 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "folders, in the given order")
       ->required();
   cmd->add_option("--detector", *detectors,
-                  "Detector name (classical, learned, combined, hsv_baseline, yolov5:PATH); "
-                  "repeat it to compare several on the same frames (default: classical)")
+                  "Detector name (classical, learned, combined, hsv_baseline, yolov5:PATH; "
+                  "learned+motion and combined+motion also use the image sequence, which only "
+                  "clip folders have); repeat it to compare several on the same frames "
+                  "(default: classical)")
       ->take_all();
   cmd->add_option("--per-frame", *per_frame,
                   "Write one CSV row per image and detector: folder (as given), image, "

@@ -49,6 +49,7 @@ struct MotionCue::Buffers {
     float value;
   };
   std::vector<Peak> peaks;
+  std::vector<cv::Point> kept;  // half-resolution pixels of the peaks reported
   int width = 0, height = 0;  // of the full-resolution image
 };
 
@@ -170,17 +171,13 @@ void MotionCue::observe(const drivers::ColorImage& image, std::vector<MotionPeak
     std::stable_sort(
         b.peaks.begin(), b.peaks.end(),
         [](const Buffers::Peak& a, const Buffers::Peak& c) { return a.value > c.value; });
+    b.kept.clear();
     for (const Buffers::Peak& q : b.peaks) {
       if (static_cast<int>(peaks.size()) >= p_.max_peaks) break;
-      bool near_one = false;
-      for (const MotionPeak& k : peaks) {
-        const double kx = (k.pixel.x() - 0.5) / 2.0, ky = (k.pixel.y() - 0.5) / 2.0;
-        if (std::abs(kx - q.x) <= p_.suppress_radius_px + 0.5 &&
-            std::abs(ky - q.y) <= p_.suppress_radius_px + 0.5) {
-          near_one = true;
-          break;
-        }
-      }
+      const bool near_one = std::any_of(b.kept.begin(), b.kept.end(), [&](const cv::Point& k) {
+        return std::abs(k.x - q.x) <= p_.suppress_radius_px &&
+               std::abs(k.y - q.y) <= p_.suppress_radius_px;
+      });
       if (near_one) continue;
       // Sub-pixel centre: the positive part of the 3x3 neighbourhood's weights.
       double wsum = 0.0, sx = 0.0, sy = 0.0;
@@ -220,6 +217,7 @@ void MotionCue::observe(const drivers::ColorImage& image, std::vector<MotionPeak
       peak.darkening = static_cast<double>(-darkest / sigma);
       if (!peak.pointerLike(p_.max_darkening)) continue;
       peaks.push_back(peak);
+      b.kept.emplace_back(q.x, q.y);
     }
   }
 

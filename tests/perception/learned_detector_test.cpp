@@ -13,6 +13,9 @@
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
+#include "drivers/sim/reference_scene.h"
+#include "drivers/sim/scene.h"
+#include "perception/motion_cue.h"
 #include "synthetic_images.h"
 #include "tests/error_message.h"
 #include "tests/scratch_dir.h"
@@ -554,6 +557,51 @@ TEST(MotionDetector, ADotThatAppearsIsLiftedOneThatWasThereIsNot) {
     ASSERT_EQ(with_motion->detect(img, b), DetectStatus::kOk);
     EXPECT_EQ(best(b, 420.0, 300.0), best(a, 420.0, 300.0)) << "frame " << i;
   }
+}
+
+// The laser off, and things moving through the view at 0.3 m/s: a grey arm link, a glossy red
+// box, a red ball, a glossy white can. Their edges give the cue pointer-like peaks (red light
+// arriving), but the network rules a spot out there, so nothing is lifted to a spot.
+TEST(MotionDetector, ThingsMovingThroughTheViewAreNoSpot) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(5);
+  auto plain = makeSpotDetector("combined");
+  auto with_motion = makeSpotDetector("combined+motion");
+  MotionCue cue({.max_peaks = 4});
+  std::vector<MotionPeak> peaks;
+  std::vector<SpotCandidate> a, b;
+  int pointer_like_peaks = 0, plain_false = 0, motion_false = 0;
+  for (int k = 0; k < 45; ++k) {
+    Scene scene = makeReferenceScene();
+    const double s = 0.01 * k;  // 1 cm per frame
+    Eigen::Isometry3d link = Eigen::Isometry3d::Identity();
+    link.translation() = Eigen::Vector3d(0.2 + s, -0.2 + 0.5 * s, 0.15);
+    link.linear() = Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    scene.add(Primitive::capsule(link, 0.04, 0.3, Material::plain({0.25, 0.25, 0.28})));
+    Eigen::Isometry3d box = Eigen::Isometry3d::Identity();
+    box.translation() = Eigen::Vector3d(0.6 - 0.5 * s, 0.1 + 0.3 * s, 0.025);
+    scene.add(Primitive::box(box, {0.05, 0.05, 0.05}, Material::glossy({0.8, 0.1, 0.1})));
+    scene.add(Primitive::sphere(Eigen::Vector3d(0.3 + 0.4 * s, 0.2, 0.03), 0.03,
+                                Material::plain({0.9, 0.15, 0.1})));
+    Eigen::Isometry3d can = Eigen::Isometry3d::Identity();
+    can.translation() = Eigen::Vector3d(0.45, -0.25 + 0.6 * s, 0.06);
+    scene.add(Primitive::cylinder(can, 0.03, 0.12, Material::glossy({0.9, 0.9, 0.9})));
+    const RenderedFrame f = renderer.render(scene, std::nullopt, rng);
+    cue.observe(f.frame.color, peaks);
+    pointer_like_peaks += static_cast<int>(peaks.size());
+    ASSERT_EQ(plain->detect(f.frame.color, a), DetectStatus::kOk);
+    ASSERT_EQ(with_motion->detect(f.frame.color, b), DetectStatus::kOk);
+    plain_false += !a.empty() && a[0].confidence >= 0.55 ? 1 : 0;
+    if (!b.empty() && b[0].confidence >= 0.55) {
+      ++motion_false;
+      ADD_FAILURE() << "frame " << k << ": a spot at (" << b[0].pixel.x() << ", "
+                    << b[0].pixel.y() << "), confidence " << b[0].confidence;
+    }
+  }
+  EXPECT_GE(pointer_like_peaks, 100);  // the cue does see red light arriving
+  EXPECT_EQ(plain_false, 0);
+  EXPECT_EQ(motion_false, 0);
 }
 
 }  // namespace
