@@ -54,8 +54,8 @@ struct LearnedDetectorParams {
   bool add_classical_candidates = false;
   ClassicalDetectorParams classical{};  ///< used when combined
   /// Also crop the strongest places where light newly appeared in the image stream
-  /// (perception/motion_cue.h), at most this many per frame, judged by the network alone like
-  /// the ranked proposals. 0 turns the cue off; then every image is judged on its own.
+  /// (perception/motion_cue.h), at most this many per frame, judged like the ranked proposals
+  /// and lifted as below. 0 turns the cue off; then every image is judged on its own.
   int motion_proposals = 0;
   MotionCueParams motion{};  ///< the cue's settings (its max_peaks is motion_proposals)
   /// At a motion peak of `snr` noise units the confidence is raised to snr / (snr +

@@ -35,7 +35,8 @@ std::unique_ptr<SpotDetector> makeSpotDetector(const std::string& name) {
   if (name.rfind("yolov5:", 0) == 0) return makeYoloV5Detector(parseYoloV5Spec(name.substr(7)));
   throw std::invalid_argument("unknown spot detector '" + name +
                               "'; known: classical, hsv_baseline, learned, learned:PATH, "
-                              "combined, combined:PATH, yolov5:PATH");
+                              "combined, combined:PATH, any of these four with +motion, "
+                              "yolov5:PATH");
 }
 
 }  // namespace laserbt::perception

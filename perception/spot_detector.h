@@ -39,7 +39,7 @@ class SpotDetector {
   virtual DetectStatus detect(const drivers::ColorImage& image,
                               std::vector<SpotCandidate>& candidates) = 0;
   /// Forgets what earlier images taught the detector, for a detector that also learns from the
-  /// image sequence (the motion cue of "learned" and "combined"): call it when the stream
+  /// image sequence (the motion cue of the "+motion" detectors): call it when the stream
   /// starts again. A detector that judges every image on its own does nothing.
   virtual void reset() {}
 };
@@ -100,7 +100,9 @@ std::unique_ptr<SpotDetector> makeHsvBaselineDetector(const HsvBaselineParams& p
 
 /// Detector by name (default parameters): "classical", "hsv_baseline", "learned" (the checked-in
 /// crop network), "learned:PATH" (another crop-network ONNX file), "combined" (the network also
-/// verifying the classical candidates) or "yolov5:PATH[,KEY=VALUE]..." (a YOLOv5-layout ONNX
+/// verifying the classical candidates), any of the last four with "+motion" (also using where
+/// light newly appeared in the stream: learned_detector.h, motion_cue.h) or
+/// "yolov5:PATH[,KEY=VALUE]..." (a YOLOv5-layout ONNX
 /// file, 640x640 letterboxed unless the keys say otherwise: parseYoloV5Spec in
 /// perception/learned_detector.h). Throws std::invalid_argument naming the
 /// unknown detector and the known ones, or a model file that is missing, corrupt or of the
