@@ -6,23 +6,23 @@
 // "How far a better single-frame detector can go") and still stand out clearly against the
 // scene as it was before the spot arrived.
 //
-// Method (half resolution, one brightness channel s = R + max(G, B) / 2 of the 2x2 block
-// means): a background of s is kept per pixel as a running mean. The change d = s - background
-// is made compact by subtracting its local mean (a 3x3 mean minus a 9x9 mean), so a slow
-// gradient or a large region does not count, and measured in units of the image's own noise
-// (1.4826 x the median absolute deviation of that map). Local maxima at least min_snr noise
-// units high are the peaks, strongest first. The background learns quickly where nothing
-// changed (learn_rate) and slowly where something did (hold_rate, a few seconds), so a resting
-// spot is not learned into the background within a dwell, and a thing put down for good is
-// after a while; where light went away the background follows quickly. Only light a red pointer
-// could have added is reported (MotionPeak::pointerLike): R rose clearly more than G and B, and
-// nothing beside it got darker, as a moving edge does. When the image changes at once (the
-// camera moved, the exposure jumped, a new scene) the background starts again from that frame
-// and the first warmup_frames frames give no peaks.
+// Method (half resolution, the 2x2 block means): a background of R and of max(G, B) is kept per
+// pixel as a running mean. The change d of the brightness s = R + max(G, B) / 2 is made compact by
+// subtracting its local mean (a 3x3 mean minus a 9x9 mean), so a slow gradient or a large region
+// does not count, and measured in units of the image's own noise (1.4826 x the median absolute
+// deviation of that map). Local maxima at least min_snr noise units high are the peaks, strongest
+// first. The background learns quickly where nothing changed (learn_rate) and slowly where light
+// was added (hold_rate, a few seconds), so a resting spot is not learned into the background within
+// a dwell, and a thing put down for good is after a while; where light went away the background
+// follows quickly. Only light a red pointer could have added is reported (MotionPeak::pointerLike):
+// R rose clearly more than G and B, and nothing beside it got darker, as a moving edge does. When
+// the image changes at once (the camera moved, the exposure jumped, a new scene) the background
+// starts again from that frame and the first warmup_frames frames give no peaks.
 //
 // A peak says "something small and new and brighter is here", not "this is a laser spot": a
-// moving robot arm, a hand or a flickering lamp make peaks too. The detectors use the peaks
-// only as places to look (learned_detector.h: the network judges the crop), never as spots.
+// moving robot arm, a hand or a flickering lamp make peaks too. The "+motion" detectors crop a
+// peak as a place to look and let it raise the network's confidence only where the network
+// does not rule a spot out (learned_detector.h); a peak alone is never a spot.
 
 #include <Eigen/Core>
 
@@ -37,7 +37,7 @@ namespace laserbt::perception {
 
 struct MotionCueParams {
   double learn_rate = 0.05;    ///< background update per frame where nothing changed, (0, 1]
-  double hold_rate = 0.004;    ///< update per frame where something changed, [0, learn_rate]
+  double hold_rate = 0.004;    ///< update per frame where light was added, [0, learn_rate]
   double min_snr = 8.0;        ///< a peak is at least this many noise units high, > 0
   double hold_snr = 3.0;       ///< pixels changed by at least this (dilated 2 px) are held, > 0
   int max_peaks = 2;           ///< at most this many peaks, strongest first, >= 0
@@ -49,8 +49,8 @@ struct MotionCueParams {
   /// scene_change_clear_level [levels of s].
   double scene_change_share = 0.2;
   double scene_change_clear_level = 24.0;
-  /// Only light a red pointer could have added is reported (MotionPeak::pointerLike): R rose at
-  /// least as much as G and B, and nothing within 3 half-res px got darker by more than this
+  /// Only light a red pointer could have added is reported (MotionPeak::pointerLike): R rose
+  /// clearly more than G and B, and nothing within 3 half-res px got darker by more than this
   /// many noise units (a moving edge darkens one side).
   double max_darkening = 6.0;
   /// The first this many frames of a (re)start, the one it restarted on included, give no
