@@ -34,6 +34,22 @@ float median(std::vector<float>& v) {
 }  // namespace
 
 struct MotionCue::Buffers {
+  // The background starts again from this frame's planes.
+  void restart() {
+    red.copyTo(bg_red);
+    rest.copyTo(bg_rest);
+  }
+  // The pixels of `m` that feed the medians.
+  void takeSample(const cv::Mat& m) {
+    sample.clear();
+    for (int y = 0; y < m.rows; y += kSampleRows) {
+      const float* row = m.ptr<float>(y);
+      for (int x = (y / kSampleRows) % kSampleStride; x < m.cols; x += kSampleStride) {
+        sample.push_back(row[x]);
+      }
+    }
+  }
+
   cv::Mat half;                    // CV_8UC3, the 2x2 block means
   std::vector<cv::Mat> planes{3};  // their channels
   cv::Mat red, rest;               // CV_32F, this frame's R and max(G, B) at half resolution
@@ -50,7 +66,7 @@ struct MotionCue::Buffers {
   };
   std::vector<Peak> peaks;
   std::vector<cv::Point> kept;  // half-resolution pixels of the peaks reported
-  int width = 0, height = 0;  // of the full-resolution image
+  int width = 0, height = 0;    // of the full-resolution image
 };
 
 MotionCue::MotionCue(const MotionCueParams& params) : p_(params), b_(std::make_unique<Buffers>()) {
@@ -97,37 +113,26 @@ void MotionCue::observe(const drivers::ColorImage& image, std::vector<MotionPeak
   cv::max(b.planes[0], b.planes[1], b.planes[0]);
   b.planes[0].convertTo(b.rest, CV_32F);
   const bool same_stream = frames_ > 0 && b.width == image.width && b.height == image.height;
-  if (!same_stream) {
-    b.red.copyTo(b.bg_red);
-    b.rest.copyTo(b.bg_rest);
-    b.width = image.width;
-    b.height = image.height;
-    frames_ = 1;
-    ++restarts_;
-    return;
-  }
-  cv::subtract(b.red, b.bg_red, b.d_red);
-  cv::subtract(b.rest, b.bg_rest, b.d_rest);
-  cv::scaleAdd(b.d_rest, 0.5, b.d_red, b.diff);  // the change of s = R + max(G, B) / 2
-
   // Did the image change at once (a new scene, a moved camera, an exposure step)? Either
   // the typical pixel changed, or a large share of them changed clearly.
-  b.sample.clear();
-  int clear_changes = 0;
-  const float clear_level = static_cast<float>(p_.scene_change_clear_level);
-  for (int y = 0; y < hh; y += kSampleRows) {
-    const float* d = b.diff.ptr<float>(y);
-    for (int x = (y / kSampleRows) % kSampleStride; x < hw; x += kSampleStride) {
-      const float a = std::abs(d[x]);
-      b.sample.push_back(a);
-      clear_changes += a > clear_level ? 1 : 0;
-    }
+  bool restart = !same_stream;
+  if (same_stream) {
+    cv::subtract(b.red, b.bg_red, b.d_red);
+    cv::subtract(b.rest, b.bg_rest, b.d_rest);
+    cv::scaleAdd(b.d_rest, 0.5, b.d_red, b.diff);  // the change of s = R + max(G, B) / 2
+    b.takeSample(b.diff);
+    const float clear_level = static_cast<float>(p_.scene_change_clear_level);
+    for (float& v : b.sample) v = std::abs(v);
+    const auto clear_changes =
+        std::count_if(b.sample.begin(), b.sample.end(), [&](float a) { return a > clear_level; });
+    const double clear_share =
+        static_cast<double>(clear_changes) / static_cast<double>(b.sample.size());
+    restart = median(b.sample) > p_.scene_change_level || clear_share > p_.scene_change_share;
   }
-  const double clear_share =
-      static_cast<double>(clear_changes) / static_cast<double>(b.sample.size());
-  if (median(b.sample) > p_.scene_change_level || clear_share > p_.scene_change_share) {
-    b.red.copyTo(b.bg_red);
-    b.rest.copyTo(b.bg_rest);
+  if (restart) {
+    b.restart();
+    b.width = image.width;
+    b.height = image.height;
     frames_ = 1;
     ++restarts_;
     return;
@@ -138,13 +143,7 @@ void MotionCue::observe(const drivers::ColorImage& image, std::vector<MotionPeak
   cv::blur(b.diff, b.near, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);
   cv::blur(b.diff, b.wide, cv::Size(9, 9), cv::Point(-1, -1), cv::BORDER_REPLICATE);
   cv::subtract(b.near, b.wide, b.compact);
-  b.sample.clear();
-  for (int y = 0; y < hh; y += kSampleRows) {
-    const float* t = b.compact.ptr<float>(y);
-    for (int x = (y / kSampleRows) % kSampleStride; x < hw; x += kSampleStride) {
-      b.sample.push_back(t[x]);
-    }
-  }
+  b.takeSample(b.compact);
   const float centre = median(b.sample);
   for (float& v : b.sample) v = std::abs(v - centre);
   // The floor keeps a noiseless (synthetic) image from making every rounding step a peak.
