@@ -26,6 +26,7 @@ add_executable(laserbt
   bench_planning.cpp
   bench_twist.cpp
   bench_perception.cpp
+  bench_detectors.cpp
   bench_daemon.cpp
   cmd_eval_detector.cpp
   eval_clips.cpp

@@ -9,8 +9,6 @@
 #include <opencv2/core.hpp>
 
 #include <algorithm>
-#include <cmath>
-#include <ctime>
 #include <iostream>
 #include <memory>
 #include <random>
@@ -37,15 +35,6 @@ namespace {
 
 constexpr int kFrames = 120;
 constexpr std::uint64_t kSeed = 777;  // rendered bench frames; not a tuning seed
-constexpr double kGate = 0.55;
-
-// Thread CPU time of the calling thread (benchmarks may read system clocks): what a stage
-// costs on one core, unlike wall time on a loaded machine.
-Timestamp threadCpuNow() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return std::chrono::seconds(t.tv_sec) + std::chrono::nanoseconds(t.tv_nsec);
-}
 
 // Per-frame times of one stage [ms]: wall (steady clock) and thread CPU.
 struct Stage {
@@ -58,24 +47,6 @@ struct Stage {
   double p95() const { return percentile(wall_ms, 0.95); }
   double cpuMean() const { return apps::mean(cpu_ms); }
   double cpuP95() const { return percentile(cpu_ms, 0.95); }
-};
-
-struct Accuracy {
-  int with_spot = 0, correct = 0, without = 0, false_positives = 0;
-  void add(const std::vector<perception::SpotCandidate>& c, const drivers::sim::SpotLabel& l) {
-    const bool report = !c.empty() && c.front().confidence >= kGate;
-    if (l.visible) {
-      ++with_spot;
-      if (report && std::hypot(c.front().pixel.x() - l.x, c.front().pixel.y() - l.y) <= 8.0) {
-        ++correct;
-      }
-    } else {
-      ++without;
-      if (report) ++false_positives;
-    }
-  }
-  double recall() const { return with_spot ? static_cast<double>(correct) / with_spot : 0.0; }
-  double fpr() const { return without ? static_cast<double>(false_positives) / without : 0.0; }
 };
 
 // One detector and the daemon's spot path after it (steady lights, gate, point with the surface
@@ -115,7 +86,7 @@ struct SpotPath {
     detect.add(wall_detect, cpu_detect);
     point.add(wall_point, cpu_point);
     spot_path.add(wall_detect + wall_point, cpu_detect + cpu_point);
-    accuracy.add(candidates, label);
+    accuracy.add(candidates, label.visible, label.x, label.y);
   }
 
   std::unique_ptr<perception::SpotDetector> detector;
@@ -125,7 +96,7 @@ struct SpotPath {
   bool present = false;
   Duration wall_detect{0}, cpu_detect{0}, wall_point{0}, cpu_point{0};
   Stage detect, point, spot_path, total;
-  Accuracy accuracy;
+  SpotAccuracy accuracy;
   int placed = 0;
 
  private:
@@ -167,7 +138,7 @@ int runPerceptionBench(const BenchOptions& options) {
   std::vector<perception::SpotCandidate> baseline_candidates;
   perception::Points filtered;
   Stage cloud, occupancy, baseline_detect;
-  Accuracy baseline_acc;
+  SpotAccuracy baseline_acc;
   RenderedFrame f;
   for (int i = 0; i < kFrames + 1; ++i) {
     const SceneConditions conditions = sampleConditions(DatasetKind::kHard, 0.2, rng);
@@ -186,7 +157,7 @@ int runPerceptionBench(const BenchOptions& options) {
     cloud.add(t1 - t0, c1 - c0);
     occupancy.add(t2 - t1, c2 - c1);
     baseline_detect.add(t3 - t2, c3 - c2);
-    baseline_acc.add(baseline_candidates, f.spot);
+    baseline_acc.add(baseline_candidates, f.spot.visible, f.spot.x, f.spot.y);
     for (SpotPath* path : {&classical, &by_default}) path->record(f.spot);
     classical.total.add(classical_wall + (t2 - t0), classical_cpu + (c2 - c0));
     by_default.total.add(default_wall + (t2 - t0), default_cpu + (c2 - c0));

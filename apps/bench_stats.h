@@ -1,9 +1,16 @@
 #pragma once
-// Summary statistics the benchmarks print.
+// Summary statistics the benchmarks print, the thread CPU clock they time with, and the
+// detection tally the perception benchmarks share.
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstddef>
+#include <ctime>
 #include <vector>
+
+#include "core/clock.h"
+#include "perception/spot_detector.h"
 
 namespace laserbt::apps {
 
@@ -24,5 +31,41 @@ inline double mean(const std::vector<double>& v) {
   for (double x : v) s += x;
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
+
+/// Thread CPU time of the calling thread (benchmarks may read system clocks): what a stage
+/// costs on one core, unlike wall time on a loaded machine. Only differences are meaningful.
+inline Timestamp threadCpuNow() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return std::chrono::seconds(t.tv_sec) + std::chrono::nanoseconds(t.tv_nsec);
+}
+
+/// Per-image detection counts of the perception benchmarks: the best candidate is reported when
+/// its confidence reaches the daemon's gate (0.55), and is right within 8 px of a visible spot
+/// (eval-detector's rule).
+struct SpotAccuracy {
+  static constexpr double kGate = 0.55;
+  static constexpr double kCorrectPx = 8.0;
+  int with_spot = 0, correct = 0, without = 0, false_positives = 0;
+  /// Adds one image: `candidates` best first, the spot at (x, y) [px] when `visible`.
+  void add(const std::vector<perception::SpotCandidate>& candidates, bool visible, double x,
+           double y) {
+    const bool report = !candidates.empty() && candidates.front().confidence >= kGate;
+    if (visible) {
+      ++with_spot;
+      if (report && std::hypot(candidates.front().pixel.x() - x,
+                               candidates.front().pixel.y() - y) <= kCorrectPx) {
+        ++correct;
+      }
+    } else {
+      ++without;
+      if (report) ++false_positives;
+    }
+  }
+  /// Share of images with a spot where it was reported right; 0 without such images.
+  double recall() const { return with_spot ? static_cast<double>(correct) / with_spot : 0.0; }
+  /// Share of images without a spot where one was reported; 0 without such images.
+  double fpr() const { return without ? static_cast<double>(false_positives) / without : 0.0; }
+};
 
 }  // namespace laserbt::apps

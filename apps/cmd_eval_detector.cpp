@@ -46,37 +46,6 @@ namespace {
 // stricter or looser gate in the daemon's config would trade.
 constexpr double kOperatingGates[] = {0.3, 0.4, 0.5, 0.55, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.98};
 
-struct Label {
-  std::string image;
-  bool visible = false;
-  double x = 0.0, y = 0.0;
-};
-
-// Reads labels.csv; on a malformed line returns false with "FILE:LINE: error: ..." in `error`.
-bool readLabels(const std::filesystem::path& path, std::vector<Label>& labels, std::string& error) {
-  return readCsvFile(
-      path, "image,x,y,visible",
-      [&](const std::vector<std::string>& f) -> std::string {
-        const auto field = [&](std::size_t i) { return i < f.size() ? f[i] : std::string(); };
-        Label l;
-        l.image = field(0);
-        const std::string xs = field(1), ys = field(2), vs = field(3);
-        if (vs != "0" && vs != "1") return "visible must be 0 or 1, got '" + vs + "'";
-        l.visible = vs == "1";
-        if (l.visible) {
-          try {
-            l.x = std::stod(xs);
-            l.y = std::stod(ys);
-          } catch (const std::exception&) {
-            return "bad spot position '" + xs + "," + ys + "'";
-          }
-        }
-        labels.push_back(l);
-        return "";
-      },
-      error);
-}
-
 // Per image: (surface, placement) condition names.
 using Conditions = std::map<std::string, std::pair<std::string, std::string>>;
 
@@ -106,7 +75,7 @@ Conditions readConditions(const std::filesystem::path& path) {
 // One labelled folder, read in full before any detector runs.
 struct Dataset {
   std::string dir;  // as given on the command line
-  std::vector<Label> labels;
+  std::vector<ImageLabel> labels;
   Conditions conditions;
   std::vector<ClipRow> clips;         // from clips.csv, when the folder has one
   std::vector<int> clip_first_label;  // index in labels of each clip's first image
@@ -185,10 +154,11 @@ const char* outcome(bool visible, bool report, bool correct) {
 }
 
 // One row of the per-frame file; `error_px` < 0 when no position error applies.
-void writeRow(std::ostream& out, const std::string& dataset, const Label& l,
+void writeRow(std::ostream& out, const std::string& dataset, const ImageLabel& l,
               const std::string& detector, const std::vector<perception::SpotCandidate>& candidates,
               bool report, double error_px, bool correct) {
-  out << dataset << ',' << l.image << ',' << detector << ',' << (l.visible ? 1 : 0) << ',';
+  out << csvQuoted(dataset) << ',' << csvQuoted(l.image) << ',' << csvQuoted(detector) << ','
+      << (l.visible ? 1 : 0) << ',';
   if (l.visible)
     out << l.x << ',' << l.y;
   else
@@ -331,7 +301,7 @@ int evalDetector(const std::vector<std::string>& dirs,
     std::size_t next_clip = 0;
     int clip_frame = -1;  // index in the clip under way, -1 outside clips
     for (std::size_t li = 0; li < d.labels.size(); ++li) {
-      const Label& l = d.labels[li];
+      const ImageLabel& l = d.labels[li];
       if (next_clip < d.clips.size() && d.clip_first_label[next_clip] == static_cast<int>(li)) {
         for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], spot_path);
         clip_frame = 0;
@@ -525,6 +495,7 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
       ->required();
   cmd->add_option("--detector", *detectors,
                   "Detector name (classical, learned, combined, hsv_baseline, yolov5:PATH; "
+                  "learned and combined take ',verifier=none' for the first network alone; "
                   "learned+motion and combined+motion also use the image sequence, which only "
                   "clip folders have); repeat it to compare several on the same frames "
                   "(default: classical)")

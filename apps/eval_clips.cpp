@@ -187,9 +187,9 @@ const char* outcomeName(DwellOutcome::Kind kind, bool spot) {
 std::string perClipRow(const std::string& dataset, const ClipRow& clip, const std::string& detector,
                        const ClipJudge& judge) {
   std::ostringstream row;
-  row << dataset << ',' << clip.clip << ',' << detector << ',' << (clip.spot ? 1 : 0) << ','
-      << clip.arrive_s << ',' << clip.frames << ',' << judge.reportedFrames() << ','
-      << judge.noDepthFrames();
+  row << csvQuoted(dataset) << ',' << clip.clip << ',' << csvQuoted(detector) << ','
+      << (clip.spot ? 1 : 0) << ',' << clip.arrive_s << ',' << clip.frames << ','
+      << judge.reportedFrames() << ',' << judge.noDepthFrames();
   for (const DwellOutcome& o : {judge.environment(), judge.button()}) {
     row << ',' << outcomeName(o.kind, clip.spot) << ',';
     if (o.kind != DwellOutcome::Kind::kNone) row << o.after_arrival_s;

@@ -114,9 +114,10 @@ bool acceptsCrops(cv::dnn::Net& net, int side, cv::Mat& out) {
 // else the one side in 8, 16, ..., 64 the model takes (a network with a dense head fixes its
 // input size). Anything else is a layout error naming the file. OpenCV's own log lines about
 // refused sizes are silenced while probing: the error says what was wrong.
-int checkedCropSide(cv::dnn::Net& net, const std::string& path, int crop_px) {
+int checkedCropSide(cv::dnn::Net& net, const std::string& path, int crop_px,
+                    const std::string& what = "learned detector") {
   const std::string file =
-      "learned detector: model file '" + path + "' does not have the crop-network layout: ";
+      what + ": model file '" + path + "' does not have the crop-network layout: ";
   cv::Mat out;
   if (crop_px > 0) {
     const std::string side = std::to_string(crop_px);
@@ -153,7 +154,7 @@ int checkedCropSide(cv::dnn::Net& net, const std::string& path, int crop_px) {
   if (sides.size() > 1) {
     std::string list;
     for (int side : sides) list += (list.empty() ? "" : ", ") + std::to_string(side);
-    throw std::invalid_argument("learned detector: model file '" + path +
+    throw std::invalid_argument(what + ": model file '" + path +
                                 "' takes crops of several sides (" + list +
                                 "): set LearnedDetectorParams::crop_px to the one it was "
                                 "trained on");
@@ -172,6 +173,11 @@ class LearnedDetector final : public SpotDetector {
     net_ = loadOnnx("learned detector", p_.model_path);
     checkLayout();
     if (p_.add_classical_candidates) classical_ = makeClassicalDetector(p_.classical);
+    if (!p_.verifier_path.empty()) {
+      const std::string what = "learned detector, verifier";
+      verifier_ = loadOnnx(what, p_.verifier_path);
+      verifier_side_ = checkedCropSide(verifier_, p_.verifier_path, 0, what);
+    }
     if (p_.motion_proposals > 0) {
       MotionCueParams m = p_.motion;
       m.max_peaks = p_.motion_proposals;
@@ -185,8 +191,18 @@ class LearnedDetector final : public SpotDetector {
 
   std::string name() const override {
     const std::string base = p_.add_classical_candidates ? "combined" : "learned";
-    const std::string named =
+    std::string named =
         p_.model_path == defaultLearnedModelPath() ? base : base + ":" + p_.model_path;
+    if (p_.verifier_path.empty()) {
+      named += ",verifier=none";
+    } else {
+      if (p_.verifier_path != defaultVerifierModelPath()) named += ",verifier=" + p_.verifier_path;
+      if (p_.verifier_weight != LearnedDetectorParams{}.verifier_weight) {
+        std::ostringstream w;
+        w << p_.verifier_weight;
+        named += ",verifier_weight=" + w.str();
+      }
+    }
     return p_.motion_proposals > 0 ? named + "+motion" : named;
   }
 
@@ -211,7 +227,13 @@ class LearnedDetector final : public SpotDetector {
     }
     if (centres_.empty()) return DetectStatus::kOk;
     runNetwork(image, centres_, out_);
-    recentre(image);
+    // The verifier crops at the refined pixel itself, so with one the second look is not taken
+    // (the same figures on validation, one forward pass fewer: perception/models/README.md).
+    if (verifier_.empty()) {
+      recentre(image);
+    } else {
+      verify(image);
+    }
     refine(candidates);
     return DetectStatus::kOk;
   }
@@ -247,6 +269,13 @@ class LearnedDetector final : public SpotDetector {
       s << "motion_proposals and motion_lift_snr must be >= 0 and motion_lift_floor in [0, 1], "
            "got "
         << p.motion_proposals << ", " << p.motion_lift_snr << " and " << p.motion_lift_floor;
+      bad(s.str());
+    }
+    if (!(p.verify_min_confidence >= 0.0 && p.verify_min_confidence <= 1.0) ||
+        !(p.verifier_weight >= 0.0 && p.verifier_weight <= 1.0)) {
+      std::ostringstream s;
+      s << "verify_min_confidence and verifier_weight must be in [0, 1], got "
+        << p.verify_min_confidence << " and " << p.verifier_weight;
       bad(s.str());
     }
     if (!(p.recentre_min_confidence >= 0.0 && p.recentre_min_confidence <= 1.0) ||
@@ -306,8 +335,12 @@ class LearnedDetector final : public SpotDetector {
   // Crops at `centres` -> out: one row (logit, dx, dy) per centre.
   void runNetwork(const drivers::ColorImage& image, const std::vector<Centre>& centres,
                   cv::Mat& out) {
+    runNet(net_, p_.crop_px, image, centres, out);
+  }
+  // Crops of side `s` at `centres` through `net` -> out.
+  void runNet(cv::dnn::Net& net, int s, const drivers::ColorImage& image,
+              const std::vector<Centre>& centres, cv::Mat& out) {
     const int n = static_cast<int>(centres.size());
-    const int s = p_.crop_px;
     const int sizes[] = {n, 3, s, s};
     blob_.create(4, sizes, CV_32F);
     float* dst = blob_.ptr<float>();
@@ -329,8 +362,27 @@ class LearnedDetector final : public SpotDetector {
         }
       }
     }
-    net_.setInput(blob_);
-    net_.forward().copyTo(out);
+    net.setInput(blob_);
+    net.forward().copyTo(out);
+  }
+
+  // The crops of out_ with a confidence of at least `min_confidence` and a refined spot at least
+  // `min_offset_px` from the crop centre, centred again at the refined pixel: second_ (their
+  // row in out_ in second_rows_). False when there is none.
+  bool lookAgain(const drivers::ColorImage& image, double min_confidence, double min_offset_px) {
+    second_.clear();
+    second_rows_.clear();
+    for (int i = 0; i < out_.size[0]; ++i) {
+      const float* o = out_.ptr<float>(i);
+      if (sigmoid(o[0]) < min_confidence) continue;
+      if (std::hypot(o[1], o[2]) < min_offset_px) continue;
+      Centre c = centres_[static_cast<std::size_t>(i)];
+      c.x = std::clamp(c.x + static_cast<int>(std::lround(o[1])), 0, image.width - 1);
+      c.y = std::clamp(c.y + static_cast<int>(std::lround(o[2])), 0, image.height - 1);
+      second_.push_back(c);
+      second_rows_.push_back(i);
+    }
+    return !second_.empty();
   }
 
   // A second look where the network put the spot off the crop centre: the crop is taken again
@@ -341,25 +393,26 @@ class LearnedDetector final : public SpotDetector {
   // recall 0.934 -> 0.941, false-positive rate 0.0129 -> 0.0103 for "combined".
   void recentre(const drivers::ColorImage& image) {
     if (p_.recentre_min_confidence <= 0.0) return;
-    second_.clear();
-    second_rows_.clear();
-    for (int i = 0; i < out_.size[0]; ++i) {
-      const float* o = out_.ptr<float>(i);
-      if (sigmoid(o[0]) < p_.recentre_min_confidence) continue;
-      if (std::hypot(o[1], o[2]) < p_.recentre_min_offset_px) continue;
-      Centre c = centres_[static_cast<std::size_t>(i)];
-      c.x = std::clamp(c.x + static_cast<int>(std::lround(o[1])), 0, image.width - 1);
-      c.y = std::clamp(c.y + static_cast<int>(std::lround(o[2])), 0, image.height - 1);
-      second_.push_back(c);
-      second_rows_.push_back(i);
-    }
-    if (second_.empty()) return;
+    if (!lookAgain(image, p_.recentre_min_confidence, p_.recentre_min_offset_px)) return;
     runNetwork(image, second_, second_out_);
     for (std::size_t j = 0; j < second_.size(); ++j) {
       float* first = out_.ptr<float>(second_rows_[j]);
       const float* again = second_out_.ptr<float>(static_cast<int>(j));
       centres_[static_cast<std::size_t>(second_rows_[j])] = second_[j];
       std::copy(again, again + 3, first);
+    }
+  }
+
+  // The verifier (LearnedDetectorParams::verifier_path) re-judges the crops the first network
+  // did not rule out, centred at its refined pixel.
+  void verify(const drivers::ColorImage& image) {
+    if (verifier_.empty() || !lookAgain(image, p_.verify_min_confidence, 0.0)) return;
+    runNet(verifier_, verifier_side_, image, second_, second_out_);
+    for (std::size_t j = 0; j < second_.size(); ++j) {
+      float* first = out_.ptr<float>(second_rows_[j]);
+      const float* again = second_out_.ptr<float>(static_cast<int>(j));
+      const auto w = static_cast<float>(p_.verifier_weight);
+      first[0] = (1.0f - w) * first[0] + w * again[0];
     }
   }
 
@@ -410,6 +463,8 @@ class LearnedDetector final : public SpotDetector {
   std::unique_ptr<MotionCue> motion_;
   std::vector<MotionPeak> motion_peaks_;
   cv::Mat blob_, out_, second_out_;
+  cv::dnn::Net verifier_;
+  int verifier_side_ = 0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -529,6 +584,10 @@ class YoloV5Detector final : public SpotDetector {
 
 std::string defaultLearnedModelPath() {
   return std::string(LASERBT_PERCEPTION_MODELS_DIR) + "/spot_crop_cnn.onnx";
+}
+
+std::string defaultVerifierModelPath() {
+  return std::string(LASERBT_PERCEPTION_MODELS_DIR) + "/spot_crop_cnn32.onnx";
 }
 
 Eigen::Vector2d LetterboxGeometry::toImage(const Eigen::Vector2d& input) const {

@@ -3,7 +3,9 @@
 //  - "learned": local maxima of half-resolution top-hat maps, ranked by a small MLP
 //    (perception/spot_proposals.h), the best verified by a small CNN on a full-resolution
 //    crop (24x24 for the default model; the side is read from the model) that outputs a spot
-//    logit and a sub-pixel offset, with a second look centred where it put an off-centre spot;
+//    logit and a sub-pixel offset; where it does not rule a spot out, a second network (the
+//    verifier, 32x32 crops) judges a crop centred at the refined pixel too, and the mean of the
+//    two logits decides (without a verifier: a second look centred at the refined pixel);
 //  - "combined": the same network, also fed the classical detector's candidates;
 //  - "yolov5:PATH": a YOLOv5-layout detection model (e.g. the reference's weights exported to
 //    ONNX): letterboxed input, rows (cx, cy, w, h, objectness, class scores...), threshold, NMS.
@@ -22,6 +24,10 @@ namespace laserbt::perception {
 
 /// The checked-in crop network: perception/models/spot_crop_cnn.onnx (absolute path).
 std::string defaultLearnedModelPath();
+
+/// The checked-in verifier: perception/models/spot_crop_cnn32.onnx, the crop network trained on
+/// 32x32 crops (absolute path).
+std::string defaultVerifierModelPath();
 
 /// Parameters of the "learned" / "combined" detectors. The proposal fields must match the
 /// training tools (tools/spot_proposals.py, class ProposalParams) for the shipped models.
@@ -42,12 +48,23 @@ struct LearnedDetectorParams {
   int suppress_radius_px = 3;    ///< proposals closer than this (half res, Chebyshev) merge [px]
   double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
   double merge_radius_px = 3.0;  ///< refined candidates closer than this merge [px]
-  /// Second look: a crop whose network confidence is at least this and whose refined spot is
-  /// at least `recentre_min_offset_px` from its centre is cropped again at the refined pixel,
-  /// and the second output replaces the first. 0 turns it off. Chosen on validation.
+  /// Second look, without a verifier: a crop whose network confidence is at least this and whose
+  /// refined spot is at least `recentre_min_offset_px` from its centre is cropped again at the
+  /// refined pixel, and the second output replaces the first. 0 turns it off. Chosen on
+  /// validation. With a verifier (below) it is not taken: the verifier crops there itself.
   double recentre_min_confidence = 0.1;
   double recentre_min_offset_px = 1.0;
   int max_candidates = 8;  ///< at most this many candidates are returned
+  /// A second crop network, the verifier (ONNX, crop-network layout, its own crop side): where
+  /// the first network's confidence is at least `verify_min_confidence`, a crop centred at its
+  /// refined pixel goes through the verifier too, and the spot logit becomes
+  /// (1 - verifier_weight) x the first network's + verifier_weight x the verifier's. The
+  /// position stays the first network's. Two networks trained apart disagree most on what
+  /// neither has learned well, so the mean rules out distractors that fooled one of them
+  /// (perception/models/README.md, "The verifier"). Empty: no verifier.
+  std::string verifier_path = defaultVerifierModelPath();
+  double verify_min_confidence = 0.1;
+  double verifier_weight = 0.5;
   /// Also verify the classical detector's candidates (the "combined" detector); where no
   /// ranked proposal is, their confidence is the geometric mean of the network's and the
   /// classical one.

@@ -99,9 +99,12 @@ std::unique_ptr<SpotDetector> makeClassicalDetector(const ClassicalDetectorParam
 std::unique_ptr<SpotDetector> makeHsvBaselineDetector(const HsvBaselineParams& params = {});
 
 /// Detector by name (default parameters): "classical", "hsv_baseline", "learned" (the checked-in
-/// crop network), "learned:PATH" (another crop-network ONNX file), "combined" (the network also
-/// verifying the classical candidates), any of the last four with "+motion" (also using where
-/// light newly appeared in the stream: learned_detector.h, motion_cue.h) or
+/// crop network, its candidates verified by the checked-in 32x32 network), "learned:PATH"
+/// (another first crop-network ONNX file), "combined" (the network also verifying the classical
+/// candidates), any of the last four with options ",verifier=PATH" (another verifier),
+/// ",verifier=none" (the first network alone) or ",verifier_weight=W" (LearnedDetectorParams),
+/// and/or "+motion" at the end (also using where light newly appeared in the stream:
+/// learned_detector.h, motion_cue.h), e.g. "combined,verifier=none+motion"; or
 /// "yolov5:PATH[,KEY=VALUE]..." (a YOLOv5-layout ONNX
 /// file, 640x640 letterboxed unless the keys say otherwise: parseYoloV5Spec in
 /// perception/learned_detector.h). Throws std::invalid_argument naming the

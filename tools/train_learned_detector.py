@@ -239,6 +239,32 @@ def calibrate(net, folders, target_fpr, ranker, count, gate=0.55):
     return shift, fig
 
 
+def first_stage_confidences(model_path, crops):
+    """The confidence sigmoid(logit) of the crop network in `model_path` (ONNX, any crop side up
+    to the cache's) on the centre of each cached crop: what the detector's first network said at
+    the place the verifier is shown."""
+    dnn = cv2.dnn.readNetFromONNX(model_path)
+    side = None
+    for s in range(8, crops.shape[1] + 1, 8):
+        try:
+            dnn.setInput(np.full((2, 3, s, s), 0.5, np.float32))
+            if dnn.forward().shape == (2, 3):
+                side = s
+                break
+        except cv2.error:
+            continue
+    if side is None:
+        sys.exit(f"{model_path}: not a crop network taking crops of at most {crops.shape[1]} px")
+    # A cached crop covers [c - CROP/2, c + CROP/2 - 1]; one of side s [c - s/2, c + s/2 - 1].
+    o = (crops.shape[1] - side) // 2
+    out = np.empty(len(crops), np.float32)
+    for i in range(0, len(crops), 4096):
+        x = to_tensor(crops[i:i + 4096, o:o + side, o:o + side]).numpy()
+        dnn.setInput(x)
+        out[i:i + len(x)] = 1.0 / (1.0 + np.exp(-dnn.forward()[:, 0]))
+    return out, side
+
+
 def export_onnx(net, path):
     net.eval()
     dummy = torch.zeros(4, 3, CROP, CROP)
@@ -337,6 +363,13 @@ def main():
                     help="ranked proposals cropped per training frame")
     ap.add_argument("--proposals", type=int, default=16,
                     help="ranked proposals per frame for the --val figures (as `learned`)")
+    ap.add_argument("--verifier-for", metavar="ONNX",
+                    help="train a verifier for this crop network: only on the crops it scores "
+                         "at least --verifier-min (and every positive)")
+    ap.add_argument("--verifier-min", type=float, default=0.1,
+                    help="the first network's confidence from which the verifier is asked")
+    ap.add_argument("--verifier-easy-share", type=float, default=0.05,
+                    help="share of the other negatives a verifier is also trained on")
     ap.add_argument("--yolo-only", action="store_true",
                     help="only export the tiny YOLOv5-layout model (--yolo-out); no training")
     args = ap.parse_args()
@@ -371,6 +404,18 @@ def main():
     print(f"{stats['frames']} frames ({stats['with_spot']} with a spot), proposal recall "
           f"(a proposal within 6 px) {stats['proposal_recall']:.4f}; {len(crops)} crops, "
           f"{int(targets[:, 0].sum())} positive ({time.time() - t0:.0f} s)", flush=True)
+    if args.verifier_for:
+        # A verifier only sees the crops the first network did not rule out: keep those
+        # negatives (the hard ones) and every positive.
+        conf, side = first_stage_confidences(args.verifier_for, crops)
+        easy = rng.random(len(crops)) < args.verifier_easy_share
+        keep = (targets[:, 0] > 0.5) | (conf >= args.verifier_min) | easy
+        print(f"verifier for {args.verifier_for} ({side} px crops): {int(keep.sum())} of "
+              f"{len(crops)} crops kept (every positive, negatives the first network scores "
+              f">= {args.verifier_min}: {int(((conf >= args.verifier_min) & (targets[:, 0] < 0.5)).sum())}, "
+              f"others: {int((easy & (conf < args.verifier_min) & (targets[:, 0] < 0.5)).sum())})",
+              flush=True)
+        crops, targets = crops[keep], targets[keep]
     net, figures = train(crops, targets, args)
     if args.val:
         shift, cal = calibrate(net, args.val, args.target_fpr, ranker, args.proposals)

@@ -254,6 +254,134 @@ TEST(CliBench, PerceptionTimesTheClassicalAndTheDefaultDetector) {
   EXPECT_LT(d["false_positive_rate"].get<double>(), j["hsv_baseline"]["false_positive_rate"]);
 }
 
+// Named detectors timed side by side on the same rendered frames: the figures of each, in the
+// given order. Structure and ranges only (the timings are the benchmark's figures, not a test).
+TEST(CliBench, DetectorsTimesNamedDetectorsInTheGivenOrder) {
+  const RunResult r = laserbt(
+      "bench detectors --detector classical --detector hsv_baseline --frames 6 --rounds 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("thread CPU time"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["frames"], 6);
+  EXPECT_EQ(j["rounds"], 2);
+  EXPECT_EQ(j["source"], "rendered hard frames, seed 777");
+  ASSERT_EQ(j["detectors"].size(), 2u);
+  EXPECT_EQ(j["detectors"][0]["name"], "classical");
+  EXPECT_EQ(j["detectors"][1]["name"], "hsv_baseline");
+  for (const auto& d : j["detectors"]) {
+    const double median = d["cpu_ms_per_frame"].get<double>();
+    const double min = d["cpu_ms_per_frame_min"].get<double>();
+    const double p95 = d["cpu_p95_ms"].get<double>();
+    for (const double ms : {median, min, p95}) {
+      EXPECT_TRUE(std::isfinite(ms)) << d;
+      EXPECT_GT(ms, 0.0) << d;
+    }
+    EXPECT_LE(min, median) << d;
+    for (const char* rate : {"recall", "false_positive_rate"}) {
+      EXPECT_GE(d[rate].get<double>(), 0.0) << d;
+      EXPECT_LE(d[rate].get<double>(), 1.0) << d;
+    }
+    EXPECT_EQ(d["frames_with_spot"].get<int>() + d["frames_without_spot"].get<int>(), 6) << d;
+  }
+}
+
+// The daemon's default detector (the network) goes through the same loop.
+TEST(CliBench, DetectorsTimesTheCombinedDetector) {
+  const RunResult r = laserbt("bench detectors --detector combined --frames 3 --rounds 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  ASSERT_EQ(j["detectors"].size(), 1u);
+  EXPECT_EQ(j["detectors"][0]["name"], "combined");
+  EXPECT_GT(j["detectors"][0]["cpu_ms_per_frame"].get<double>(), 0.0);
+  EXPECT_EQ(j["detectors"][0]["cpu_ms_per_frame_min"], j["detectors"][0]["cpu_ms_per_frame"]);
+}
+
+// --dataset folders are preloaded and pooled: every image is a frame; the source names them.
+TEST(CliBench, DetectorsTimesTheImagesOfDatasets) {
+  const std::string a = tempDir("bench_detectors_a").string();
+  const std::string b = tempDir("bench_detectors_b").string();
+  RunResult r = laserbt("render --out " + a + " --set hard --frames 4 --seed 3 --no-depth");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = laserbt("render --out " + b + " --set hard --frames 2 --seed 5 --no-depth");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = laserbt("bench detectors --dataset " + a + " --dataset " + b +
+              " --detector classical --rounds 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["frames"], 6);
+  EXPECT_EQ(j["source"], a + ", " + b);
+  ASSERT_EQ(j["detectors"].size(), 1u);
+  EXPECT_EQ(j["detectors"][0]["frames_with_spot"].get<int>() +
+                j["detectors"][0]["frames_without_spot"].get<int>(),
+            6);
+  // --frames keeps the first frames of the pooled folders.
+  r = laserbt("bench detectors --dataset " + a + " --dataset " + b +
+              " --detector classical --frames 5 --rounds 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(lastLine(r.out))["frames"], 5);
+}
+
+// Setup mistakes stop the bench before any timing, with exit 2 and what is wrong named: an
+// unknown detector, no rounds or frames, a labels.csv that names a missing image or is bad.
+TEST(CliBench, DetectorsRefusesBadOptionsAndDatasets) {
+  RunResult r = laserbt("bench detectors --detector classical --detector nothing --frames 2");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("laserbt bench detectors: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("'nothing'"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("bench detectors: 2 frames"), std::string::npos) << r.out;
+  r = laserbt("bench detectors --detector classical --rounds 0");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--rounds must be at least 1, got 0"), std::string::npos) << r.out;
+  r = laserbt("bench detectors --detector classical --frames 0");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--frames must be at least 1, got 0"), std::string::npos) << r.out;
+  const auto dir = tempDir("bench_detectors_missing");
+  r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --seed 7 --no-depth");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ofstream(dir / "labels.csv", std::ios::app) << "absent.png,10,20,1\n";
+  r = laserbt("bench detectors --detector classical --dataset " + dir.string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("cannot read image " + (dir / "absent.png").string()), std::string::npos)
+      << r.out;
+  std::ofstream(dir / "labels.csv") << "image,x,y,visible\n000001.png,1,2,3\n";
+  r = laserbt("bench detectors --detector classical --dataset " + dir.string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("labels.csv:2: error: visible must be 0 or 1, got '3'"), std::string::npos)
+      << r.out;
+}
+
+TEST(CsvFile, QuotesOnlyFieldsThatNeedIt) {
+  EXPECT_EQ(laserbt::apps::csvQuoted("combined"), "combined");
+  EXPECT_EQ(laserbt::apps::csvQuoted("combined,verifier=none"), "\"combined,verifier=none\"");
+  EXPECT_EQ(laserbt::apps::csvQuoted("a \"b\""), "\"a \"\"b\"\"\"");
+  EXPECT_EQ(laserbt::apps::csvQuoted("two\nlines"), "\"two\nlines\"");
+  EXPECT_EQ(laserbt::apps::csvQuoted(""), "");
+}
+
+// A detector name with options holds a comma: the per-frame file quotes it, so the row keeps
+// its 14 fields for a CSV reader.
+TEST(CliEvalDetector, PerFrameFileQuotesADetectorNameWithOptions) {
+  const auto dir = tempDir("eval_quoted");
+  ASSERT_EQ(laserbt("render --out " + dir.string() + " --set hard --frames 2 --seed 37 --no-depth")
+                .exit_code,
+            0);
+  const std::string csv = (dir / "per_frame.csv").string();
+  const RunResult r = laserbt("eval-detector --dataset " + dir.string() +
+                              " --detector learned,verifier=none --per-frame " + csv + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(lastLine(r.out))["detector"], "learned,verifier=none");
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    EXPECT_EQ(line.rfind(dir.string() + ",000", 0), 0u) << line;
+    EXPECT_NE(line.find(",\"learned,verifier=none\","), std::string::npos) << line;
+  }
+  EXPECT_EQ(rows, 2);
+}
+
 // eval-detector on a small rendered folder: several detectors side by side on the same frames,
 // and a per-frame file whose outcomes add up to the summary.
 TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {

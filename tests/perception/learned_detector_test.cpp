@@ -432,9 +432,11 @@ TEST(LearnedDetector, SecondLookMakesTheConfidenceDependLessOnTheProposal) {
   using namespace laserbt::drivers::sim;
   CameraRenderer renderer{CameraParams{}};
   std::mt19937_64 rng(24680);
-  LearnedDetectorParams once = combinedDetectorParams();
+  LearnedDetectorParams twice = combinedDetectorParams();
+  twice.verifier_path.clear();  // with a verifier the second look is not taken
+  LearnedDetectorParams once = twice;
   once.recentre_min_confidence = 0.0;
-  auto with = makeLearnedDetector(combinedDetectorParams());
+  auto with = makeLearnedDetector(twice);
   auto without = makeLearnedDetector(once);
   // Confidence of the best candidate within 3 px of the spot, 0 when none.
   const auto at_spot = [](const std::vector<SpotCandidate>& c, double x, double y) {
@@ -470,6 +472,122 @@ TEST(LearnedDetector, SecondLookMakesTheConfidenceDependLessOnTheProposal) {
   ASSERT_EQ(spots, 12);
   EXPECT_LT(spread_with, spread_without)
       << "summed spread of the confidence over 4 shifts of " << spots << " spots";
+}
+
+// The verifier re-judges the crops the first network did not rule out and nothing else: with
+// every crop kept (no merging, no floor), the candidates with and without it lie at the same
+// pixels, to the bit; below verify_min_confidence their confidence is the first network's, and
+// above it the verifier moves it. At verifier_weight 0 nothing changes at all.
+TEST(Verifier, ReJudgesOnlyWhatTheFirstNetworkDidNotRuleOut) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(13579);
+  LearnedDetectorParams alone = combinedDetectorParams();
+  alone.verifier_path.clear();
+  alone.recentre_min_confidence = 0.0;  // with a verifier the second look is not taken
+  alone.min_confidence = 0.0;
+  alone.merge_radius_px = 0.0;
+  alone.max_candidates = 64;
+  LearnedDetectorParams verified = alone;
+  verified.verifier_path = kCrop32;
+  LearnedDetectorParams weightless = verified;
+  weightless.verifier_weight = 0.0;
+  auto a = makeLearnedDetector(alone);
+  auto v = makeLearnedDetector(verified);
+  auto w = makeLearnedDetector(weightless);
+  const auto by_pixel = [](std::vector<SpotCandidate> c) {
+    std::sort(c.begin(), c.end(), [](const SpotCandidate& p, const SpotCandidate& q) {
+      return std::pair(p.pixel.x(), p.pixel.y()) < std::pair(q.pixel.x(), q.pixel.y());
+    });
+    return c;
+  };
+  int kept = 0, moved = 0;
+  std::vector<SpotCandidate> ca, cv, cw;
+  for (int i = 0; i < 8; ++i) {
+    SCOPED_TRACE(i);
+    const RenderedFrame f =
+        renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
+    ASSERT_EQ(a->detect(f.frame.color, ca), DetectStatus::kOk);
+    ASSERT_EQ(v->detect(f.frame.color, cv), DetectStatus::kOk);
+    ASSERT_EQ(w->detect(f.frame.color, cw), DetectStatus::kOk);
+    ca = by_pixel(ca);
+    cv = by_pixel(cv);
+    cw = by_pixel(cw);
+    ASSERT_EQ(ca.size(), cv.size());
+    ASSERT_EQ(ca.size(), cw.size());
+    for (std::size_t k = 0; k < ca.size(); ++k) {
+      EXPECT_EQ(cv[k].pixel, ca[k].pixel);
+      EXPECT_EQ(cw[k].pixel, ca[k].pixel);
+      EXPECT_EQ(cw[k].confidence, ca[k].confidence);
+      // A candidate's confidence is at least its network's (a classical candidate's geometric
+      // mean with a classical confidence of at least 0.3 is below 0.1 only when the network's
+      // is), so below the floor the verifier was not asked.
+      if (ca[k].confidence < verified.verify_min_confidence) {
+        EXPECT_EQ(cv[k].confidence, ca[k].confidence);
+        ++kept;
+      } else if (std::abs(cv[k].confidence - ca[k].confidence) > 1e-6) {
+        ++moved;
+      }
+    }
+  }
+  EXPECT_GE(kept, 20);
+  EXPECT_GE(moved, 4);
+}
+
+TEST(Verifier, NamesAndOptions) {
+  EXPECT_EQ(makeSpotDetector("combined")->name(), "combined");
+  EXPECT_EQ(makeSpotDetector("learned,verifier=" + kCrop32)->name(), "learned");
+  EXPECT_EQ(makeSpotDetector("combined,verifier=none")->name(), "combined,verifier=none");
+  EXPECT_EQ(makeSpotDetector("combined,verifier_weight=0.25")->name(),
+            "combined,verifier_weight=0.25");
+  const std::string other = "learned:" + kCrop32 + ",verifier=" + defaultLearnedModelPath();
+  EXPECT_EQ(makeSpotDetector(other)->name(), other);
+  EXPECT_EQ(makeSpotDetector("combined,verifier=none+motion")->name(),
+            "combined,verifier=none+motion");
+  // A name is what makes the same detector again.
+  for (const std::string& name : {std::string("combined,verifier=none"), other}) {
+    EXPECT_EQ(makeSpotDetector(makeSpotDetector(name)->name())->name(), name);
+  }
+  const std::string options =
+      "; options are verifier=PATH, verifier=none and verifier_weight=W (0 to 1)";
+  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,colour=red"); }),
+            "spot detector 'combined,colour=red': option 'colour=red' is unknown" + options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,verifier"); }),
+            "spot detector 'combined,verifier': option 'verifier' needs KEY=VALUE" + options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("learned,verifier_weight=1.5+motion"); }),
+            "spot detector 'learned,verifier_weight=1.5+motion': option 'verifier_weight=1.5' "
+            "is not 0 to 1" +
+                options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,verifier_weight=0.5x"); }),
+            "spot detector 'combined,verifier_weight=0.5x': option 'verifier_weight=0.5x' is "
+            "not 0 to 1" +
+                options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,verifier=/no/such.onnx"); }),
+            "learned detector, verifier: model file '/no/such.onnx' does not exist");
+  EXPECT_THAT(errorOf([] { makeSpotDetector("classical,verifier=none"); }),
+              StartsWith("unknown spot detector 'classical,verifier=none'"));
+}
+
+TEST_F(ModelFileErrors, VerifierFileAndParametersAreChecked) {
+  const std::string missing = (dir_ / "nope.onnx").string();
+  LearnedDetectorParams p = combinedDetectorParams();
+  p.verifier_path = missing;
+  EXPECT_EQ(errorOf([&] { makeLearnedDetector(p); }),
+            "learned detector, verifier: model file '" + missing + "' does not exist");
+  p.verifier_path = kTinyYolo;
+  EXPECT_THAT(errorOf([&] { makeLearnedDetector(p); }),
+              StartsWith("learned detector, verifier: model file '" + kTinyYolo +
+                         "' does not have the crop-network layout"));
+  p.verifier_path = kCrop32;
+  p.verify_min_confidence = 1.5;
+  EXPECT_EQ(errorOf([&] { makeLearnedDetector(p); }),
+            "learned detector: verify_min_confidence and verifier_weight must be in [0, 1], got "
+            "1.5 and 0.5");
+  p.verify_min_confidence = 0.1;
+  p.verifier_weight = -0.5;
+  EXPECT_EQ(errorOf([&] { makeLearnedDetector(p); }),
+            "learned detector: verify_min_confidence and verifier_weight must be in [0, 1], got "
+            "0.1 and -0.5");
 }
 
 // "+motion": the names, and what does not take it.

@@ -19,8 +19,8 @@ TEST(SpotDetector, FactoryKnowsTheDetectorsByName) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(),
                  "unknown spot detector 'magic'; known: classical, hsv_baseline, learned, "
-                 "learned:PATH, combined, combined:PATH, any of these four with +motion, "
-                 "yolov5:PATH");
+                 "learned:PATH, combined, combined:PATH, any of these four with "
+                 "',verifier=PATH|none' and/or '+motion', yolov5:PATH");
   }
 }
 
