@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -82,6 +83,19 @@ cv::dnn::Net loadOnnx(const std::string& what, const std::string& path) {
   net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   return net;
+}
+
+// `text` as a number when the whole of it is one (std::stod alone accepts "0.5x").
+std::optional<double> wholeNumber(const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used != text.size()) return std::nullopt;
+  return v;
 }
 
 double sigmoid(float logit) { return 1.0 / (1.0 + std::exp(-static_cast<double>(logit))); }
@@ -406,7 +420,7 @@ class LearnedDetector final : public SpotDetector {
   // The verifier (LearnedDetectorParams::verifier_path) re-judges the crops the first network
   // did not rule out, centred at its refined pixel.
   void verify(const drivers::ColorImage& image) {
-    if (verifier_.empty() || !lookAgain(image, p_.verify_min_confidence, 0.0)) return;
+    if (!lookAgain(image, p_.verify_min_confidence, 0.0)) return;
     runNet(verifier_, verifier_side_, image, second_, second_out_);
     for (std::size_t j = 0; j < second_.size(); ++j) {
       float* first = out_.ptr<float>(second_rows_[j]);
@@ -640,17 +654,10 @@ YoloV5DetectorParams parseYoloV5Spec(const std::string& spec) {
                                 " (known keys: input=WxH, letterbox=0|1, rgb=0|1, conf, iou, "
                                 "class, max)");
   };
-  // The whole text must be a number.
   const auto number = [&](const std::string& entry, const std::string& text) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (text.empty() || used != text.size()) bad(entry, "has a value that is not a number");
-    return v;
+    const std::optional<double> v = wholeNumber(text);
+    if (!v) bad(entry, "has a value that is not a number");
+    return *v;
   };
   const auto integer = [&](const std::string& entry, const std::string& text) {
     const double v = number(entry, text);
@@ -683,6 +690,34 @@ YoloV5DetectorParams parseYoloV5Spec(const std::string& spec) {
     }
   }
   return p;
+}
+
+void applyLearnedDetectorOptions(const std::string& options, const std::string& name,
+                                 LearnedDetectorParams& p) {
+  const auto bad = [&](const std::string& entry, const std::string& why) {
+    return std::invalid_argument("spot detector '" + name + "': option '" + entry + "' " + why +
+                                 "; options are verifier=PATH, verifier=none and "
+                                 "verifier_weight=W (0 to 1)");
+  };
+  std::size_t start = 0;
+  while (start <= options.size()) {
+    const auto end = std::min(options.find(',', start), options.size());
+    const std::string entry = options.substr(start, end - start);
+    const auto eq = entry.find('=');
+    const std::string key = entry.substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : entry.substr(eq + 1);
+    if (eq == std::string::npos || value.empty()) throw bad(entry, "needs KEY=VALUE");
+    if (key == "verifier") {
+      p.verifier_path = value == "none" ? std::string() : value;
+    } else if (key == "verifier_weight") {
+      const std::optional<double> w = wholeNumber(value);
+      if (!w || !(*w >= 0.0 && *w <= 1.0)) throw bad(entry, "is not 0 to 1");
+      p.verifier_weight = *w;
+    } else {
+      throw bad(entry, "is unknown");
+    }
+    start = end + 1;
+  }
 }
 
 LearnedDetectorParams combinedDetectorParams(const std::string& model_path) {

@@ -93,6 +93,13 @@ struct LearnedDetectorParams {
 LearnedDetectorParams combinedDetectorParams(
     const std::string& model_path = defaultLearnedModelPath());
 
+/// Applies the options of a learned detector's name, the part after its first ',':
+/// "KEY=VALUE[,KEY=VALUE]..." with verifier=PATH (another verifier), verifier=none (no
+/// verifier) and verifier_weight=W (0..1). `name` is the whole detector name, for messages.
+/// Throws std::invalid_argument naming the name, the entry and the valid options.
+void applyLearnedDetectorOptions(const std::string& options, const std::string& name,
+                                 LearnedDetectorParams& p);
+
 /// The "+motion" detectors ("combined+motion", "learned+motion", with or without :PATH): at
 /// most 2 motion peaks cropped per frame, and the lift of LearnedDetectorParams at 8 noise
 /// units (a peak of 10 or more passes the pipeline's gate of 0.55). Chosen on the tuning clips

@@ -1,6 +1,5 @@
 #include "perception/spot_detector.h"
 
-#include <algorithm>
 #include <optional>
 #include <stdexcept>
 
@@ -24,43 +23,14 @@ std::optional<LearnedDetectorParams> learnedParamsByBaseName(const std::string& 
   return std::nullopt;
 }
 
-// The same names followed by ",KEY=VALUE" options: verifier=PATH|none, verifier_weight=W.
-// `full` is the whole detector name, for messages.
+// The same names followed by ",KEY=VALUE" options (applyLearnedDetectorOptions). `full` is the
+// whole detector name, for messages.
 std::optional<LearnedDetectorParams> learnedParamsByName(const std::string& name,
                                                          const std::string& full) {
   const auto comma = name.find(',');
   std::optional<LearnedDetectorParams> p = learnedParamsByBaseName(name.substr(0, comma));
-  if (!p || comma == std::string::npos) return p;
-  const auto bad = [&](const std::string& entry, const std::string& why) {
-    return std::invalid_argument("spot detector '" + full + "': option '" + entry + "' " + why +
-                                 "; options are verifier=PATH, verifier=none and "
-                                 "verifier_weight=W (0 to 1)");
-  };
-  std::size_t start = comma + 1;
-  while (start <= name.size()) {
-    const auto end = std::min(name.find(',', start), name.size());
-    const std::string entry = name.substr(start, end - start);
-    const auto eq = entry.find('=');
-    const std::string key = entry.substr(0, eq);
-    const std::string value = eq == std::string::npos ? "" : entry.substr(eq + 1);
-    if (eq == std::string::npos || value.empty()) throw bad(entry, "needs KEY=VALUE");
-    if (key == "verifier") {
-      p->verifier_path = value == "none" ? std::string() : value;
-    } else if (key == "verifier_weight") {
-      std::size_t used = 0;
-      double w = -1.0;
-      try {
-        w = std::stod(value, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != value.size() || !(w >= 0.0 && w <= 1.0)) throw bad(entry, "is not 0 to 1");
-      p->verifier_weight = w;
-    } else {
-      throw bad(entry, "is unknown");
-    }
-    start = end + 1;
-  }
+  if (p && comma != std::string::npos)
+    applyLearnedDetectorOptions(name.substr(comma + 1), full, *p);
   return p;
 }
 
