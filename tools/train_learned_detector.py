@@ -72,11 +72,17 @@ def read_extra_centres(path):
 
 
 def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies, ranker, count,
-                  extra_name=None):
+                  extra_name=None, neg_jitter=0.0):
     """Crops (uint8 N x 24 x 24 x 3), targets (N x 3: is_spot, dx, dy), proposal statistics.
     With `extra_name`, a folder's FOLDER/extra_name (an `eval-detector --per-frame` file, e.g.
     of the classical detector) adds crops at that detector's candidates: what "combined"
-    shows the network besides its own proposals."""
+    shows the network besides its own proposals.
+
+    Positives come centred (proposals on the spot) and off centre (the jittered copies). With
+    `neg_jitter` 0 every negative is centred on its proposal, that is on the peak of the
+    distractor, so "something bright off the crop centre" is a spot to the network whatever it
+    looks like; `neg_jitter` P moves a share P of the negatives by the same kind of random
+    offset (up to 4 px per axis) so that the place in the crop tells nothing."""
     crops, targets = [], []
     frames = with_spot = covered = 0
     for folder in folders:
@@ -94,6 +100,13 @@ def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies, ranker, c
                     crops.append(crop_at(padded, cx, cy))
                     targets.append((1.0, lx - cx, ly - cy))
                 elif d > neg_radius:
+                    if neg_jitter > 0.0 and rng.random() < neg_jitter:
+                        ox, oy = 0, 0
+                        while ox == 0 and oy == 0:
+                            ox, oy = (int(v) for v in rng.integers(-4, 5, size=2))
+                        moved = np.hypot(lx - cx - ox, ly - cy - oy) if visible else 1e9
+                        if moved > neg_radius:
+                            cx, cy = cx + ox, cy + oy
                     crops.append(crop_at(padded, cx, cy))
                     targets.append((0.0, 0.0, 0.0))
             covered += int(hit)
@@ -363,6 +376,10 @@ def main():
                     help="ranked proposals cropped per training frame")
     ap.add_argument("--proposals", type=int, default=16,
                     help="ranked proposals per frame for the --val figures (as `learned`)")
+    ap.add_argument("--negative-jitter", type=float, default=0.0, metavar="P",
+                    help="share of the negative crops moved off their proposal by a random "
+                         "offset of up to 4 px per axis, as the extra positives are (0: all "
+                         "centred, the earlier models)")
     ap.add_argument("--verifier-for", metavar="ONNX",
                     help="train a verifier for this crop network: only on the crops it scores "
                          "at least --verifier-min (and every positive)")
@@ -375,6 +392,10 @@ def main():
     args = ap.parse_args()
     if args.crop % 8 or not 16 <= args.crop <= 64:
         ap.error(f"--crop {args.crop}: a multiple of 8 from 16 to 64")
+    if args.epochs < 1:
+        ap.error(f"--epochs {args.epochs}: at least 1")
+    if not 0.0 <= args.negative_jitter <= 1.0:
+        ap.error(f"--negative-jitter {args.negative_jitter}: a share from 0 to 1")
     global CROP
     CROP = args.crop
     torch.set_num_threads(args.threads)
@@ -394,11 +415,16 @@ def main():
         crops, targets, stats = z["crops"], z["targets"], dict(z["stats"].item())
         if crops.shape[1] != CROP:
             sys.exit(f"{args.cache}: crops of {crops.shape[1]} px, not --crop {CROP}")
+        if stats.get("negative_jitter", 0.0) != args.negative_jitter:
+            sys.exit(f"{args.cache}: built with --negative-jitter "
+                     f"{stats.get('negative_jitter', 0.0)}, not {args.negative_jitter}")
     else:
         crops, targets, stats = build_samples(args.train, rng, pos_radius=6.0, neg_radius=10.0,
                                               jitter_copies=3, ranker=ranker,
                                               count=args.train_proposals,
-                                              extra_name=args.extra_centres)
+                                              extra_name=args.extra_centres,
+                                              neg_jitter=args.negative_jitter)
+        stats["negative_jitter"] = args.negative_jitter
         if args.cache:
             np.savez(args.cache, crops=crops, targets=targets, stats=np.array(stats))
     print(f"{stats['frames']} frames ({stats['with_spot']} with a spot), proposal recall "
