@@ -40,12 +40,15 @@ inline Timestamp threadCpuNow() {
   return std::chrono::seconds(t.tv_sec) + std::chrono::nanoseconds(t.tv_nsec);
 }
 
+/// A reported spot farther than this from the label is not the spot [px]: eval-detector's rule,
+/// which the benchmarks share.
+inline constexpr double kCorrectPx = 8.0;
+
 /// Per-image detection counts of the perception benchmarks: the best candidate is reported when
-/// its confidence reaches the daemon's gate (0.55), and is right within 8 px of a visible spot
-/// (eval-detector's rule).
+/// its confidence reaches the daemon's gate (0.55), and is right within kCorrectPx of a visible
+/// spot (eval-detector's rule).
 struct SpotAccuracy {
   static constexpr double kGate = 0.55;
-  static constexpr double kCorrectPx = 8.0;
   int with_spot = 0, correct = 0, without = 0, false_positives = 0;
   /// Adds one image: `candidates` best first, the spot at (x, y) [px] when `visible`.
   void add(const std::vector<perception::SpotCandidate>& candidates, bool visible, double x,

@@ -21,14 +21,12 @@
 #include <string>
 #include <vector>
 
+#include "apps/bench_stats.h"  // kCorrectPx
 #include "drivers/types.h"
 #include "perception/spot_detector.h"
 #include "perception/spot_pipeline.h"
 
 namespace laserbt::apps {
-
-/// A reported spot farther than this from the label is not the spot [px] (eval-detector's rule).
-inline constexpr double kCorrectPx = 8.0;
 
 /// One row of clips.csv.
 struct ClipRow {
