@@ -32,6 +32,7 @@ import cv2
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import crop_network  # noqa: E402
 import spot_proposals  # noqa: E402
 
 
@@ -46,15 +47,7 @@ class CropNet:
         if not os.path.exists(path):
             sys.exit(f"{path}: no such model file")
         self.net = cv2.dnn.readNetFromONNX(path)
-        self.side = None
-        for s in range(8, 65, 8):
-            try:
-                self.net.setInput(np.zeros((2, 3, s, s), np.float32))
-                if self.net.forward().shape == (2, 3):
-                    self.side = s
-                    break
-            except cv2.error:
-                continue
+        self.side = crop_network.crop_side(self.net)
         if self.side is None:
             sys.exit(f"{path}: not a crop network (no crop side from 8 to 64 gives [N, 3])")
 

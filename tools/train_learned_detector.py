@@ -35,6 +35,7 @@ import torch
 from torch import nn
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import crop_network  # noqa: E402
 import spot_proposals  # noqa: E402
 
 # Crop side [px] at full resolution (--crop); a crop covers x in [cx - CROP/2, cx + CROP/2 - 1].
@@ -257,15 +258,7 @@ def first_stage_confidences(model_path, crops):
     to the cache's) on the centre of each cached crop: what the detector's first network said at
     the place the verifier is shown."""
     dnn = cv2.dnn.readNetFromONNX(model_path)
-    side = None
-    for s in range(8, crops.shape[1] + 1, 8):
-        try:
-            dnn.setInput(np.full((2, 3, s, s), 0.5, np.float32))
-            if dnn.forward().shape == (2, 3):
-                side = s
-                break
-        except cv2.error:
-            continue
+    side = crop_network.crop_side(dnn, crops.shape[1])
     if side is None:
         sys.exit(f"{model_path}: not a crop network taking crops of at most {crops.shape[1]} px")
     # A cached crop covers [c - CROP/2, c + CROP/2 - 1]; one of side s [c - s/2, c + s/2 - 1].
