@@ -46,7 +46,10 @@ class CropNet:
     def __init__(self, path):
         if not os.path.exists(path):
             sys.exit(f"{path}: no such model file")
-        self.net = cv2.dnn.readNetFromONNX(path)
+        try:
+            self.net = cv2.dnn.readNetFromONNX(path)
+        except cv2.error:
+            sys.exit(f"{path}: OpenCV DNN cannot read it as an ONNX model")
         self.side = crop_network.crop_side(self.net)
         if self.side is None:
             sys.exit(f"{path}: not a crop network (no crop side from 8 to 64 gives [N, 3])")
