@@ -14,10 +14,29 @@ namespace {
 // turning spot leaves one per frame until they are forgotten (30 at 30 Hz), and a frame has at
 // most a few dozen candidates.
 constexpr std::size_t kMaxLights = 256;
-
+// Faint candidates are few (a dim edge or glint that the detector reports now and then); a
+// faint spot turning across the image leaves one per frame until they are forgotten.
+constexpr std::size_t kMaxFaintLights = 64;
+// Added to both mean squared changes (levels^2 of the channel sum, 3x3 means), a fraction of the
+// rounding noise, so that a picture that did not change at all (a frozen stream, a noiseless
+// image) gives a ratio of 1, still, rather than 0 / 0.
+constexpr double kChangeFloor = 0.05;
 int brightness(const drivers::ColorImage& image, int x, int y) {
   const std::uint8_t* p = image.bgr.data() + 3 * (static_cast<std::size_t>(y) * image.width + x);
   return p[0] + p[1] + p[2];
+}
+
+// The image pixel nearest to `pixel`, or nothing when the image is malformed or `pixel` is not
+// finite or lies outside it.
+std::optional<Eigen::Vector2i> imagePixel(const drivers::ColorImage& image,
+                                          const Eigen::Vector2d& pixel) {
+  if (!image.wellFormed() || !std::isfinite(pixel.x()) || !std::isfinite(pixel.y())) {
+    return std::nullopt;
+  }
+  const int px = static_cast<int>(std::lround(pixel.x()));
+  const int py = static_cast<int>(std::lround(pixel.y()));
+  if (px < 0 || py < 0 || px >= image.width || py >= image.height) return std::nullopt;
+  return Eigen::Vector2i(px, py);
 }
 
 // The centroid in the window centred at (kx, ky), or nothing (see blobCentre).
@@ -70,12 +89,10 @@ std::optional<Eigen::Vector2d> windowCentroid(const drivers::ColorImage& image, 
 std::optional<Eigen::Vector2d> blobCentre(const drivers::ColorImage& image,
                                           const Eigen::Vector2d& pixel, int window_half_px,
                                           double min_contrast) {
-  if (!image.wellFormed() || !std::isfinite(pixel.x()) || !std::isfinite(pixel.y())) {
-    return std::nullopt;
-  }
-  const int px = static_cast<int>(std::lround(pixel.x()));
-  const int py = static_cast<int>(std::lround(pixel.y()));
-  if (px < 0 || py < 0 || px >= image.width || py >= image.height) return std::nullopt;
+  const std::optional<Eigen::Vector2i> at = imagePixel(image, pixel);
+  if (!at) return std::nullopt;
+  const int px = at->x();
+  const int py = at->y();
 
   // The brightest pixel near the candidate anchors the window, so that the window does not
   // follow the detector's own jitter: a blob that fits in it gives the same centre wherever
@@ -112,15 +129,147 @@ SteadyLightFilter::SteadyLightFilter(const SteadyLightParams& params) : params_(
   const SteadyLightParams& p = params;
   if (!(p.steady_for_s >= 0.0) || !(p.steady_px > 0.0) || !(p.match_px > 0.0) ||
       !(p.forget_s > 0.0) || p.window_half_px < 1 || p.window_half_px > 16 ||
-      !(p.min_contrast >= 0.0)) {
+      !(p.min_contrast >= 0.0) || !(p.faint_still_ratio >= 1.0) ||
+      !(p.faint_moved_ratio > p.faint_still_ratio) || !std::isfinite(p.faint_moved_ratio)) {
     std::ostringstream s;
     s << "SteadyLightFilter: need steady_for_s >= 0, steady_px, match_px and forget_s > 0, "
-         "window_half_px in 1..16 and min_contrast >= 0, got "
+         "window_half_px in 1..16, min_contrast >= 0 and 1 <= faint_still_ratio < "
+         "faint_moved_ratio (finite), got "
       << p.steady_for_s << ", " << p.steady_px << ", " << p.match_px << ", " << p.forget_s << ", "
-      << p.window_half_px << " and " << p.min_contrast;
+      << p.window_half_px << ", " << p.min_contrast << ", " << p.faint_still_ratio << " and "
+      << p.faint_moved_ratio;
     throw std::invalid_argument(s.str());
   }
   lights_.reserve(kMaxLights);
+  const std::size_t big = 4 * static_cast<std::size_t>(p.window_half_px) + 1;
+  patch_size_ = 5 * big * big;
+  faint_.resize(kMaxFaintLights);
+  patches_.resize(kMaxFaintLights * patch_size_);
+  change_.resize(big * big);
+}
+
+// The patch of a faint light: the (4 h + 1)^2 window around it, where its own change is
+// measured, and four windows of that size 6 h to its left, right, top and bottom, on the same
+// surface but beyond a faint blob, where the same frames' change is image noise.
+std::array<SteadyLightFilter::Window, 5> SteadyLightFilter::windows(int x, int y) const {
+  const int h = params_.window_half_px;
+  const int far = 6 * h;
+  return {Window{x, y, 2 * h}, Window{x - far, y, 2 * h}, Window{x + far, y, 2 * h},
+          Window{x, y - far, 2 * h}, Window{x, y + far, 2 * h}};
+}
+
+void SteadyLightFilter::keepPatch(const drivers::ColorImage& image, std::size_t slot) {
+  const FaintLight& l = faint_[slot];
+  std::int16_t* out = patches_.data() + slot * patch_size_;
+  for (const Window& w : windows(l.x, l.y)) {
+    for (int y = w.y - w.half; y <= w.y + w.half; ++y) {
+      for (int x = w.x - w.half; x <= w.x + w.half; ++x, ++out) {
+        const bool inside = x >= 0 && y >= 0 && x < image.width && y < image.height;
+        *out = inside ? static_cast<std::int16_t>(brightness(image, x, y)) : std::int16_t{0};
+      }
+    }
+  }
+}
+
+std::optional<double> SteadyLightFilter::changeRatio(const drivers::ColorImage& image,
+                                                     std::size_t slot) {
+  const FaintLight& l = faint_[slot];
+  const std::int16_t* ref = patches_.data() + slot * patch_size_;
+  double sum[2] = {0.0, 0.0};  // the light's window; the four noise windows
+  int count[2] = {0, 0};
+  bool first = true;
+  for (const Window& w : windows(l.x, l.y)) {
+    const int side = 2 * w.half + 1;
+    const int left = w.x - w.half;
+    const int top = w.y - w.half;
+    const std::int16_t* kept = ref;
+    ref += side * side;
+    // The part of the window inside the image (window coordinates); nothing of it, or too
+    // thin for a 3x3 mean, adds nothing.
+    const int i0 = std::max(0, -left);
+    const int i1 = std::min(side - 1, image.width - 1 - left);
+    const int j0 = std::max(0, -top);
+    const int j1 = std::min(side - 1, image.height - 1 - top);
+    const int idx = first ? 0 : 1;
+    first = false;
+    if (i1 - i0 < 2 || j1 - j0 < 2) continue;
+    // The change against the kept patch (channel sums), then its 3x3 mean wherever that lies
+    // in that part: the change of a blob that moved is smooth over a few pixels, image noise
+    // is not, so the mean keeps the one and divides the other's power by 9.
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        const std::size_t at = static_cast<std::size_t>(j * side + i);
+        change_[at] = static_cast<float>(brightness(image, left + i, top + j) - kept[at]);
+      }
+    }
+    for (int j = j0 + 1; j < j1; ++j) {
+      for (int i = i0 + 1; i < i1; ++i) {
+        float box = 0.0F;
+        for (int dj = -1; dj <= 1; ++dj) {
+          const float* row = change_.data() + (j + dj) * side + i;
+          box += row[-1] + row[0] + row[1];
+        }
+        box /= 9.0F;
+        sum[idx] += static_cast<double>(box) * box;
+        ++count[idx];
+      }
+    }
+  }
+  // Too little of either in the image (a window at a corner of a tiny image) to judge.
+  if (count[0] < 9 || count[1] < 9) return std::nullopt;
+  return (sum[0] / count[0] + kChangeFloor) / (sum[1] / count[1] + kChangeFloor);
+}
+
+bool SteadyLightFilter::faintSteady(const drivers::ColorImage& image, const Eigen::Vector2d& pixel,
+                                    Timestamp stamp) {
+  const std::optional<Eigen::Vector2i> at = imagePixel(image, pixel);
+  if (!at) return false;
+  const int px = at->x();
+  const int py = at->y();
+
+  FaintLight* best = nullptr;
+  double best_d2 = params_.match_px * params_.match_px;
+  for (FaintLight& f : faint_) {
+    if (!f.active) continue;
+    const double dx = f.x - pixel.x();
+    const double dy = f.y - pixel.y();
+    if (dx * dx + dy * dy <= best_d2) {
+      best_d2 = dx * dx + dy * dy;
+      best = &f;
+    }
+  }
+  auto start = [&](FaintLight& f) {
+    f = FaintLight{true, px, py, 0.0, 0, stamp, stamp, true, false};
+    keepPatch(image, static_cast<std::size_t>(&f - faint_.data()));
+  };
+  if (best == nullptr) {
+    auto slot = std::find_if(faint_.begin(), faint_.end(),
+                             [](const FaintLight& f) { return !f.active; });
+    if (slot == faint_.end()) {  // full: the one seen longest ago makes room
+      slot = std::min_element(faint_.begin(), faint_.end(),
+                              [](const FaintLight& a, const FaintLight& b) {
+                                return a.last_seen < b.last_seen;
+                              });
+    }
+    start(*slot);
+    return false;
+  }
+  if (best->updated) return best->steady;  // a second candidate on one faint light
+  best->updated = true;
+  best->last_seen = stamp;
+  const std::optional<double> ratio =
+      changeRatio(image, static_cast<std::size_t>(best - faint_.data()));
+  if (!ratio) {
+    best->steady = false;
+  } else if (*ratio > params_.faint_moved_ratio) {
+    start(*best);  // it changed: live again, judged against this frame from now on
+  } else {
+    best->ratio_sum += *ratio;
+    ++best->ratios;
+    best->steady = stamp - best->steady_since >= fromSeconds(params_.steady_for_s) &&
+                   best->ratio_sum <= params_.faint_still_ratio * best->ratios;
+  }
+  return best->steady;
 }
 
 SteadyLightFilter::Light* SteadyLightFilter::nearest(const Eigen::Vector2d& centre) {
@@ -145,6 +294,10 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
                                [&](const Light& l) { return stamp - l.last_seen > forget; }),
                 lights_.end());
   for (Light& l : lights_) l.updated = false;
+  for (FaintLight& f : faint_) {
+    if (f.active && stamp - f.last_seen > forget) f.active = false;
+    f.updated = false;
+  }
 
   const Duration steady_for = fromSeconds(params_.steady_for_s);
   auto keep = candidates.begin();
@@ -178,6 +331,8 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
       } else {
         steady = stamp - l->steady_since >= steady_for;  // a second candidate on one light
       }
+    } else {
+      steady = faintSteady(image, it->pixel, stamp);
     }
     if (steady) {
       ++removed_;

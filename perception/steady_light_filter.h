@@ -20,10 +20,23 @@
 // Real users' heads may be steadier than the simulated one, and a head on a rest with the
 // pointer fixed to it can be very still: steady_s and steady_px are in the daemon's config, and
 // DETECTOR.md ("Steady lights", "Dwell clips") says what was measured, down to 0.5 mrad.
+//
+// A candidate too faint for a centroid (a dim edge, a faint glint, a pale glow) is judged by
+// its patch instead. When it is first seen, the channel sums of the (4 h + 1)^2 window around
+// it are kept, and of four windows of that size 6 h away on the same surface. In every later
+// frame each window's change against what was kept is smoothed by a 3x3 mean (the change of a
+// blob that moved is smooth, image noise is not) and its mean square taken: in the four far
+// windows that is image noise, so a fixed light's window changes about as much (ratio about
+// 1), while a spot that moves with the head, even a wide pale glow, changes it by more. Such a
+// candidate is dropped once it has been followed for steady_for_s without a frame above
+// faint_moved_ratio and with a mean ratio of at most faint_still_ratio; a frame above
+// faint_moved_ratio makes it live again, with that frame's patch kept from then on.
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -42,8 +55,13 @@ struct SteadyLightParams {
   double forget_s = 1.0;   ///< a light not seen for this long is forgotten [s]
   int window_half_px = 4;  ///< the centroid window is (2 h + 1)^2 around the brightest pixel
   /// Centroid only where the brightest pixel rises at least this above the window's border
-  /// (sum of the three channels, 0..765); fainter candidates are never taken for steady.
+  /// (sum of the three channels, 0..765); fainter candidates are judged by their patch.
   double min_contrast = 24.0;
+  /// A faint candidate whose window changed on average at most this much more than the noise
+  /// windows (mean squared change against the patch kept) is still...
+  double faint_still_ratio = 1.5;
+  /// ...and one frame that changed this much more means it moved.
+  double faint_moved_ratio = 2.2;
 };
 
 /// Intensity-weighted centre [px] of the bright blob at `pixel`: in a (2 h + 1)^2 window, the
@@ -60,7 +78,8 @@ std::optional<Eigen::Vector2d> blobCentre(const drivers::ColorImage& image,
 class SteadyLightFilter {
  public:
   /// Throws std::invalid_argument for negative steady_for_s, non-positive steady_px, match_px
-  /// or forget_s, window_half_px outside 1..16, or negative min_contrast.
+  /// or forget_s, window_half_px outside 1..16, negative min_contrast, faint_still_ratio
+  /// below 1 or faint_moved_ratio not above faint_still_ratio.
   explicit SteadyLightFilter(const SteadyLightParams& params = {});
 
   /// Removes from `candidates` (order kept) those at a steady light in `image`, acquired at
@@ -68,7 +87,10 @@ class SteadyLightFilter {
   void filter(const drivers::ColorImage& image, Timestamp stamp,
               std::vector<SpotCandidate>& candidates);
 
-  void reset() { lights_.clear(); }
+  void reset() {
+    lights_.clear();
+    for (FaintLight& f : faint_) f.active = false;
+  }
   /// Candidates removed from the last frame given to filter().
   std::size_t removedLastFrame() const { return removed_; }
   const SteadyLightParams& params() const { return params_; }
@@ -81,10 +103,39 @@ class SteadyLightFilter {
     Timestamp last_seen{0};
     bool updated = false;  ///< already followed in the current frame
   };
+  /// A followed candidate too faint for a centroid; faint_[i] keeps its patch from when it was
+  /// first seen (or last moved) at patches_[i * patch size].
+  struct FaintLight {
+    bool active = false;
+    int x = 0;  ///< the patch's centre pixel
+    int y = 0;
+    double ratio_sum = 0.0;  ///< sum of the frames' change ratios since steady_since
+    int ratios = 0;
+    Timestamp steady_since{0};
+    Timestamp last_seen{0};
+    bool updated = false;
+    bool steady = false;  ///< the decision of the current frame
+  };
   Light* nearest(const Eigen::Vector2d& centre);
+  bool faintSteady(const drivers::ColorImage& image, const Eigen::Vector2d& pixel, Timestamp stamp);
+  struct Window {
+    int x;
+    int y;
+    int half;
+  };
+  std::array<Window, 5> windows(int x, int y) const;
+  void keepPatch(const drivers::ColorImage& image, std::size_t slot);
+  /// How much more the light's window changed against the patch of slot than the noise
+  /// windows did (mean squared 3x3 means of the change); nothing when too little of either
+  /// lies in the image.
+  std::optional<double> changeRatio(const drivers::ColorImage& image, std::size_t slot);
 
   SteadyLightParams params_;
   std::vector<Light> lights_;
+  std::vector<FaintLight> faint_;       ///< a fixed number of slots
+  std::size_t patch_size_ = 0;         ///< channel sums kept per faint light
+  std::vector<std::int16_t> patches_;  ///< one patch per slot of faint_
+  std::vector<float> change_;          ///< scratch: one window's change
   std::size_t removed_ = 0;
 };
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -37,13 +39,22 @@ ClipRow clipRow(bool spot, const Eigen::Vector3d& target) {
   return c;
 }
 
-// Grey colour and a flat depth of 1 m, as the caller decodes them.
-drivers::RgbdFrame images() {
+// Grey colour and a flat depth of 1 m, as the caller decodes them. Frame j also shows a spot
+// at the candidates' pixel (32, 24) that trembles by a pixel from frame to frame, as a pointer
+// worn on the head does: the spot path drops whatever stays still (a steady light, a frozen
+// picture), so a judge fed one unchanging picture would see no spot at all.
+drivers::RgbdFrame images(int j) {
   drivers::RgbdFrame f;
   f.color.width = f.depth.width = kWidth;
   f.color.height = f.depth.height = kHeight;
   f.color.bgr.assign(static_cast<std::size_t>(kWidth * kHeight * 3), 90);
   f.depth.mm.assign(static_cast<std::size_t>(kWidth * kHeight), 1000);
+  const int cx = 32 + j % 2;
+  for (int y = 23; y <= 25; ++y) {
+    for (int x = cx - 1; x <= cx + 1; ++x) {
+      std::fill_n(f.color.bgr.begin() + 3 * (y * kWidth + x), 3, std::uint8_t{255});
+    }
+  }
   return f;
 }
 
@@ -58,8 +69,8 @@ perception::SpotCandidate candidateAt(double x, double y, double confidence = 0.
 /// Feeds `frames` frames; `at(j)` gives frame j's candidates.
 template <class F>
 void feed(ClipJudge& judge, int frames, F at) {
-  drivers::RgbdFrame frame = images();
   for (int j = 0; j < frames; ++j) {
+    drivers::RgbdFrame frame = images(j);
     const std::vector<perception::SpotCandidate> candidates = at(j);
     judge.frame(j, candidates, frame);
   }
@@ -99,6 +110,25 @@ TEST(ClipJudge, AnyDwellWithTheLaserOffIsAFalseSelection) {
   EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kFalseSelection);
 }
 
+TEST(ClipJudge, ACandidateOnAPictureThatDoesNotChangeSelectsNothing) {
+  // The same picture in every frame (a frozen camera, or a fixed light): the spot path drops
+  // the candidate once it has been still for 0.5 s, before either dwell completes. With
+  // nothing at the pixel (too faint for a centroid), the same holds.
+  for (const bool blank : {false, true}) {
+    ClipJudge judge(clipRow(false, {0.0, 0.0, 0.0}));
+    drivers::RgbdFrame frozen = images(0);
+    if (blank) std::fill(frozen.color.bgr.begin(), frozen.color.bgr.end(), std::uint8_t{90});
+    const std::vector<perception::SpotCandidate> c{candidateAt(32, 24)};
+    for (int j = 0; j < 120; ++j) {
+      drivers::RgbdFrame frame = frozen;
+      judge.frame(j, c, frame);
+    }
+    EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kNone) << "blank " << blank;
+    EXPECT_EQ(judge.environment().kind, DwellOutcome::Kind::kNone) << "blank " << blank;
+    EXPECT_LT(judge.reportedFrames(), 16) << "blank " << blank;
+  }
+}
+
 TEST(ClipJudge, CandidatesBelowTheGateAndOneFrameFlickersSelectNothing) {
   ClipJudge weak(clipRow(false, {0.0, 0.0, 0.0}));
   feed(weak, 60,
@@ -124,27 +154,33 @@ TEST(ClipJudge, CandidatesBelowTheGateAndOneFrameFlickersSelectNothing) {
 
 TEST(ClipJudge, ASpotWithoutDepthSelectsNothing) {
   ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}));
-  drivers::RgbdFrame frame = images();
-  std::fill(frame.depth.mm.begin(), frame.depth.mm.end(), 0);
   const std::vector<perception::SpotCandidate> c{candidateAt(32, 24)};
-  for (int j = 0; j < 40; ++j) judge.frame(j, c, frame);
+  for (int j = 0; j < 40; ++j) {
+    drivers::RgbdFrame frame = images(j);
+    std::fill(frame.depth.mm.begin(), frame.depth.mm.end(), 0);
+    judge.frame(j, c, frame);
+  }
   EXPECT_EQ(judge.reportedFrames(), 0);
   EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kNone);
 }
 
 TEST(ClipJudge, CountsTheFramesReportedRightAndWrongAgainstTheLabels) {
   ClipJudge judge(clipRow(true, {0.0, 0.0, 1.0}));
-  drivers::RgbdFrame frame = images();
   const std::vector<perception::SpotCandidate> c{candidateAt(32, 24)};
   const std::optional<Eigen::Vector2d> here(Eigen::Vector2d(30, 24));   // 2 px off: right
   const std::optional<Eigen::Vector2d> there(Eigen::Vector2d(41, 24));  // 9 px off: wrong
   const std::optional<Eigen::Vector2d> none;
   int j = 0;
-  for (; j < 10; ++j) judge.frame(j, c, frame, &here);  // frame 0 waits for confirmation
-  for (; j < 15; ++j) judge.frame(j, c, frame, &there);
-  for (; j < 18; ++j) judge.frame(j, c, frame, &none);
-  judge.frame(j++, {}, frame, &here);  // missed: neither right nor wrong
-  judge.frame(j++, c, frame);          // no label given: not counted
+  auto give = [&](const std::vector<perception::SpotCandidate>& candidates,
+                  const std::optional<Eigen::Vector2d>* label) {
+    drivers::RgbdFrame frame = images(j);
+    judge.frame(j++, candidates, frame, label);
+  };
+  while (j < 10) give(c, &here);  // frame 0 waits for confirmation
+  while (j < 15) give(c, &there);
+  while (j < 18) give(c, &none);
+  give({}, &here);  // missed: neither right nor wrong
+  give(c, nullptr);  // no label given: not counted
   EXPECT_EQ(judge.labelledFrames(), 19);
   EXPECT_EQ(judge.spotFrames(), 16);
   EXPECT_EQ(judge.rightFrames(), 9);
@@ -157,7 +193,7 @@ TEST(ClipTally, CountsTheTargetsTheCameraNeverRecords) {
   ClipTally tally;
   const ClipRow on = clipRow(true, {0.0, 0.0, 1.0});
   const ClipRow off = clipRow(false, {0.0, 0.0, 0.0});
-  drivers::RgbdFrame frame = images();
+  drivers::RgbdFrame frame = images(0);
   const std::optional<Eigen::Vector2d> none;
   const std::optional<Eigen::Vector2d> here(Eigen::Vector2d(32, 24));
   const auto judged = [&](const ClipRow& row, const std::optional<Eigen::Vector2d>& label) {

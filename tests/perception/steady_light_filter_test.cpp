@@ -208,7 +208,91 @@ TEST(SteadyLightFilter, RejectsBadParameters) {
   EXPECT_NE(message({.window_half_px = 0}).find("window_half_px in 1..16"), std::string::npos);
   EXPECT_NE(message({.window_half_px = 17}).find("17"), std::string::npos);
   EXPECT_NE(message({.min_contrast = -1.0}).find("min_contrast"), std::string::npos);
+  EXPECT_NE(message({.faint_still_ratio = 0.9}).find("0.9 and 2.2"), std::string::npos);
+  EXPECT_NE(message({.faint_moved_ratio = 1.2}).find("faint_still_ratio <"), std::string::npos);
+  EXPECT_NE(message({.faint_moved_ratio = HUGE_VAL}).find("and inf"), std::string::npos);
   EXPECT_NO_THROW(SteadyLightFilter(SteadyLightParams{.steady_for_s = 0.0}));
+}
+
+// A faint static light on a textured surface: its peak rises 15 levels of the channel sum,
+// too little for a centroid, so its patch is what tells it is still.
+drivers::ColorImage faintLightImage(double x, double y, std::uint32_t noise_seed) {
+  drivers::ColorImage img = uniformImage(640, 480, 110, 120, 130);
+  for (int k = 0; k < 40; ++k) fillRect(img, 8 * k, 0, 8 * k + 3, 479, 100, 112, 122);  // stripes
+  addGaussian(img, x, y, 1.6, 0, 3, 12);
+  addNoise(img, 2, noise_seed);
+  return img;
+}
+
+TEST(SteadyLightFilter, AFaintSteadyLightIsDroppedByItsPatchAndLiveAgainWhenItMoves) {
+  SteadyLightFilter filter;  // 0.5 s
+  std::mt19937 jitter(3);
+  std::uniform_int_distribution<int> px(-1, 1);  // the detector's pixel wanders over the blob
+  std::vector<SpotCandidate> c;
+  auto step = [&](int k, double x) {
+    const drivers::ColorImage img = faintLightImage(x, 201.0, 40 + k);
+    c = {{{x + px(jitter), 201.0 + px(jitter)}, 0.7, 1.0}};
+    EXPECT_FALSE(blobCentre(img, c[0].pixel, 4, 24.0).has_value()) << "frame " << k;
+    filter.filter(img, frameStamp(k), c);
+    return c.size();
+  };
+  int kept = 0;
+  int k = 0;
+  for (; k < 40; ++k) kept += static_cast<int>(step(k, 321.0));
+  EXPECT_EQ(kept, 16);  // frames 0..15, less than 0.5 s after it appeared
+  // Moved by 3 px: its patch changed, so it is live again and must be still another 0.5 s.
+  const int moved = k;
+  kept = 0;
+  for (; k < moved + 30; ++k) kept += static_cast<int>(step(k, 324.0));
+  EXPECT_EQ(kept, 16);
+}
+
+TEST(SteadyLightFilter, AFaintSpotMovedByTremorIsNeverDropped) {
+  // A faint spot (peak 20 levels of the channel sum) of a resting head moving by about a pixel
+  // and a half, as the simulated user's 3 mrad tremor bound does at table distances.
+  SteadyLightFilter filter;
+  for (int k = 0; k < 90; ++k) {
+    const double t = 0.033 * k;
+    const double x = 250.0 + 1.5 * std::sin(2 * kPi * 0.7 * t) + 0.4 * std::sin(2 * kPi * 8 * t);
+    const double y = 300.0 + 1.2 * std::sin(2 * kPi * 0.5 * t + 1.0);
+    drivers::ColorImage img = uniformImage(640, 480, 90, 90, 90);
+    addGaussian(img, x, y, 2.0, 2, 2, 16);
+    addNoise(img, 1, 700 + k);
+    std::vector<SpotCandidate> c{{{std::round(x), std::round(y)}, 0.6, 2.0}};
+    ASSERT_FALSE(blobCentre(img, c[0].pixel, 4, 24.0).has_value()) << "frame " << k;
+    filter.filter(img, frameStamp(k), c);
+    ASSERT_EQ(c.size(), 1u) << "frame " << k;
+  }
+}
+
+TEST(SteadyLightFilter, AFaintLightInAFrozenNoiselessPictureIsDropped) {
+  // Nothing changes at all, not even noise: the core and the ring both change by nothing,
+  // which is still.
+  drivers::ColorImage img = uniformImage(640, 480, 90, 90, 90);
+  addGaussian(img, 100.0, 50.0, 1.5, 0, 0, 12);
+  SteadyLightFilter filter;
+  std::vector<SpotCandidate> c;
+  for (int k = 0; k <= 16; ++k) {
+    c = {{{100.0, 50.0}, 0.8, 1.0}};
+    filter.filter(img, frameStamp(k), c);
+  }
+  EXPECT_TRUE(c.empty());
+}
+
+TEST(SteadyLightFilter, AFaintSteadyLightAtTheImageBorderIsDroppedToo) {
+  // At the right border the image holds half of each window, enough to tell noise from change.
+  SteadyLightFilter filter;
+  std::vector<SpotCandidate> c;
+  int kept = 0;
+  for (int k = 0; k < 30; ++k) {
+    drivers::ColorImage img = uniformImage(640, 480, 90, 90, 90);
+    addGaussian(img, 639.0, 240.0, 1.5, 0, 0, 12);
+    addNoise(img, 2, 60 + k);
+    c = {{{639.0, 240.0}, 0.8, 1.0}};
+    filter.filter(img, frameStamp(k), c);
+    kept += static_cast<int>(c.size());
+  }
+  EXPECT_EQ(kept, 16);
 }
 
 // On the simulated camera: a red LED on the table is steady to well under the threshold with
