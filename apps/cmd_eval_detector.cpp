@@ -1,12 +1,13 @@
 // `laserbt eval-detector --dataset DIR... [--detector NAME]... [--per-frame CSV] [--per-clip CSV]
-// [--steady-s S] [--steady-px P] [--json]`:
+// [--gate G] [--steady-s S] [--steady-px P] [--json]`:
 // detection metrics on one or several labelled image folders (DESIGN.md: images, optional depth/,
 // labels.csv "image,x,y,visible"), pooled over the folders in the given order, for one or several
 // detectors side by side on the same frames. Several folders let a held-out set with spots and a
 // large set without spots be judged as one (false-positive rates need thousands of empty frames).
 // The per-frame file starts each row with the folder as given, then the image.
 // Every image is judged on its own (no tracking); the detector's best candidate counts when its
-// confidence reaches the gate (0.55, as the reference) and it is correct within 8 px. The JSON
+// confidence reaches the gate (the daemon's, 0.55 as the reference, or --gate) and it is correct
+// within 8 px. The JSON
 // also gives recall and false-positive rate at other gates ("operating_points"); a gate below a
 // detector's own minimum confidence gives the figures of that minimum.
 // A folder with clips.csv (`laserbt render --set dwell_clips`) is also judged clip by clip
@@ -413,9 +414,11 @@ int evalDetector(const std::vector<std::string>& dirs,
   nlohmann::json all = nlohmann::json::array();
   for (const DetectorRun& run : runs) {
     nlohmann::json out = summary(dataset, run, with_conditions);
+    out["gate"] = spot_path.gate.min_confidence;
     std::cout << "eval-detector " << run.detector->name() << " on " << names << ": "
               << out["frames"].get<int>() << " frames (" << run.with_spot << " with a spot)\n"
-              << "  recall " << out["recall"].get<double>() << ", precision "
+              << "  at gate " << spot_path.gate.min_confidence << ": recall "
+              << out["recall"].get<double>() << ", precision "
               << out["precision"].get<double>() << ", false positive rate "
               << out["false_positive_rate"].get<double>() << "\n"
               << "  pixel error median " << out["median_px_error"].get<double>() << ", p95 "
@@ -511,6 +514,13 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "after arrival, metres from the target, frames reported and without depth, "
                   "labelled spot frames, frames reported right, wrong (no spot there, or farther "
                   "than 8 px) and false (no spot in view)");
+  cmd->add_option("--gate", path->gate.min_confidence,
+                  "The confidence a detector's best candidate needs to count as reported, as the "
+                  "daemon's <perception gate>: for the recall and false-positive rate of the "
+                  "summary and, in clip folders, the spot path's temporal gate")
+      ->check(CLI::PositiveNumber)
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--steady-s", steady->steady_for_s,
                   "Clip folders: the spot path drops a light whose centre stays within "
                   "--steady-px for this long [s], as the daemon's <perception steady_s>; 0 turns "

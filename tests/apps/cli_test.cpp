@@ -616,7 +616,17 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_EQ(off["steady_s"], 0.0);
   EXPECT_EQ(off["steady_px"], 0.2);
   EXPECT_GE(off["frames_reported"].get<int>(), c["frames_reported"].get<int>());
-  for (const char* bad : {" --steady-s -1", " --steady-px 0"}) {
+  // The gate is the daemon's unless told otherwise, for the summary and the clips' spot path.
+  EXPECT_EQ(j["gate"], 0.55);
+  r = laserbt("eval-detector --dataset " + dir.string() + " --detector classical --gate 0.99 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("at gate 0.99: recall"), std::string::npos) << r.out;
+  const auto strict = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(strict["gate"], 0.99);
+  EXPECT_LE(strict["recall"].get<double>(), j["recall"].get<double>());
+  EXPECT_LE(strict["false_positive_rate"].get<double>(), j["false_positive_rate"].get<double>());
+  EXPECT_LT(strict["clips"]["frames_reported"].get<int>(), c["frames_reported"].get<int>());
+  for (const char* bad : {" --steady-s -1", " --steady-px 0", " --gate 0", " --gate 1.5"}) {
     r = laserbt("eval-detector --dataset " + dir.string() + bad);
     EXPECT_NE(r.exit_code, 0) << bad;
     const std::string option = std::string(bad).substr(1, std::string(bad).rfind(' ') - 1);
