@@ -12,6 +12,7 @@ add_library(laserbt_perception
   classical_detector_model.cpp
   cloud_filters.cpp
   dwell_tracker.cpp
+  half_res_maps.cpp
   hsv_baseline_detector.cpp
   keyboard_layout.cpp
   learned_detector.cpp

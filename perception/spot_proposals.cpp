@@ -1,5 +1,7 @@
 #include "perception/spot_proposals.h"
 
+#include "perception/half_res_maps.h"
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -32,10 +34,10 @@ struct SpotProposer::Impl {
   // (all features are integers: uint8 maps and counts up to 9 * 9 * 4).
   static constexpr int kMaxValue = 9 * 9 * 4;
   std::vector<float> table;  // kProposalFeatures x (kMaxValue + 1)
+  HalfResMaps half;
   cv::Mat v, c, tmp, tc, tv, ta, dc, dv, da, bg_v, bg_c, clip2, sat2, chroma2, clip_sums, sat_sums,
-      peaks, dilated, is_max, tall, pair_clip, pair_sat, pair_chroma, ftmp, fchroma, fmask, fclip,
-      fsat;
-  std::vector<cv::Mat> channels, full, pair_columns;
+      peaks, dilated, is_max, tall;
+  std::vector<cv::Mat> channels;
   struct Candidate {
     int x = 0, y = 0;
     float score = 0.0f;
@@ -143,16 +145,14 @@ struct SpotProposer::Impl {
   }
 
   void computeMaps(const drivers::ColorImage& image) {
-    const cv::Mat bgr(image.height, image.width, CV_8UC3,
-                      const_cast<std::uint8_t*>(image.bgr.data()));
-    const int w = image.width / 2, h = image.height / 2;
-    // The planes at full resolution, then each one's area average at half resolution (the
-    // same values as the area resize of the colour image, split; one pass over it fewer).
-    cv::split(bgr, full);
-    channels.resize(3);
-    for (std::size_t i = 0; i < 3; ++i) {
-      cv::resize(full[i], channels[i], cv::Size(w, h), 0, 0, cv::INTER_AREA);
-    }
+    // The planes' 2x2 averages and the 2x2 block measures in one pass (half_res_maps.h).
+    halfResMaps(image, half);
+    const int w = half.width, h = half.height;
+    const auto view = [&](std::vector<std::uint8_t>& m) { return cv::Mat(h, w, CV_8U, m.data()); };
+    channels = {view(half.b), view(half.g), view(half.r)};
+    clip2 = view(half.clip);
+    sat2 = view(half.saturated);
+    chroma2 = view(half.chroma);
     const cv::Mat& b = channels[0];
     const cv::Mat& g = channels[1];
     const cv::Mat& r = channels[2];
@@ -175,41 +175,6 @@ struct SpotProposer::Impl {
     cv::dilate(ta, da, k5);
     cv::subtract(v, tv, bg_v);
     cv::subtract(c, tc, bg_c);
-    // Full-resolution maps (vectorised), then their 2x2 blocks.
-    const cv::Mat& fb = full[0];
-    const cv::Mat& fg = full[1];
-    const cv::Mat& fr = full[2];
-    cv::max(fg, fb, ftmp);
-    cv::subtract(fr, ftmp, fchroma);  // red excess, saturating at 0
-    cv::min(fg, fb, ftmp);
-    cv::subtract(fr, ftmp, fmask);  // R - min(G, B), saturating at 0
-    cv::compare(fmask, 6, fmask, cv::CMP_GE);
-    cv::compare(fr, 248, fclip, cv::CMP_GE);
-    cv::bitwise_and(fclip, fmask, fclip);  // red-clipped: R >= 248 and min(G, B) <= R - 6
-    cv::min(ftmp, fr, ftmp);
-    cv::compare(ftmp, 245, fsat, cv::CMP_GE);  // R, G, B >= 245
-    // 2x2 blocks: first the row pairs (even and odd rows as views), then the column pairs.
-    const auto rows_of = [&](const cv::Mat& m, int first) {
-      return cv::Mat(h, image.width, CV_8U, const_cast<std::uint8_t*>(m.ptr<std::uint8_t>(first)),
-                     2 * m.step);
-    };
-    cv::bitwise_or(rows_of(fclip, 0), rows_of(fclip, 1), pair_clip);
-    cv::max(rows_of(fchroma, 0), rows_of(fchroma, 1), pair_chroma);
-    cv::bitwise_and(fsat, 1, fsat);  // 0 / 1
-    cv::add(rows_of(fsat, 0), rows_of(fsat, 1), pair_sat);
-    // Column pairs: a row-pair map seen as w two-channel pixels (the last column of an odd
-    // width left out), split into its even and odd columns.
-    const auto column_pairs = [&](const cv::Mat& m) {
-      cv::split(cv::Mat(h, w, CV_8UC2, const_cast<std::uint8_t*>(m.ptr<std::uint8_t>()), m.step),
-                pair_columns);
-    };
-    column_pairs(pair_clip);
-    cv::bitwise_or(pair_columns[0], pair_columns[1], clip2);
-    cv::bitwise_and(clip2, 1, clip2);  // 0 / 1
-    column_pairs(pair_sat);
-    cv::add(pair_columns[0], pair_columns[1], sat2);
-    column_pairs(pair_chroma);
-    cv::max(pair_columns[0], pair_columns[1], chroma2);
     fillReflect(reflect_x, w);
     fillReflect(reflect_y, h);
     cv::integral(clip2, clip_sums, CV_32S);

@@ -12,6 +12,7 @@ endfunction()
 
 laserbt_perception_test(cloud_filters_test)
 laserbt_perception_test(dwell_tracker_test)
+laserbt_perception_test(half_res_maps_test)
 laserbt_perception_test(motion_cue_test)
 laserbt_perception_test(keyboard_layout_test)
 laserbt_perception_test(occupancy_map_test)
