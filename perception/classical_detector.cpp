@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "perception/detector_features.h"
+#include "perception/half_res_maps.h"
 #include "perception/spot_detector.h"
 
 namespace laserbt::perception {
@@ -150,23 +151,13 @@ class ClassicalDetector final : public SpotDetector {
     chroma_.create(half_.size(), CV_8U);
     red_saturated_.create(half_.size(), CV_8U);
     mask_.create(half_.size(), CV_8U);
+    // Red clipped while green and blue are not (red_saturated_): the edge of an over-exposed
+    // laser core (on white paper too, where the core itself is white). Highlights and white
+    // LEDs clip all channels together. All channels saturated (mask_): for seeds 2.
     for (int y = 0; y < half_.rows; ++y) {
-      const cv::Vec3b* c = half_.ptr<cv::Vec3b>(y);
-      std::uint8_t* v = light_.ptr<std::uint8_t>(y);
-      std::uint8_t* e = chroma_.ptr<std::uint8_t>(y);
-      std::uint8_t* rs = red_saturated_.ptr<std::uint8_t>(y);
-      std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
-      for (int x = 0; x < half_.cols; ++x) {
-        const int white = std::min(c[x][0], c[x][1]);
-        v[x] = static_cast<std::uint8_t>((2 * c[x][2] + white) / 3);
-        e[x] = static_cast<std::uint8_t>(std::max(0, c[x][2] - std::max(c[x][0], c[x][1])));
-        // Red clipped while green and blue are not: the edge of an over-exposed laser core
-        // (on white paper too, where the core itself is white). Highlights and white LEDs
-        // clip all channels together.
-        rs[x] = c[x][2] >= 248 && white + 6 <= c[x][2] ? kRedSaturatedBonus : 0;
-        // All channels saturated, for seeds 2.
-        m[x] = std::min<int>(white, c[x][2]) >= 245 ? 255 : 0;
-      }
+      classicalSeedRow(half_.ptr<std::uint8_t>(y), half_.cols, kRedSaturatedBonus,
+                       light_.ptr<std::uint8_t>(y), chroma_.ptr<std::uint8_t>(y),
+                       red_saturated_.ptr<std::uint8_t>(y), mask_.ptr<std::uint8_t>(y));
     }
     const int k = p_.background_window_px;
     if (kernel_.rows != k) kernel_ = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k));

@@ -171,4 +171,44 @@ void halfResMaps(const drivers::ColorImage& image, HalfResMaps& out) {
   }
 }
 
+void classicalSeedRowReference(const std::uint8_t* bgr, int width, std::uint8_t bonus,
+                               std::uint8_t* light, std::uint8_t* chroma,
+                               std::uint8_t* red_saturated, std::uint8_t* saturated) {
+  for (int x = 0; x < width; ++x) {
+    const std::uint8_t* c = bgr + 3 * x;
+    const int white = std::min(c[0], c[1]);
+    light[x] = static_cast<std::uint8_t>((2 * c[2] + white) / 3);
+    chroma[x] = static_cast<std::uint8_t>(std::max(0, c[2] - std::max(c[0], c[1])));
+    red_saturated[x] = c[2] >= 248 && white + 6 <= c[2] ? bonus : 0;
+    saturated[x] = std::min<int>(white, c[2]) >= 245 ? 255 : 0;
+  }
+}
+
+void classicalSeedRow(const std::uint8_t* bgr, int width, std::uint8_t bonus, std::uint8_t* light,
+                      std::uint8_t* chroma, std::uint8_t* red_saturated, std::uint8_t* saturated) {
+  int x = 0;
+#if CV_SIMD128
+  const cv::v_uint8x16 six = cv::v_setall_u8(6), clip_level = cv::v_setall_u8(248),
+                       sat_level = cv::v_setall_u8(245), bonus_v = cv::v_setall_u8(bonus);
+  // floor(v / 3) for v <= 765 is (v * 21846) >> 16 exactly (the error stays below 1/128).
+  const cv::v_uint16x8 third = cv::v_setall_u16(21846);
+  for (; x + 16 <= width; x += 16) {
+    cv::v_uint8x16 b, g, r;
+    cv::v_load_deinterleave(bgr + 3 * x, b, g, r);
+    const cv::v_uint8x16 white = cv::v_min(g, b);
+    cv::v_uint16x8 r_lo, r_hi, w_lo, w_hi;
+    cv::v_expand(r, r_lo, r_hi);
+    cv::v_expand(white, w_lo, w_hi);
+    const cv::v_uint16x8 l_lo = cv::v_mul_hi(r_lo + r_lo + w_lo, third);
+    const cv::v_uint16x8 l_hi = cv::v_mul_hi(r_hi + r_hi + w_hi, third);
+    cv::v_store(light + x, cv::v_pack(l_lo, l_hi));
+    cv::v_store(chroma + x, r - cv::v_max(g, b));  // saturating
+    cv::v_store(red_saturated + x, (r >= clip_level) & ((r - white) >= six) & bonus_v);
+    cv::v_store(saturated + x, cv::v_min(white, r) >= sat_level);
+  }
+#endif
+  classicalSeedRowReference(bgr + 3 * x, width - x, bonus, light + x, chroma + x,
+                            red_saturated + x, saturated + x);
+}
+
 }  // namespace laserbt::perception

@@ -1,7 +1,8 @@
 #pragma once
-// The half-resolution maps that the ranked spot proposals (perception/spot_proposals.h) are
-// measured on, from one colour image: each plane's 2x2 area average and three measures of the
-// 2x2 block of full-resolution pixels. halfResMaps() computes them in one pass over the image
+// Half-resolution maps of the detectors, each computed vectorised and checked against a plain
+// definition. The ranked spot proposals (perception/spot_proposals.h) are measured on maps from
+// one colour image: each plane's 2x2 area average and three measures of the 2x2 block of
+// full-resolution pixels. halfResMaps() computes them in one pass over the image
 // for even sizes (the camera's); halfResMapsReference() with OpenCV's area resize and the
 // block measures pixel by pixel, as tools/spot_proposals.py defines them. Both give the same
 // bytes (tests/perception/half_res_maps_test.cpp).
@@ -35,5 +36,17 @@ void halfResMaps(const drivers::ColorImage& image, HalfResMaps& out);
 /// The same, plainly (the definition the fast pass is checked against, and its path for odd
 /// sizes).
 void halfResMapsReference(const drivers::ColorImage& image, HalfResMaps& out);
+
+/// The classical detector's seed maps (perception/DETECTOR.md, "Method") of one row of `width`
+/// half-resolution BGR pixels: light = (2 R + min(G, B)) / 3 rounded down; chroma = R - max(G, B),
+/// 0 when negative; red_saturated = `bonus` where R >= 248 and min(G, B) <= R - 6, else 0;
+/// saturated = 255 where R, G and B are all >= 245, else 0. Each output holds `width` bytes.
+void classicalSeedRow(const std::uint8_t* bgr, int width, std::uint8_t bonus, std::uint8_t* light,
+                      std::uint8_t* chroma, std::uint8_t* red_saturated, std::uint8_t* saturated);
+
+/// The same pixel by pixel (the definition classicalSeedRow() is checked against).
+void classicalSeedRowReference(const std::uint8_t* bgr, int width, std::uint8_t bonus,
+                               std::uint8_t* light, std::uint8_t* chroma,
+                               std::uint8_t* red_saturated, std::uint8_t* saturated);
 
 }  // namespace laserbt::perception

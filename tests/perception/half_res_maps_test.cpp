@@ -142,5 +142,57 @@ TEST(HalfResMaps, OddSizesDropTheLastRowAndColumnFromTheBlocks) {
   EXPECT_EQ(maps.saturated, even.saturated);
 }
 
+TEST(ClassicalSeedRow, OnePixelByHand) {
+  // (B, G, R): a red-clipped pixel, a white one, a pale one.
+  const std::vector<std::uint8_t> bgr = {10, 20, 250, 246, 250, 255, 200, 190, 100};
+  std::uint8_t light[3], chroma[3], red[3], sat[3];
+  classicalSeedRow(bgr.data(), 3, 80, light, chroma, red, sat);
+  EXPECT_EQ(light[0], (2 * 250 + 10) / 3);
+  EXPECT_EQ(chroma[0], 250 - 20);
+  EXPECT_EQ(red[0], 80);
+  EXPECT_EQ(sat[0], 0);
+  EXPECT_EQ(light[1], (2 * 255 + 246) / 3);
+  EXPECT_EQ(chroma[1], 5);
+  EXPECT_EQ(red[1], 80);  // R 255, min(G, B) 246: 9 below
+  EXPECT_EQ(sat[1], 255);
+  EXPECT_EQ(light[2], (2 * 100 + 190) / 3);
+  EXPECT_EQ(chroma[2], 0);
+  EXPECT_EQ(red[2], 0);
+  EXPECT_EQ(sat[2], 0);
+}
+
+TEST(ClassicalSeedRow, VectorisedEqualsThePlainDefinitionAtEveryWidthAndLevel) {
+  const std::vector<std::uint8_t> levels = {0,   1,   2,   5,   6,   7,   100, 127, 128, 200,
+                                            241, 242, 243, 244, 245, 246, 247, 248, 249, 250,
+                                            251, 252, 253, 254, 255};
+  for (int width = 1; width <= 70; ++width) {
+    for (const bool uniform : {true, false}) {
+      const drivers::ColorImage row =
+          randomImage(width, 1, static_cast<std::uint32_t>(width * 2 + (uniform ? 0 : 1)),
+                      uniform ? std::vector<std::uint8_t>{} : levels);
+      std::vector<std::uint8_t> a(4 * static_cast<std::size_t>(width)), b(a.size());
+      const auto w = static_cast<std::size_t>(width);
+      classicalSeedRow(row.bgr.data(), width, 80, a.data(), a.data() + w, a.data() + 2 * w,
+                       a.data() + 3 * w);
+      classicalSeedRowReference(row.bgr.data(), width, 80, b.data(), b.data() + w,
+                                b.data() + 2 * w, b.data() + 3 * w);
+      EXPECT_EQ(a, b) << "width " << width << (uniform ? ", uniform" : ", levels");
+    }
+  }
+  // Every value of (2 R + min(G, B)) / 3: R and min(G, B) over all 256 x 256 pairs.
+  std::vector<std::uint8_t> bgr;
+  for (int r = 0; r < 256; ++r) {
+    for (int m = 0; m < 256; ++m) {
+      bgr.insert(bgr.end(), {static_cast<std::uint8_t>(m), 255, static_cast<std::uint8_t>(r)});
+    }
+  }
+  const int n = 256 * 256;
+  std::vector<std::uint8_t> a(4 * static_cast<std::size_t>(n)), b(a.size());
+  classicalSeedRow(bgr.data(), n, 80, a.data(), a.data() + n, a.data() + 2 * n, a.data() + 3 * n);
+  classicalSeedRowReference(bgr.data(), n, 80, b.data(), b.data() + n, b.data() + 2 * n,
+                            b.data() + 3 * n);
+  EXPECT_EQ(a, b);
+}
+
 }  // namespace
 }  // namespace laserbt::perception
