@@ -3,6 +3,7 @@
 #include "perception/half_res_maps.h"
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <Eigen/Core>
@@ -76,7 +77,9 @@ struct SpotProposer::Impl {
 
   // Peak of `s`: >= min_peak, > the 4 neighbours before it in row-major order, >= the 4 after
   // (one pixel per plateau); marks 1 in `peaks`. Only pixels equal to their 3x3 maximum (a
-  // vectorised dilation) and >= min_peak get the exact test.
+  // vectorised dilation) and >= min_peak get the exact test, which inside the map runs on 16
+  // pixels at a time (busy textures make many such pixels; tests/perception/
+  // spot_proposals_test.cpp, EveryPlateauIsOneCandidate).
   void markPeaks(const cv::Mat& s) {
     cv::dilate(s, dilated, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
     cv::compare(s, dilated, is_max, cv::CMP_GE);
@@ -88,7 +91,37 @@ struct SpotProposer::Impl {
       const std::uint8_t* row = s.ptr<std::uint8_t>(y);
       const std::uint8_t* up = y > 0 ? s.ptr<std::uint8_t>(y - 1) : nullptr;
       std::uint8_t* mark = peaks.ptr<std::uint8_t>(y);
-      for (int x = 0; x < cols; ++x) {
+      // s >= all 8 neighbours where maybe is set; ties before it in row-major order lose the
+      // plateau.
+      const auto exact = [&](int x) {
+        if (!maybe[x]) return;
+        const int v0 = row[x];
+        const bool left = x > 0, right = x + 1 < cols;
+        if (left && row[x - 1] == v0) return;
+        if (up && (up[x] == v0 || (left && up[x - 1] == v0) || (right && up[x + 1] == v0))) {
+          return;
+        }
+        mark[x] = 1;
+      };
+      int x = 0;
+#if CV_SIMD128
+      // Inside columns of rows below the first, 16 at a time: the same test on vectors.
+      if (up != nullptr && cols >= 18) {
+        exact(0);
+        const cv::v_uint8x16 one = cv::v_setall_u8(1);
+        for (x = 1; x + 16 <= cols - 1; x += 16) {
+          const cv::v_uint8x16 m = cv::v_load(maybe + x);
+          if (!cv::v_check_any(m)) continue;
+          const cv::v_uint8x16 v = cv::v_load(row + x);
+          const cv::v_uint8x16 tie = (cv::v_load(row + x - 1) == v) | (cv::v_load(up + x) == v) |
+                                     (cv::v_load(up + x - 1) == v) |
+                                     (cv::v_load(up + x + 1) == v);
+          const cv::v_uint8x16 keep = m & ~tie & one;
+          cv::v_store(mark + x, cv::v_load(mark + x) | keep);
+        }
+      }
+#endif
+      for (; x < cols; ++x) {
         // Skip 8 candidate-free pixels at a time (most of the map).
         if (x + 8 <= cols) {
           std::uint64_t word;
@@ -98,15 +131,7 @@ struct SpotProposer::Impl {
             continue;
           }
         }
-        if (!maybe[x]) continue;
-        // s >= all 8 neighbours here; ties before it in row-major order lose the plateau.
-        const int v0 = row[x];
-        const bool left = x > 0, right = x + 1 < cols;
-        if (left && row[x - 1] == v0) continue;
-        if (up && (up[x] == v0 || (left && up[x - 1] == v0) || (right && up[x + 1] == v0))) {
-          continue;
-        }
-        mark[x] = 1;
+        exact(x);
       }
     }
   }

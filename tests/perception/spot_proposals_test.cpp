@@ -108,6 +108,39 @@ TEST(SpotProposer, LaserSpotAmongDistractorsIsTheFirstProposal) {
   EXPECT_LE(std::hypot(out[0][0] - sx, out[0][1] - sy), 3.0) << out[0][0] << ", " << out[0][1];
 }
 
+// A plateau (equal top-hat values side by side: a vertical, horizontal or diagonal pair, a
+// square) is one candidate, at its first pixel in row-major order, wherever it lies: in the
+// first row or column, in the middle of a row (where the peaks are tested 16 pixels at a time)
+// or at the last column.
+TEST(SpotProposer, EveryPlateauIsOneCandidate) {
+  auto img = uniformImage(640, 480, 0, 0, 0);
+  // One half-resolution pixel: a 2x2 full-resolution block on even pixels.
+  const auto block = [&](int hx, int hy) {
+    fillRect(img, 2 * hx, 2 * hy, 2 * hx + 1, 2 * hy + 1, 200, 200, 200);
+  };
+  const std::vector<std::vector<std::array<int, 2>>> shapes = {
+      {{0, 0}, {0, 1}},                  // vertical pair
+      {{0, 0}, {1, 0}},                  // horizontal pair
+      {{0, 0}, {1, 1}},                  // diagonal, down to the right
+      {{1, 0}, {0, 1}},                  // diagonal, down to the left
+      {{0, 0}, {1, 0}, {0, 1}, {1, 1}},  // square
+  };
+  const std::array<int, 8> xs = {0, 16, 31, 47, 100, 160, 250, 318};
+  const std::array<int, 5> ys = {0, 40, 90, 150, 238};
+  int placed = 0;
+  for (std::size_t t = 0; t < shapes.size(); ++t) {
+    for (const int x : xs) {
+      const int y = ys[t];
+      for (const auto& d : shapes[t]) block(x + d[0], y + d[1]);
+      ++placed;
+    }
+  }
+  SpotProposer proposer(defaultProposalRankerModel(), {});
+  std::vector<std::array<int, 2>> out;
+  proposer.propose(img, 64, out);
+  EXPECT_EQ(proposer.lastCandidateCount(), placed);
+}
+
 // Odd sizes: the half-resolution maps are area averages over a little more than 2x2, and the
 // last full-resolution column and row stay out of the 2x2 block counts.
 TEST(SpotProposer, OddSizedImagesFindTheSpotAndTinyOnesDoNotFail) {
