@@ -418,9 +418,8 @@ int evalDetector(const std::vector<std::string>& dirs,
     std::cout << "eval-detector " << run.detector->name() << " on " << names << ": "
               << out["frames"].get<int>() << " frames (" << run.with_spot << " with a spot)\n"
               << "  at gate " << spot_path.gate.min_confidence << ": recall "
-              << out["recall"].get<double>() << ", precision "
-              << out["precision"].get<double>() << ", false positive rate "
-              << out["false_positive_rate"].get<double>() << "\n"
+              << out["recall"].get<double>() << ", precision " << out["precision"].get<double>()
+              << ", false positive rate " << out["false_positive_rate"].get<double>() << "\n"
               << "  pixel error median " << out["median_px_error"].get<double>() << ", p95 "
               << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
               << " ms per frame\n";

@@ -14,8 +14,8 @@ void allocate(const drivers::ColorImage& image, HalfResMaps& out) {
   out.width = image.width / 2;
   out.height = image.height / 2;
   const std::size_t n = static_cast<std::size_t>(out.width) * out.height;
-  for (std::vector<std::uint8_t>* m : {&out.b, &out.g, &out.r, &out.chroma, &out.clip,
-                                       &out.saturated}) {
+  for (std::vector<std::uint8_t>* m :
+       {&out.b, &out.g, &out.r, &out.chroma, &out.clip, &out.saturated}) {
     m->resize(n);
   }
 }
@@ -207,8 +207,8 @@ void classicalSeedRow(const std::uint8_t* bgr, int width, std::uint8_t bonus, st
     cv::v_store(saturated + x, cv::v_min(white, r) >= sat_level);
   }
 #endif
-  classicalSeedRowReference(bgr + 3 * x, width - x, bonus, light + x, chroma + x,
-                            red_saturated + x, saturated + x);
+  classicalSeedRowReference(bgr + 3 * x, width - x, bonus, light + x, chroma + x, red_saturated + x,
+                            saturated + x);
 }
 
 }  // namespace laserbt::perception

@@ -114,8 +114,7 @@ struct SpotProposer::Impl {
           if (!cv::v_check_any(m)) continue;
           const cv::v_uint8x16 v = cv::v_load(row + x);
           const cv::v_uint8x16 tie = (cv::v_load(row + x - 1) == v) | (cv::v_load(up + x) == v) |
-                                     (cv::v_load(up + x - 1) == v) |
-                                     (cv::v_load(up + x + 1) == v);
+                                     (cv::v_load(up + x - 1) == v) | (cv::v_load(up + x + 1) == v);
           const cv::v_uint8x16 keep = m & ~tie & one;
           cv::v_store(mark + x, cv::v_load(mark + x) | keep);
         }

@@ -243,13 +243,12 @@ bool SteadyLightFilter::faintSteady(const drivers::ColorImage& image, const Eige
     keepPatch(image, static_cast<std::size_t>(&f - faint_.data()));
   };
   if (best == nullptr) {
-    auto slot = std::find_if(faint_.begin(), faint_.end(),
-                             [](const FaintLight& f) { return !f.active; });
+    auto slot =
+        std::find_if(faint_.begin(), faint_.end(), [](const FaintLight& f) { return !f.active; });
     if (slot == faint_.end()) {  // full: the one seen longest ago makes room
-      slot = std::min_element(faint_.begin(), faint_.end(),
-                              [](const FaintLight& a, const FaintLight& b) {
-                                return a.last_seen < b.last_seen;
-                              });
+      slot = std::min_element(
+          faint_.begin(), faint_.end(),
+          [](const FaintLight& a, const FaintLight& b) { return a.last_seen < b.last_seen; });
     }
     start(*slot);
     return false;

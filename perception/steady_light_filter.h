@@ -132,7 +132,7 @@ class SteadyLightFilter {
 
   SteadyLightParams params_;
   std::vector<Light> lights_;
-  std::vector<FaintLight> faint_;       ///< a fixed number of slots
+  std::vector<FaintLight> faint_;      ///< a fixed number of slots
   std::size_t patch_size_ = 0;         ///< channel sums kept per faint light
   std::vector<std::int16_t> patches_;  ///< one patch per slot of faint_
   std::vector<float> change_;          ///< scratch: one window's change

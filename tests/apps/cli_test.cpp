@@ -618,7 +618,8 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_GE(off["frames_reported"].get<int>(), c["frames_reported"].get<int>());
   // The gate is the daemon's unless told otherwise, for the summary and the clips' spot path.
   EXPECT_EQ(j["gate"], 0.55);
-  r = laserbt("eval-detector --dataset " + dir.string() + " --detector classical --gate 0.99 --json");
+  r = laserbt("eval-detector --dataset " + dir.string() +
+              " --detector classical --gate 0.99 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("at gate 0.99: recall"), std::string::npos) << r.out;
   const auto strict = nlohmann::json::parse(lastLine(r.out));

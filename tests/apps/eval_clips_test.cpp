@@ -179,7 +179,7 @@ TEST(ClipJudge, CountsTheFramesReportedRightAndWrongAgainstTheLabels) {
   while (j < 10) give(c, &here);  // frame 0 waits for confirmation
   while (j < 15) give(c, &there);
   while (j < 18) give(c, &none);
-  give({}, &here);  // missed: neither right nor wrong
+  give({}, &here);   // missed: neither right nor wrong
   give(c, nullptr);  // no label given: not counted
   EXPECT_EQ(judge.labelledFrames(), 19);
   EXPECT_EQ(judge.spotFrames(), 16);

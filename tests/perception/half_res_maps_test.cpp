@@ -49,10 +49,11 @@ void expectSameMaps(const drivers::ColorImage& image, const std::string& what) {
 TEST(HalfResMaps, OneBlockByHand) {
   // Four pixels (B, G, R): a red-clipped one, a white one, a dark red one, a grey one.
   const drivers::ColorImage image =
-      imageOf(2, 2, {10, 20, 250,  /* clipped: R 250, min(G, B) 10 */
-                     250, 246, 255, /* saturated: all >= 245; R - min 9 but R - max 5 */
-                     0, 30, 100,    /* red excess 70 */
-                     200, 200, 200});
+      imageOf(2, 2,
+              {10, 20, 250,   /* clipped: R 250, min(G, B) 10 */
+               250, 246, 255, /* saturated: all >= 245; R - min 9 but R - max 5 */
+               0, 30, 100,    /* red excess 70 */
+               200, 200, 200});
   for (const bool fast : {true, false}) {
     HalfResMaps maps;
     fast ? halfResMaps(image, maps) : halfResMapsReference(image, maps);
@@ -105,12 +106,11 @@ TEST(HalfResMaps, ThresholdsAreInclusiveAndExclusiveAsDefined) {
 
 TEST(HalfResMaps, OnePassEqualsTheReferenceOnCameraSizedImages) {
   expectSameMaps(randomImage(640, 480, 1), "uniform 640x480");
-  const std::vector<std::uint8_t> levels = {0,   5,   6,   7,   10,  100, 200, 239, 240,
-                                            241, 242, 243, 244, 245, 246, 247, 248, 249,
-                                            250, 253, 254, 255};
+  const std::vector<std::uint8_t> levels = {0,   5,   6,   7,   10,  100, 200, 239, 240, 241, 242,
+                                            243, 244, 245, 246, 247, 248, 249, 250, 253, 254, 255};
   for (std::uint32_t seed = 2; seed < 6; ++seed) {
-    expectSameMaps(randomImage(640, 480, seed, levels), "levels 640x480 seed " +
-                                                             std::to_string(seed));
+    expectSameMaps(randomImage(640, 480, seed, levels),
+                   "levels 640x480 seed " + std::to_string(seed));
   }
 }
 
@@ -162,9 +162,9 @@ TEST(ClassicalSeedRow, OnePixelByHand) {
 }
 
 TEST(ClassicalSeedRow, VectorisedEqualsThePlainDefinitionAtEveryWidthAndLevel) {
-  const std::vector<std::uint8_t> levels = {0,   1,   2,   5,   6,   7,   100, 127, 128, 200,
-                                            241, 242, 243, 244, 245, 246, 247, 248, 249, 250,
-                                            251, 252, 253, 254, 255};
+  const std::vector<std::uint8_t> levels = {0,   1,   2,   5,   6,   7,   100, 127, 128,
+                                            200, 241, 242, 243, 244, 245, 246, 247, 248,
+                                            249, 250, 251, 252, 253, 254, 255};
   for (int width = 1; width <= 70; ++width) {
     for (const bool uniform : {true, false}) {
       const drivers::ColorImage row =
@@ -174,8 +174,8 @@ TEST(ClassicalSeedRow, VectorisedEqualsThePlainDefinitionAtEveryWidthAndLevel) {
       const auto w = static_cast<std::size_t>(width);
       classicalSeedRow(row.bgr.data(), width, 80, a.data(), a.data() + w, a.data() + 2 * w,
                        a.data() + 3 * w);
-      classicalSeedRowReference(row.bgr.data(), width, 80, b.data(), b.data() + w,
-                                b.data() + 2 * w, b.data() + 3 * w);
+      classicalSeedRowReference(row.bgr.data(), width, 80, b.data(), b.data() + w, b.data() + 2 * w,
+                                b.data() + 3 * w);
       EXPECT_EQ(a, b) << "width " << width << (uniform ? ", uniform" : ", levels");
     }
   }
