@@ -1,6 +1,7 @@
 // The classical laser-spot detector. Method: perception/DETECTOR.md.
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -185,8 +186,9 @@ class ClassicalDetector final : public SpotDetector {
       const std::uint8_t* t_up = tophat_.ptr<std::uint8_t>(std::max(0, y - 1));
       const std::uint8_t* red = chroma_near_.ptr<std::uint8_t>(y);
       for (int x = 0; x < light_.cols; ++x) {
-        if (x % 8 == 0 && x + 8 <= light_.cols && !anyAtLeast(t + x, min_contrast)) {
-          x += 7;
+        const int skip = noSeedRun(t, d, v, x, light_.cols, min_contrast, min_light);
+        if (skip > 0) {
+          x += skip - 1;
           continue;
         }
         if (t[x] < min_contrast || t[x] != d[x] || v[x] < min_light) continue;
@@ -204,8 +206,9 @@ class ClassicalDetector final : public SpotDetector {
       const std::uint8_t* t_up = chroma_tophat_.ptr<std::uint8_t>(std::max(0, y - 1));
       const std::uint8_t* bright = dilated_.ptr<std::uint8_t>(y);
       for (int x = 0; x < chroma_.cols; ++x) {
-        if (x % 8 == 0 && x + 8 <= chroma_.cols && !anyAtLeast(t + x, min_chroma)) {
-          x += 7;
+        const int skip = noSeedRun(t, d, nullptr, x, chroma_.cols, min_chroma, 0);
+        if (skip > 0) {
+          x += skip - 1;
           continue;
         }
         if (t[x] < min_chroma || t[x] != d[x]) continue;
@@ -236,6 +239,30 @@ class ClassicalDetector final : public SpotDetector {
                         [](const Seed& a, const Seed& b) { return a.strength > b.strength; });
       seeds_.resize(kMaxSeeds);
     }
+  }
+
+  // How many pixels from x on (a run of 16, or of 8 without SIMD, starting at a multiple of it)
+  // can hold no seed of a scan: none has a top-hat t >= level equal to its 3x3 maximum d and,
+  // with `v`, v >= min_v. 0 when some may (the exact test then decides pixel by pixel) or x does
+  // not start a whole run.
+  static int noSeedRun(const std::uint8_t* t, const std::uint8_t* d, const std::uint8_t* v, int x,
+                       int cols, int level, int min_v) {
+#if CV_SIMD128
+    if (x % 16 != 0 || x + 16 > cols) return 0;
+    const auto u8 = [](int value) {
+      return cv::v_setall_u8(static_cast<std::uint8_t>(std::clamp(value, 0, 255)));
+    };
+    const cv::v_uint8x16 tx = cv::v_load(t + x);
+    cv::v_uint8x16 maybe = (tx >= u8(level)) & (tx == cv::v_load(d + x));
+    if (v != nullptr) maybe = maybe & (cv::v_load(v + x) >= u8(min_v));
+    return cv::v_check_any(maybe) ? 0 : 16;
+#else
+    (void)d;
+    (void)v;
+    (void)min_v;
+    if (x % 8 != 0 || x + 8 > cols) return 0;
+    return anyAtLeast(t + x, level) ? 0 : 8;
+#endif
   }
 
   // Whether any of the 8 bytes at p is >= level (1..128), eight at a time: adding 128 - level
