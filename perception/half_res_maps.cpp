@@ -24,7 +24,12 @@ cv::Mat wrap(std::vector<std::uint8_t>& map, int width, int height) {
   return cv::Mat(height, width, CV_8U, map.data());
 }
 
-// The per-pixel measures of one full-resolution pixel.
+// The per-pixel measures of both detectors' maps: a pixel is red-clipped when R >= kClipLevel
+// and min(G, B) <= R - kClipMargin, saturated when R, G and B are all >= kSaturatedLevel.
+constexpr int kClipLevel = 248;
+constexpr int kClipMargin = 6;
+constexpr int kSaturatedLevel = 245;
+
 struct PixelMeasures {
   int chroma;     // R - max(G, B), 0 when negative
   int clip;       // 0 / 1
@@ -34,9 +39,24 @@ struct PixelMeasures {
 PixelMeasures measure(const std::uint8_t* bgr) {
   const int b = bgr[0], g = bgr[1], r = bgr[2];
   const int low = std::min(g, b);
-  return {std::max(r - std::max(g, b), 0), r >= 248 && r - low >= 6 ? 1 : 0,
-          std::min(low, r) >= 245 ? 1 : 0};
+  return {std::max(r - std::max(g, b), 0), r >= kClipLevel && r - low >= kClipMargin ? 1 : 0,
+          std::min(low, r) >= kSaturatedLevel ? 1 : 0};
 }
+
+#if CV_SIMD128
+// measure() of 16 pixels, as masks (0 or 255 per pixel) for clip and saturated.
+struct PixelMeasures16 {
+  cv::v_uint8x16 chroma, clip, saturated;
+};
+
+PixelMeasures16 measure16(const cv::v_uint8x16& b, const cv::v_uint8x16& g,
+                          const cv::v_uint8x16& r) {
+  const cv::v_uint8x16 low = cv::v_min(g, b);
+  return {r - cv::v_max(g, b),  // saturating
+          (r >= cv::v_setall_u8(kClipLevel)) & ((r - low) >= cv::v_setall_u8(kClipMargin)),
+          cv::v_min(low, r) >= cv::v_setall_u8(kSaturatedLevel)};
+}
+#endif
 
 }  // namespace
 
@@ -94,8 +114,7 @@ void halfResMaps(const drivers::ColorImage& image, HalfResMaps& out) {
 #if CV_SIMD128
     // 16 blocks at a time: per row, 32 pixels as two vectors of 16 (channels apart), each of
     // whose 16-bit lanes holds one block's two pixels side by side.
-    const cv::v_uint8x16 six = cv::v_setall_u8(6), clip_level = cv::v_setall_u8(248),
-                         sat_level = cv::v_setall_u8(245), one = cv::v_setall_u8(1);
+    const cv::v_uint8x16 one = cv::v_setall_u8(1);
     const cv::v_uint16x8 low_byte = cv::v_setall_u16(0x00FF), two = cv::v_setall_u16(2);
     // Per 16-bit lane: the sum, the larger and the "or" of its two bytes.
     const auto pair_sum = [&](const cv::v_uint8x16& v) {
@@ -117,10 +136,10 @@ void halfResMaps(const drivers::ColorImage& image, HalfResMaps& out) {
         for (int half = 0; half < 2; ++half) {
           cv::v_uint8x16 b, g, r;
           cv::v_load_deinterleave(row + 48 * half, b, g, r);  // 16 pixels
-          const cv::v_uint8x16 low = cv::v_min(g, b);
-          const cv::v_uint8x16 c = r - cv::v_max(g, b);  // saturating
-          const cv::v_uint8x16 k = (r >= clip_level) & ((r - low) >= six) & one;
-          const cv::v_uint8x16 t = (cv::v_min(low, r) >= sat_level) & one;
+          const PixelMeasures16 m = measure16(b, g, r);
+          const cv::v_uint8x16& c = m.chroma;
+          const cv::v_uint8x16 k = m.clip & one;
+          const cv::v_uint8x16 t = m.saturated & one;
           if (rr == 0) {
             sb[half] = pair_sum(b);
             sg[half] = pair_sum(g);
@@ -176,11 +195,11 @@ void classicalSeedRowReference(const std::uint8_t* bgr, int width, std::uint8_t 
                                std::uint8_t* red_saturated, std::uint8_t* saturated) {
   for (int x = 0; x < width; ++x) {
     const std::uint8_t* c = bgr + 3 * x;
-    const int white = std::min(c[0], c[1]);
-    light[x] = static_cast<std::uint8_t>((2 * c[2] + white) / 3);
-    chroma[x] = static_cast<std::uint8_t>(std::max(0, c[2] - std::max(c[0], c[1])));
-    red_saturated[x] = c[2] >= 248 && white + 6 <= c[2] ? bonus : 0;
-    saturated[x] = std::min<int>(white, c[2]) >= 245 ? 255 : 0;
+    const PixelMeasures m = measure(c);
+    light[x] = static_cast<std::uint8_t>((2 * c[2] + std::min(c[0], c[1])) / 3);
+    chroma[x] = static_cast<std::uint8_t>(m.chroma);
+    red_saturated[x] = m.clip != 0 ? bonus : 0;
+    saturated[x] = m.saturated != 0 ? 255 : 0;
   }
 }
 
@@ -188,8 +207,7 @@ void classicalSeedRow(const std::uint8_t* bgr, int width, std::uint8_t bonus, st
                       std::uint8_t* chroma, std::uint8_t* red_saturated, std::uint8_t* saturated) {
   int x = 0;
 #if CV_SIMD128
-  const cv::v_uint8x16 six = cv::v_setall_u8(6), clip_level = cv::v_setall_u8(248),
-                       sat_level = cv::v_setall_u8(245), bonus_v = cv::v_setall_u8(bonus);
+  const cv::v_uint8x16 bonus_v = cv::v_setall_u8(bonus);
   // floor(v / 3) for v <= 765 is (v * 21846) >> 16 exactly (the error stays below 1/128).
   const cv::v_uint16x8 third = cv::v_setall_u16(21846);
   for (; x + 16 <= width; x += 16) {
@@ -202,9 +220,10 @@ void classicalSeedRow(const std::uint8_t* bgr, int width, std::uint8_t bonus, st
     const cv::v_uint16x8 l_lo = cv::v_mul_hi(r_lo + r_lo + w_lo, third);
     const cv::v_uint16x8 l_hi = cv::v_mul_hi(r_hi + r_hi + w_hi, third);
     cv::v_store(light + x, cv::v_pack(l_lo, l_hi));
-    cv::v_store(chroma + x, r - cv::v_max(g, b));  // saturating
-    cv::v_store(red_saturated + x, (r >= clip_level) & ((r - white) >= six) & bonus_v);
-    cv::v_store(saturated + x, cv::v_min(white, r) >= sat_level);
+    const PixelMeasures16 m = measure16(b, g, r);
+    cv::v_store(chroma + x, m.chroma);
+    cv::v_store(red_saturated + x, m.clip & bonus_v);
+    cv::v_store(saturated + x, m.saturated);
   }
 #endif
   classicalSeedRowReference(bgr + 3 * x, width - x, bonus, light + x, chroma + x, red_saturated + x,
