@@ -10,6 +10,9 @@ add_library(laserbt_perception
   aruco_calibration.cpp
   classical_detector.cpp
   classical_detector_model.cpp
+  crop_cnn.cpp
+  crop_cnn_kernels.cpp
+  crop_cnn_kernels_avx2.cpp
   cloud_filters.cpp
   dwell_tracker.cpp
   half_res_maps.cpp
@@ -28,6 +31,13 @@ add_library(laserbt_perception
   temporal_gate.cpp
 )
 add_library(laserbt::perception ALIAS laserbt_perception)
+# The crop networks' kernels: once with the build's flags, once with AVX2 + FMA (used only where
+# the CPU has them, perception/crop_cnn.h). Contraction lets a * b + c become one FMA.
+set_source_files_properties(crop_cnn_kernels.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86")
+  set_source_files_properties(crop_cnn_kernels_avx2.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=fast")
+endif()
 target_link_libraries(laserbt_perception
   PUBLIC
     laserbt::core

@@ -1,5 +1,6 @@
 #include "perception/learned_detector.h"
 
+#include "perception/crop_cnn.h"
 #include "perception/motion_cue.h"
 #include "perception/spot_proposals.h"
 
@@ -186,11 +187,14 @@ class LearnedDetector final : public SpotDetector {
                   {p_.background_window_px, p_.min_peak, p_.suppress_radius_px}) {
     net_ = loadOnnx("learned detector", p_.model_path);
     checkLayout();
+    if (p_.own_forward) own_net_ = ownForward(net_, p_.model_path, p_.crop_px, "learned detector");
     if (p_.add_classical_candidates) classical_ = makeClassicalDetector(p_.classical);
     if (!p_.verifier_path.empty()) {
       const std::string what = "learned detector, verifier";
       verifier_ = loadOnnx(what, p_.verifier_path);
       verifier_side_ = checkedCropSide(verifier_, p_.verifier_path, 0, what);
+      if (p_.own_forward)
+        own_verifier_ = ownForward(verifier_, p_.verifier_path, verifier_side_, what);
     }
     if (p_.motion_proposals > 0) {
       MotionCueParams m = p_.motion;
@@ -217,6 +221,7 @@ class LearnedDetector final : public SpotDetector {
         named += ",verifier_weight=" + w.str();
       }
     }
+    if (!p_.own_forward) named += ",forward=opencv";
     return p_.motion_proposals > 0 ? named + "+motion" : named;
   }
 
@@ -304,6 +309,64 @@ class LearnedDetector final : public SpotDetector {
 
   void checkLayout() { p_.crop_px = checkedCropSide(net_, p_.model_path, p_.crop_px); }
 
+  // Our own forward pass of `net` when it is of the crop-network family, else none (OpenCV DNN
+  // runs it). Both passes must agree on probe crops: pseudo-random bytes and flat grey, white
+  // and black crops. The tolerance is far above float rounding (about 1e-5 on the shipped
+  // models) and far below anything that moves a decision.
+  static std::unique_ptr<CropCnn> ownForward(cv::dnn::Net& net, const std::string& path, int side,
+                                             const std::string& what) {
+    std::optional<CropCnnLayers> layers = readCropCnnLayers(path, side);
+    if (!layers) return nullptr;
+    std::unique_ptr<CropCnn> own;
+    try {
+      own = std::make_unique<CropCnn>(std::move(*layers));
+    } catch (const std::invalid_argument&) {
+      return nullptr;  // a width our kernels do not take: OpenCV DNN runs it
+    }
+    constexpr int kProbes = 5;
+    const std::size_t crop = static_cast<std::size_t>(side) * side * 3;
+    std::vector<std::uint8_t> bytes(kProbes * crop);
+    std::uint32_t state = 12345u;
+    for (std::size_t i = 0; i < 2 * crop; ++i) {
+      state = state * 1664525u + 1013904223u;  // a fixed LCG: the same probe on every load
+      bytes[i] = static_cast<std::uint8_t>(state >> 24);
+    }
+    std::fill(bytes.begin() + 2 * crop, bytes.begin() + 3 * crop, 128);
+    std::fill(bytes.begin() + 3 * crop, bytes.begin() + 4 * crop, 255);
+    std::fill(bytes.begin() + 4 * crop, bytes.end(), 0);
+    const int sizes[] = {kProbes, 3, side, side};
+    cv::Mat blob(4, sizes, CV_32F);
+    fillBlob(bytes.data(), kProbes, side, blob.ptr<float>());
+    const cv::Mat expected =
+        probeForward(net, blob, what + ": model file '" + path + "' failed on the probe crops");
+    std::vector<float> got(kProbes * 3);
+    own->forward(bytes.data(), kProbes, got.data());
+    for (int i = 0; i < kProbes * 3; ++i) {
+      const float e = expected.ptr<float>()[i];
+      if (!(std::abs(got[static_cast<std::size_t>(i)] - e) <= 1e-3f * (1.0f + std::abs(e)))) {
+        std::ostringstream s;
+        s << what << ": model file '" << path << "': laserbt's forward pass gives "
+          << got[static_cast<std::size_t>(i)] << " where OpenCV DNN gives " << e << " (probe crop "
+          << i / 3 << ", output " << i % 3 << "); select forward=opencv to run it with OpenCV DNN";
+        throw std::invalid_argument(s.str());
+      }
+    }
+    return own;
+  }
+
+  // `n` crops of side `s`, B, G, R bytes per pixel (CropCnn's input) -> the [n, 3, s, s] blob of
+  // their values / 255 that OpenCV DNN is given.
+  static void fillBlob(const std::uint8_t* bytes, int n, int s, float* blob) {
+    const std::size_t plane = static_cast<std::size_t>(s) * s;
+    for (int i = 0; i < n; ++i) {
+      const std::uint8_t* crop = bytes + static_cast<std::size_t>(i) * plane * 3;
+      float* dst = blob + static_cast<std::size_t>(i) * plane * 3;
+      for (std::size_t o = 0; o < plane; ++o) {
+        for (int c = 0; c < 3; ++c) dst[c * plane + o] = crop[o * 3 + c] * (1.0f / 255.0f);
+      }
+    }
+  }
+
   // A ranked proposal is judged by the network alone, as in "learned", even beside a classical
   // candidate; only a place no proposal reached must also convince the classical model (the
   // geometric mean in refine()). Dropping proposals beside classical candidates instead cost 9
@@ -349,33 +412,46 @@ class LearnedDetector final : public SpotDetector {
   // Crops at `centres` -> out: one row (logit, dx, dy) per centre.
   void runNetwork(const drivers::ColorImage& image, const std::vector<Centre>& centres,
                   cv::Mat& out) {
-    runNet(net_, p_.crop_px, image, centres, out);
+    runNet(net_, own_net_.get(), p_.crop_px, image, centres, out);
   }
-  // Crops of side `s` at `centres` through `net` -> out.
-  void runNet(cv::dnn::Net& net, int s, const drivers::ColorImage& image,
+  // Crops of side `s` at `centres` (edges replicated) through `own` when given, else `net`
+  // -> out.
+  void runNet(cv::dnn::Net& net, CropCnn* own, int s, const drivers::ColorImage& image,
               const std::vector<Centre>& centres, cv::Mat& out) {
     const int n = static_cast<int>(centres.size());
-    const int sizes[] = {n, 3, s, s};
-    blob_.create(4, sizes, CV_32F);
-    float* dst = blob_.ptr<float>();
-    const std::size_t plane = static_cast<std::size_t>(s) * s;
+    const std::size_t crop_bytes = static_cast<std::size_t>(s) * s * 3;
+    crops_.resize(static_cast<std::size_t>(n) * crop_bytes);
     for (int i = 0; i < n; ++i) {
       const int cx = centres[static_cast<std::size_t>(i)].x;
       const int cy = centres[static_cast<std::size_t>(i)].y;
-      float* crop = dst + static_cast<std::size_t>(i) * 3 * plane;
+      std::uint8_t* crop = crops_.data() + static_cast<std::size_t>(i) * crop_bytes;
+      const int x0 = cx - s / 2;
+      const bool inside = x0 >= 0 && x0 + s <= image.width;
       for (int j = 0; j < s; ++j) {
         const int y = std::clamp(cy - s / 2 + j, 0, image.height - 1);
         const std::uint8_t* row = image.bgr.data() + static_cast<std::size_t>(y) * image.width * 3;
+        std::uint8_t* dst = crop + static_cast<std::size_t>(j) * s * 3;
+        if (inside) {
+          std::copy(row + static_cast<std::size_t>(x0) * 3,
+                    row + static_cast<std::size_t>(x0 + s) * 3, dst);
+          continue;
+        }
         for (int i2 = 0; i2 < s; ++i2) {
-          const int x = std::clamp(cx - s / 2 + i2, 0, image.width - 1);
-          const std::uint8_t* px = row + static_cast<std::size_t>(x) * 3;
-          const std::size_t o = static_cast<std::size_t>(j) * s + i2;
-          crop[o] = px[0] * (1.0f / 255.0f);
-          crop[plane + o] = px[1] * (1.0f / 255.0f);
-          crop[2 * plane + o] = px[2] * (1.0f / 255.0f);
+          const int x = std::clamp(x0 + i2, 0, image.width - 1);
+          std::copy(row + static_cast<std::size_t>(x) * 3,
+                    row + static_cast<std::size_t>(x) * 3 + 3,
+                    dst + static_cast<std::size_t>(i2) * 3);
         }
       }
     }
+    if (own != nullptr) {
+      out.create(n, 3, CV_32F);
+      own->forward(crops_.data(), n, out.ptr<float>());
+      return;
+    }
+    const int sizes[] = {n, 3, s, s};
+    blob_.create(4, sizes, CV_32F);
+    fillBlob(crops_.data(), n, s, blob_.ptr<float>());
     net.setInput(blob_);
     net.forward().copyTo(out);
   }
@@ -421,7 +497,7 @@ class LearnedDetector final : public SpotDetector {
   // did not rule out, centred at its refined pixel.
   void verify(const drivers::ColorImage& image) {
     if (!lookAgain(image, p_.verify_min_confidence, 0.0)) return;
-    runNet(verifier_, verifier_side_, image, second_, second_out_);
+    runNet(verifier_, own_verifier_.get(), verifier_side_, image, second_, second_out_);
     for (std::size_t j = 0; j < second_.size(); ++j) {
       float* first = out_.ptr<float>(second_rows_[j]);
       const float* again = second_out_.ptr<float>(static_cast<int>(j));
@@ -477,8 +553,10 @@ class LearnedDetector final : public SpotDetector {
   std::unique_ptr<MotionCue> motion_;
   std::vector<MotionPeak> motion_peaks_;
   cv::Mat blob_, out_, second_out_;
+  std::vector<std::uint8_t> crops_;
   cv::dnn::Net verifier_;
   int verifier_side_ = 0;
+  std::unique_ptr<CropCnn> own_net_, own_verifier_;  // none: OpenCV DNN runs that network
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -696,8 +774,8 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
                                  LearnedDetectorParams& p) {
   const auto bad = [&](const std::string& entry, const std::string& why) {
     return std::invalid_argument("spot detector '" + name + "': option '" + entry + "' " + why +
-                                 "; options are verifier=PATH, verifier=none and "
-                                 "verifier_weight=W (0 to 1)");
+                                 "; options are verifier=PATH, verifier=none, "
+                                 "verifier_weight=W (0 to 1) and forward=own|opencv");
   };
   std::size_t start = 0;
   while (start <= options.size()) {
@@ -707,7 +785,10 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
     const std::string key = entry.substr(0, eq);
     const std::string value = eq == std::string::npos ? "" : entry.substr(eq + 1);
     if (eq == std::string::npos || value.empty()) throw bad(entry, "needs KEY=VALUE");
-    if (key == "verifier") {
+    if (key == "forward") {
+      if (value != "own" && value != "opencv") throw bad(entry, "is not own or opencv");
+      p.own_forward = value == "own";
+    } else if (key == "verifier") {
       p.verifier_path = value == "none" ? std::string() : value;
     } else if (key == "verifier_weight") {
       const std::optional<double> w = wholeNumber(value);

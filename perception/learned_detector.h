@@ -65,6 +65,11 @@ struct LearnedDetectorParams {
   std::string verifier_path = defaultVerifierModelPath();
   double verify_min_confidence = 0.1;
   double verifier_weight = 0.5;
+  /// Which code runs the crop networks: our own forward pass (perception/crop_cnn.h) for every
+  /// network of the family tools/train_learned_detector.py trains, checked at load against
+  /// OpenCV DNN on probe crops (a disagreement beyond float rounding is an error naming the
+  /// file); OpenCV DNN for any other network, and for all when false ("forward=opencv").
+  bool own_forward = true;
   /// Also verify the classical detector's candidates (the "combined" detector); where no
   /// ranked proposal is, their confidence is the geometric mean of the network's and the
   /// classical one.
@@ -95,7 +100,8 @@ LearnedDetectorParams combinedDetectorParams(
 
 /// Applies the options of a learned detector's name, the part after its first ',':
 /// "KEY=VALUE[,KEY=VALUE]..." with verifier=PATH (another verifier), verifier=none (no
-/// verifier) and verifier_weight=W (0..1). `name` is the whole detector name, for messages.
+/// verifier), verifier_weight=W (0..1) and forward=own|opencv (own_forward). `name` is the
+/// whole detector name, for messages.
 /// Throws std::invalid_argument naming the name, the entry and the valid options.
 void applyLearnedDetectorOptions(const std::string& options, const std::string& name,
                                  LearnedDetectorParams& p);

@@ -1,5 +1,5 @@
 # Tests of laserbt::perception. Rendered-frame tests use the simulated camera (laserbt::sim).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc aruco)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc aruco dnn)
 
 function(laserbt_perception_test test_name)
   add_executable(perception_${test_name} ${test_name}.cpp)
@@ -20,6 +20,10 @@ laserbt_perception_test(pixel_to_point_test)
 laserbt_perception_test(spot_detector_test)
 laserbt_perception_test(spot_smoother_test)
 laserbt_perception_test(temporal_gate_test)
+# CropCnn against OpenCV DNN on the checked-in ONNX models (perception/models/, the test's data).
+laserbt_perception_test(crop_cnn_test ${OpenCV_LIBS})
+target_compile_definitions(perception_crop_cnn_test PRIVATE
+  LASERBT_PERCEPTION_MODELS_DIR="${PROJECT_SOURCE_DIR}/perception/models")
 
 # Tests on frames from the simulated camera (and images drawn with OpenCV).
 if(TARGET laserbt::sim)

@@ -373,6 +373,55 @@ TEST(LearnedDetector, CheckedInModelFindsRenderedSpots) {
   }
 }
 
+// Our own forward pass of the crop networks (the default) and OpenCV DNN's give the same
+// candidates on rendered hard frames, up to float rounding: the same count and order, positions
+// within 1e-3 px, confidences within 1e-4, down to confidence 0.01 (weak crops too). A red dot
+// drawn at each image corner puts crops over the border (edges replicated), where a crop is
+// gathered pixel by pixel.
+TEST(LearnedDetector, OwnForwardPassGivesOpenCvDnnsCandidates) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(24680);
+  LearnedDetectorParams combined = combinedDetectorParams();
+  LearnedDetectorParams alone;  // "learned", first network alone
+  alone.verifier_path.clear();
+  LearnedDetectorParams larger;  // the 32x32 network first, the 24x24 one as its verifier
+  larger.model_path = kCrop32;
+  larger.verifier_path = defaultLearnedModelPath();
+  for (LearnedDetectorParams p : {combined, alone, larger}) {
+    SCOPED_TRACE(p.model_path + (p.add_classical_candidates ? " combined" : " learned"));
+    p.min_confidence = 0.01;
+    auto own = makeLearnedDetector(p);
+    p.own_forward = false;
+    auto opencv = makeLearnedDetector(p);
+    std::vector<SpotCandidate> a, b;
+    int compared = 0;
+    for (int i = 0; i < 10; ++i) {
+      SCOPED_TRACE(i);
+      RenderedFrame f =
+          renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
+      drivers::ColorImage& image = f.frame.color;
+      if (i % 2 == 1) {
+        for (const auto& [x, y] : {std::pair{1.0, 1.0}, std::pair{image.width - 2.0, 2.0},
+                                   std::pair{2.0, image.height - 2.0},
+                                   std::pair{image.width - 1.0, image.height - 1.0}}) {
+          drawRedDisc(image, x, y, 1.5);
+        }
+      }
+      ASSERT_EQ(own->detect(image, a), DetectStatus::kOk);
+      ASSERT_EQ(opencv->detect(image, b), DetectStatus::kOk);
+      ASSERT_EQ(a.size(), b.size());
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        EXPECT_NEAR(a[k].pixel.x(), b[k].pixel.x(), 1e-3);
+        EXPECT_NEAR(a[k].pixel.y(), b[k].pixel.y(), 1e-3);
+        EXPECT_NEAR(a[k].confidence, b[k].confidence, 1e-4);
+        ++compared;
+      }
+    }
+    EXPECT_GE(compared, 10);
+  }
+}
+
 // "combined" adds the classical candidates to the crops of "learned" with the same number of
 // proposals; it must not lose what those proposals find: every candidate of "learned" has a
 // candidate of "combined" within the merge radius at least as confident (a proposal beside a
@@ -548,8 +597,18 @@ TEST(Verifier, NamesAndOptions) {
   for (const std::string& name : {std::string("combined,verifier=none"), other}) {
     EXPECT_EQ(makeSpotDetector(makeSpotDetector(name)->name())->name(), name);
   }
+  EXPECT_EQ(makeSpotDetector("combined,forward=opencv")->name(), "combined,forward=opencv");
+  EXPECT_EQ(makeSpotDetector("learned,forward=own")->name(), "learned");
+  EXPECT_EQ(makeSpotDetector("learned,verifier=none,forward=opencv+motion")->name(),
+            "learned,verifier=none,forward=opencv+motion");
+  EXPECT_EQ(makeSpotDetector(makeSpotDetector("combined,forward=opencv")->name())->name(),
+            "combined,forward=opencv");
   const std::string options =
-      "; options are verifier=PATH, verifier=none and verifier_weight=W (0 to 1)";
+      "; options are verifier=PATH, verifier=none, verifier_weight=W (0 to 1) and "
+      "forward=own|opencv";
+  EXPECT_EQ(
+      errorOf([] { makeSpotDetector("combined,forward=gpu"); }),
+      "spot detector 'combined,forward=gpu': option 'forward=gpu' is not own or opencv" + options);
   EXPECT_EQ(errorOf([] { makeSpotDetector("combined,colour=red"); }),
             "spot detector 'combined,colour=red': option 'colour=red' is unknown" + options);
   EXPECT_EQ(errorOf([] { makeSpotDetector("combined,verifier"); }),
@@ -713,8 +772,8 @@ TEST(MotionDetector, ThingsMovingThroughTheViewAreNoSpot) {
     plain_false += !a.empty() && a[0].confidence >= 0.55 ? 1 : 0;
     if (!b.empty() && b[0].confidence >= 0.55) {
       ++motion_false;
-      ADD_FAILURE() << "frame " << k << ": a spot at (" << b[0].pixel.x() << ", "
-                    << b[0].pixel.y() << "), confidence " << b[0].confidence;
+      ADD_FAILURE() << "frame " << k << ": a spot at (" << b[0].pixel.x() << ", " << b[0].pixel.y()
+                    << "), confidence " << b[0].confidence;
     }
   }
   EXPECT_GE(pointer_like_peaks, 100);  // the cue does see red light arriving
