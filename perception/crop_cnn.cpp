@@ -103,13 +103,19 @@ class LayerReader {
       return fail(why, "convolution weights " + sizesOf(w) + " for " + std::to_string(inputs) +
                            " input channels");
     }
-    c.inputs = inputs;
-    c.outputs = w.size[0];
-    c.weights = floatsOf(w);
-    c.bias = layer->blobs.size() > 1 ? floatsOf(layer->blobs[1])
-                                     : std::vector<float>(static_cast<std::size_t>(c.outputs));
-    ++next_;
+    take(*layer, inputs, c);
     return true;
+  }
+
+  // The layer's weights and bias (zeros when it has none); moves past the layer.
+  template <typename Into>
+  void take(const cv::dnn::Layer& layer, int inputs, Into& into) {
+    into.inputs = inputs;
+    into.outputs = layer.blobs[0].size[0];
+    into.weights = floatsOf(layer.blobs[0]);
+    into.bias = layer.blobs.size() > 1 ? floatsOf(layer.blobs[1])
+                                       : std::vector<float>(static_cast<std::size_t>(into.outputs));
+    ++next_;
   }
 
   bool relu(std::string& why) {
@@ -143,12 +149,7 @@ class LayerReader {
       return fail(why,
                   "dense weights " + sizesOf(w) + " for " + std::to_string(inputs) + " inputs");
     }
-    d.inputs = inputs;
-    d.outputs = w.size[0];
-    d.weights = floatsOf(w);
-    d.bias = layer->blobs.size() > 1 ? floatsOf(layer->blobs[1])
-                                     : std::vector<float>(static_cast<std::size_t>(d.outputs));
-    ++next_;
+    take(*layer, inputs, d);
     return true;
   }
 
