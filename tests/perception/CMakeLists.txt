@@ -1,13 +1,22 @@
 # Tests of laserbt::perception. Rendered-frame tests use the simulated camera (laserbt::sim).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc aruco dnn)
 
+# The suites of the hand-vectorised code; tools/test.sh also runs them under AddressSanitizer +
+# UBSan (label simd).
+set(LASERBT_SIMD_SUITES crop_cnn_test half_res_maps_test)
+
 function(laserbt_perception_test test_name)
   add_executable(perception_${test_name} ${test_name}.cpp)
   target_link_libraries(perception_${test_name} PRIVATE
     laserbt::build_options laserbt::perception GTest::gtest_main ${ARGN})
   target_compile_definitions(perception_${test_name} PRIVATE
     LASERBT_TREES_DIR="${PROJECT_SOURCE_DIR}/trees")
-  gtest_discover_tests(perception_${test_name} TEST_PREFIX "perception.")
+  if(test_name IN_LIST LASERBT_SIMD_SUITES)
+    gtest_discover_tests(perception_${test_name} TEST_PREFIX "perception."
+      PROPERTIES LABELS simd)
+  else()
+    gtest_discover_tests(perception_${test_name} TEST_PREFIX "perception.")
+  endif()
 endfunction()
 
 laserbt_perception_test(cloud_filters_test)
