@@ -1,5 +1,7 @@
 #pragma once
-// Learned spot detectors run with OpenCV DNN on ONNX models (perception/models/README.md):
+// Learned spot detectors on ONNX models (perception/models/README.md), read and checked with
+// OpenCV DNN; the crop networks run on laserbt's own forward pass (perception/crop_cnn.h) unless
+// LearnedDetectorParams::own_forward is false:
 //  - "learned": local maxima of half-resolution top-hat maps, ranked by a small MLP
 //    (perception/spot_proposals.h), the best verified by a small CNN on a full-resolution
 //    crop (24x24 for the default model; the side is read from the model) that outputs a spot
