@@ -31,6 +31,8 @@ namespace {
 constexpr int kMinCropProbe = 8;
 constexpr int kMaxCropProbe = 64;
 constexpr int kCropProbeStep = 8;
+// LearnedDetectorParams::look_radius_px: at 3 a verified crop costs 13 more crops.
+constexpr int kMaxLookRadiusPx = 3;
 
 // Silences OpenCV's log while it lives (restores the level it found).
 class SilentOpenCvLog {
@@ -221,6 +223,16 @@ class LearnedDetector final : public SpotDetector {
         named += ",verifier_weight=" + w.str();
       }
     }
+    if (!p_.verifier_path.empty()) {
+      const LearnedDetectorParams defaults;
+      if (p_.look_radius_px != defaults.look_radius_px)
+        named += ",look_radius=" + std::to_string(p_.look_radius_px);
+      if (p_.look_radius_px > 0 && p_.look_weight != defaults.look_weight) {
+        std::ostringstream w;
+        w << p_.look_weight;
+        named += ",look_weight=" + w.str();
+      }
+    }
     if (!p_.own_forward) named += ",forward=opencv";
     return p_.motion_proposals > 0 ? named + "+motion" : named;
   }
@@ -295,6 +307,13 @@ class LearnedDetector final : public SpotDetector {
       std::ostringstream s;
       s << "verify_min_confidence and verifier_weight must be in [0, 1], got "
         << p.verify_min_confidence << " and " << p.verifier_weight;
+      bad(s.str());
+    }
+    if (p.look_radius_px < 0 || p.look_radius_px > kMaxLookRadiusPx ||
+        !(p.look_weight >= 0.0 && p.look_weight <= 1.0)) {
+      std::ostringstream s;
+      s << "look_radius_px must be 0 to " << kMaxLookRadiusPx << " and look_weight in [0, 1], got "
+        << p.look_radius_px << " and " << p.look_weight;
       bad(s.str());
     }
     if (!(p.recentre_min_confidence >= 0.0 && p.recentre_min_confidence <= 1.0) ||
@@ -498,11 +517,57 @@ class LearnedDetector final : public SpotDetector {
   void verify(const drivers::ColorImage& image) {
     if (!lookAgain(image, p_.verify_min_confidence, 0.0)) return;
     runNet(verifier_, own_verifier_.get(), verifier_side_, image, second_, second_out_);
+    lookAround(image);
     for (std::size_t j = 0; j < second_.size(); ++j) {
       float* first = out_.ptr<float>(second_rows_[j]);
       const float* again = second_out_.ptr<float>(static_cast<int>(j));
       const auto w = static_cast<float>(p_.verifier_weight);
       first[0] = (1.0f - w) * first[0] + w * again[0];
+    }
+  }
+
+  // The first network on the crops centred at each second_ pixel and at the pixels up to
+  // look_radius_px from it along each axis (a plus): its position in out_ becomes their mean,
+  // its logit the weighted mean of its first view's and theirs (look_weight). A neighbour
+  // beyond the image edge is clamped to it, as the crops' pixels are.
+  void lookAround(const drivers::ColorImage& image) {
+    const int r = p_.look_radius_px;
+    if (r <= 0) return;
+    const std::size_t n = second_.size();
+    around_.clear();
+    const auto add = [&](int dx, int dy) {
+      for (const Centre& c : second_) {
+        Centre v = c;
+        v.x = std::clamp(c.x + dx, 0, image.width - 1);
+        v.y = std::clamp(c.y + dy, 0, image.height - 1);
+        around_.push_back(v);
+      }
+    };
+    add(0, 0);
+    for (int d = 1; d <= r; ++d) {
+      add(-d, 0);
+      add(d, 0);
+      add(0, -d);
+      add(0, d);
+    }
+    runNetwork(image, around_, around_out_);
+    const std::size_t views = around_.size() / n;
+    for (std::size_t j = 0; j < n; ++j) {
+      double logit = 0.0, x = 0.0, y = 0.0;
+      for (std::size_t v = 0; v < views; ++v) {
+        const std::size_t k = v * n + j;
+        const float* o = around_out_.ptr<float>(static_cast<int>(k));
+        logit += o[0];
+        x += around_[k].x + o[1];
+        y += around_[k].y + o[2];
+      }
+      const auto count = static_cast<double>(views);
+      const Centre& c = centres_[static_cast<std::size_t>(second_rows_[j])];
+      float* first = out_.ptr<float>(second_rows_[j]);
+      const auto w = static_cast<float>(p_.look_weight);
+      first[0] = (1.0f - w) * first[0] + w * static_cast<float>(logit / count);
+      first[1] = static_cast<float>(x / count - c.x);
+      first[2] = static_cast<float>(y / count - c.y);
     }
   }
 
@@ -546,13 +611,13 @@ class LearnedDetector final : public SpotDetector {
   cv::dnn::Net net_;
   std::unique_ptr<SpotDetector> classical_;
   std::vector<SpotCandidate> classical_candidates_, refined_;
-  std::vector<Centre> centres_, second_;
+  std::vector<Centre> centres_, second_, around_;
   std::vector<int> second_rows_;
   SpotProposer proposer_;
   std::vector<std::array<int, 2>> proposals_;
   std::unique_ptr<MotionCue> motion_;
   std::vector<MotionPeak> motion_peaks_;
-  cv::Mat blob_, out_, second_out_;
+  cv::Mat blob_, out_, second_out_, around_out_;
   std::vector<std::uint8_t> crops_;
   cv::dnn::Net verifier_;
   int verifier_side_ = 0;
@@ -775,7 +840,8 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
   const auto bad = [&](const std::string& entry, const std::string& why) {
     return std::invalid_argument("spot detector '" + name + "': option '" + entry + "' " + why +
                                  "; options are verifier=PATH, verifier=none, "
-                                 "verifier_weight=W (0 to 1) and forward=own|opencv");
+                                 "verifier_weight=W (0 to 1), look_radius=R (0 to 3), "
+                                 "look_weight=W (0 to 1) and forward=own|opencv");
   };
   std::size_t start = 0;
   while (start <= options.size()) {
@@ -790,6 +856,16 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
       p.own_forward = value == "own";
     } else if (key == "verifier") {
       p.verifier_path = value == "none" ? std::string() : value;
+    } else if (key == "look_radius") {
+      const std::optional<double> r = wholeNumber(value);
+      if (!r || !(*r >= 0.0 && *r <= kMaxLookRadiusPx) || *r != std::floor(*r)) {
+        throw bad(entry, "is not a whole number from 0 to " + std::to_string(kMaxLookRadiusPx));
+      }
+      p.look_radius_px = static_cast<int>(*r);
+    } else if (key == "look_weight") {
+      const std::optional<double> w = wholeNumber(value);
+      if (!w || !(*w >= 0.0 && *w <= 1.0)) throw bad(entry, "is not 0 to 1");
+      p.look_weight = *w;
     } else if (key == "verifier_weight") {
       const std::optional<double> w = wholeNumber(value);
       if (!w || !(*w >= 0.0 && *w <= 1.0)) throw bad(entry, "is not 0 to 1");

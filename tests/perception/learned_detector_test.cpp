@@ -4,17 +4,22 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
 #include "drivers/sim/reference_scene.h"
 #include "drivers/sim/scene.h"
+#include "perception/crop_cnn.h"
 #include "perception/motion_cue.h"
 #include "synthetic_images.h"
 #include "tests/error_message.h"
@@ -396,7 +401,7 @@ TEST(LearnedDetector, OwnForwardPassGivesOpenCvDnnsCandidates) {
     auto opencv = makeLearnedDetector(p);
     std::vector<SpotCandidate> a, b;
     int compared = 0;
-    for (int i = 0; i < 10; ++i) {
+    for (int i = 0; i < 14; ++i) {
       SCOPED_TRACE(i);
       RenderedFrame f =
           renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
@@ -539,6 +544,7 @@ TEST(Verifier, ReJudgesOnlyWhatTheFirstNetworkDidNotRuleOut) {
   alone.max_candidates = 64;
   LearnedDetectorParams verified = alone;
   verified.verifier_path = kCrop32;
+  verified.look_radius_px = 0;  // the first network's first view stands (LookAround, below)
   LearnedDetectorParams weightless = verified;
   weightless.verifier_weight = 0.0;
   auto a = makeLearnedDetector(alone);
@@ -583,6 +589,144 @@ TEST(Verifier, ReJudgesOnlyWhatTheFirstNetworkDidNotRuleOut) {
   EXPECT_GE(moved, 4);
 }
 
+// A crop of side s centred at (cx, cy) as the detector takes it (LearnedDetectorParams::crop_px:
+// x in [cx - s/2, cx + s/2 - 1], edges replicated), B, G, R bytes per pixel.
+std::vector<std::uint8_t> cropAt(const drivers::ColorImage& image, int cx, int cy, int s) {
+  std::vector<std::uint8_t> crop(static_cast<std::size_t>(s) * s * 3);
+  for (int j = 0; j < s; ++j) {
+    const int y = std::clamp(cy - s / 2 + j, 0, image.height - 1);
+    for (int i = 0; i < s; ++i) {
+      const int x = std::clamp(cx - s / 2 + i, 0, image.width - 1);
+      for (int c = 0; c < 3; ++c) {
+        crop[(static_cast<std::size_t>(j) * s + i) * 3 + c] =
+            image.bgr[(static_cast<std::size_t>(y) * image.width + x) * 3 + c];
+      }
+    }
+  }
+  return crop;
+}
+
+// (logit, dx, dy) of a checked-in crop network on the crop at (cx, cy).
+std::array<float, 3> runCrop(CropCnn& net, const drivers::ColorImage& image, int cx, int cy) {
+  const std::vector<std::uint8_t> crop = cropAt(image, cx, cy, net.side());
+  std::array<float, 3> out{};
+  net.forward(crop.data(), 1, out.data());
+  return out;
+}
+
+// The look-around, computed here from the two networks themselves: for each crop the first
+// network did not rule out (its confidence, from the same detector without a verifier, at least
+// verify_min_confidence), the candidate lies at the mean of (crop centre + the network's offset)
+// over the crops at the refined pixel and its 4 neighbours. Its confidence is the sigmoid of
+// the mean of the first network's logit (half its first view's, half the mean of the 5) and
+// the verifier's at the refined pixel. Every other crop's candidate is the first network's
+// first view. Dots drawn at the image corners check
+// the edges: a refined pixel past the edge is moved onto it, and a neighbour past it is clamped
+// to it, as the crops' pixels are.
+TEST(LookAround, TheFirstNetworkIsAveragedOverTheRefinedPixelAndItsNeighbours) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(97531);
+  LearnedDetectorParams alone;  // "learned": no classical confidence in the mix
+  alone.verifier_path.clear();
+  alone.recentre_min_confidence = 0.0;
+  alone.min_confidence = 0.0;
+  alone.merge_radius_px = 0.0;
+  alone.max_candidates = 64;
+  LearnedDetectorParams around = alone;
+  around.verifier_path = kCrop32;
+  around.look_radius_px = 1;
+  ASSERT_EQ(around.look_weight, 0.5);
+  auto first = makeLearnedDetector(alone);
+  auto detector = makeLearnedDetector(around);
+  std::optional<CropCnnLayers> first_layers = readCropCnnLayers(defaultLearnedModelPath(), 24);
+  std::optional<CropCnnLayers> verifier_layers = readCropCnnLayers(kCrop32, 32);
+  ASSERT_TRUE(first_layers && verifier_layers);
+  CropCnn first_net(std::move(*first_layers)), verifier_net(std::move(*verifier_layers));
+  const auto sigmoid = [](double l) { return 1.0 / (1.0 + std::exp(-l)); };
+  int looked = 0, at_edge = 0, kept = 0, merged = 0;
+  std::vector<SpotCandidate> c1, c2;
+  for (int i = 0; i < 10; ++i) {
+    SCOPED_TRACE(i);
+    RenderedFrame f =
+        renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
+    drivers::ColorImage& image = f.frame.color;
+    if (i % 2 == 1) {
+      for (const auto& [x, y] : {std::pair{0.0, 0.0}, std::pair{image.width - 1.0, 1.0},
+                                 std::pair{1.0, image.height - 1.0}}) {
+        drawRedDisc(image, x, y, 1.5);
+      }
+    }
+    ASSERT_EQ(first->detect(image, c1), DetectStatus::kOk);
+    ASSERT_EQ(detector->detect(image, c2), DetectStatus::kOk);
+    // One candidate per crop, none dropped; two crops refined to the same pixel give the same
+    // candidate, which merges.
+    EXPECT_LE(c2.size(), c1.size());
+    EXPECT_GE(c2.size() + 2, c1.size());
+    for (const SpotCandidate& a : c1) {
+      SpotCandidate expected = a;
+      if (a.confidence >= around.verify_min_confidence) {
+        // The refined pixel, in the image (an offset may point past its edge).
+        const int rx = std::clamp(static_cast<int>(std::lround(a.pixel.x())), 0, image.width - 1);
+        const int ry = std::clamp(static_cast<int>(std::lround(a.pixel.y())), 0, image.height - 1);
+        double logit = 0.0;
+        Eigen::Vector2d at(0.0, 0.0);
+        for (const auto& [dx, dy] : {std::pair{0, 0}, {-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
+          const int x = std::clamp(rx + dx, 0, image.width - 1);
+          const int y = std::clamp(ry + dy, 0, image.height - 1);
+          const std::array<float, 3> o = runCrop(first_net, image, x, y);
+          logit += o[0] / 5.0;
+          at += Eigen::Vector2d(x + o[1], y + o[2]) / 5.0;
+        }
+        const double verifier = runCrop(verifier_net, image, rx, ry)[0];
+        // The first view's logit from the confidence of the detector without the verifier.
+        const double first_view = std::log(a.confidence / (1.0 - a.confidence));
+        const double look = around.look_weight;
+        expected.pixel = at;
+        expected.confidence =
+            sigmoid(0.5 * ((1.0 - look) * first_view + look * logit) + 0.5 * verifier);
+        ++looked;
+        at_edge += std::min({rx, ry, image.width - 1 - rx, image.height - 1 - ry}) == 0 ? 1 : 0;
+      } else {
+        ++kept;
+      }
+      // Two crops refined to the same pixel get the same position, and the more confident of
+      // the two stays.
+      bool exact = false, found = false;
+      for (const SpotCandidate& b : c2) {
+        if ((b.pixel - expected.pixel).norm() >= 1e-3) continue;
+        const bool same = std::abs(b.confidence - expected.confidence) < 1e-5;
+        exact = exact || same;
+        found = found || same || b.confidence > expected.confidence;
+      }
+      merged += found && !exact ? 1 : 0;
+      EXPECT_TRUE(found) << "no candidate at (" << expected.pixel.x() << ", "
+                         << expected.pixel.y() << ") with confidence " << expected.confidence;
+    }
+  }
+  EXPECT_GE(looked, 8);
+  EXPECT_LE(merged, 2);
+  EXPECT_GE(at_edge, 1);
+  EXPECT_GE(kept, 20);
+}
+
+TEST(LookAround, RadiusAndWeightAreChecked) {
+  LearnedDetectorParams p = combinedDetectorParams();
+  p.look_radius_px = 4;
+  EXPECT_EQ(errorOf([&] { makeLearnedDetector(p); }),
+            "learned detector: look_radius_px must be 0 to 3 and look_weight in [0, 1], got 4 "
+            "and 0.5");
+  p.look_radius_px = -1;
+  EXPECT_EQ(errorOf([&] { makeLearnedDetector(p); }),
+            "learned detector: look_radius_px must be 0 to 3 and look_weight in [0, 1], got -1 "
+            "and 0.5");
+  p.look_radius_px = 1;
+  p.look_weight = 1.5;
+  EXPECT_EQ(errorOf([&] { makeLearnedDetector(p); }),
+            "learned detector: look_radius_px must be 0 to 3 and look_weight in [0, 1], got 1 "
+            "and 1.5");
+}
+
 TEST(Verifier, NamesAndOptions) {
   EXPECT_EQ(makeSpotDetector("combined")->name(), "combined");
   EXPECT_EQ(makeSpotDetector("learned,verifier=" + kCrop32)->name(), "learned");
@@ -597,6 +741,17 @@ TEST(Verifier, NamesAndOptions) {
   for (const std::string& name : {std::string("combined,verifier=none"), other}) {
     EXPECT_EQ(makeSpotDetector(makeSpotDetector(name)->name())->name(), name);
   }
+  EXPECT_EQ(makeSpotDetector("combined,look_radius=0")->name(), "combined");
+  EXPECT_EQ(makeSpotDetector("combined,look_radius=1")->name(), "combined,look_radius=1");
+  EXPECT_EQ(makeSpotDetector("combined,look_radius=1,look_weight=1")->name(),
+            "combined,look_radius=1,look_weight=1");
+  EXPECT_EQ(makeSpotDetector(makeSpotDetector("learned,look_radius=2,look_weight=0.25")->name())
+                ->name(),
+            "learned,look_radius=2,look_weight=0.25");
+  // The weight of no look-around, and the look-around without a verifier, change nothing.
+  EXPECT_EQ(makeSpotDetector("combined,look_weight=1")->name(), "combined");
+  EXPECT_EQ(makeSpotDetector("combined,verifier=none,look_radius=1")->name(),
+            "combined,verifier=none");
   EXPECT_EQ(makeSpotDetector("combined,forward=opencv")->name(), "combined,forward=opencv");
   EXPECT_EQ(makeSpotDetector("learned,forward=own")->name(), "learned");
   EXPECT_EQ(makeSpotDetector("learned,verifier=none,forward=opencv+motion")->name(),
@@ -604,8 +759,8 @@ TEST(Verifier, NamesAndOptions) {
   EXPECT_EQ(makeSpotDetector(makeSpotDetector("combined,forward=opencv")->name())->name(),
             "combined,forward=opencv");
   const std::string options =
-      "; options are verifier=PATH, verifier=none, verifier_weight=W (0 to 1) and "
-      "forward=own|opencv";
+      "; options are verifier=PATH, verifier=none, verifier_weight=W (0 to 1), "
+      "look_radius=R (0 to 3), look_weight=W (0 to 1) and forward=own|opencv";
   EXPECT_EQ(
       errorOf([] { makeSpotDetector("combined,forward=gpu"); }),
       "spot detector 'combined,forward=gpu': option 'forward=gpu' is not own or opencv" + options);
@@ -620,6 +775,17 @@ TEST(Verifier, NamesAndOptions) {
   EXPECT_EQ(errorOf([] { makeSpotDetector("combined,verifier_weight=0.5x"); }),
             "spot detector 'combined,verifier_weight=0.5x': option 'verifier_weight=0.5x' is "
             "not 0 to 1" +
+                options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,look_radius=1.5"); }),
+            "spot detector 'combined,look_radius=1.5': option 'look_radius=1.5' is not a whole "
+            "number from 0 to 3" +
+                options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,look_radius=4"); }),
+            "spot detector 'combined,look_radius=4': option 'look_radius=4' is not a whole "
+            "number from 0 to 3" +
+                options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,look_weight=-1"); }),
+            "spot detector 'combined,look_weight=-1': option 'look_weight=-1' is not 0 to 1" +
                 options);
   EXPECT_EQ(errorOf([] { makeSpotDetector("combined,verifier=/no/such.onnx"); }),
             "learned detector, verifier: model file '/no/such.onnx' does not exist");
