@@ -5,8 +5,8 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -700,8 +700,8 @@ TEST(LookAround, TheFirstNetworkIsAveragedOverTheRefinedPixelAndItsNeighbours) {
         found = found || same || b.confidence > expected.confidence;
       }
       merged += found && !exact ? 1 : 0;
-      EXPECT_TRUE(found) << "no candidate at (" << expected.pixel.x() << ", "
-                         << expected.pixel.y() << ") with confidence " << expected.confidence;
+      EXPECT_TRUE(found) << "no candidate at (" << expected.pixel.x() << ", " << expected.pixel.y()
+                         << ") with confidence " << expected.confidence;
     }
   }
   EXPECT_GE(looked, 8);
@@ -745,9 +745,9 @@ TEST(Verifier, NamesAndOptions) {
   EXPECT_EQ(makeSpotDetector("combined,look_radius=1")->name(), "combined,look_radius=1");
   EXPECT_EQ(makeSpotDetector("combined,look_radius=1,look_weight=1")->name(),
             "combined,look_radius=1,look_weight=1");
-  EXPECT_EQ(makeSpotDetector(makeSpotDetector("learned,look_radius=2,look_weight=0.25")->name())
-                ->name(),
-            "learned,look_radius=2,look_weight=0.25");
+  EXPECT_EQ(
+      makeSpotDetector(makeSpotDetector("learned,look_radius=2,look_weight=0.25")->name())->name(),
+      "learned,look_radius=2,look_weight=0.25");
   // The weight of no look-around, and the look-around without a verifier, change nothing.
   EXPECT_EQ(makeSpotDetector("combined,look_weight=1")->name(), "combined");
   EXPECT_EQ(makeSpotDetector("combined,verifier=none,look_radius=1")->name(),
@@ -784,9 +784,9 @@ TEST(Verifier, NamesAndOptions) {
             "spot detector 'combined,look_radius=4': option 'look_radius=4' is not a whole "
             "number from 0 to 3" +
                 options);
-  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,look_weight=-1"); }),
-            "spot detector 'combined,look_weight=-1': option 'look_weight=-1' is not 0 to 1" +
-                options);
+  EXPECT_EQ(
+      errorOf([] { makeSpotDetector("combined,look_weight=-1"); }),
+      "spot detector 'combined,look_weight=-1': option 'look_weight=-1' is not 0 to 1" + options);
   EXPECT_EQ(errorOf([] { makeSpotDetector("combined,verifier=/no/such.onnx"); }),
             "learned detector, verifier: model file '/no/such.onnx' does not exist");
   EXPECT_THAT(errorOf([] { makeSpotDetector("classical,verifier=none"); }),
