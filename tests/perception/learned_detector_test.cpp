@@ -383,6 +383,24 @@ TEST(LearnedDetector, CheckedInModelFindsRenderedSpots) {
 // within 1e-3 px, confidences within 1e-4, down to confidence 0.01 (weak crops too). A red dot
 // drawn at each image corner puts crops over the border (edges replicated), where a crop is
 // gathered pixel by pixel.
+// The colour image of a hard frame of the simulated camera (20 % without a spot). With `inset`
+// >= 0, red dots of radius 1.5 px are drawn `inset` px in from each image corner, so that
+// crops reach past the border (edges replicated).
+drivers::ColorImage hardImage(drivers::sim::CameraRenderer& renderer, std::mt19937_64& rng,
+                              double inset) {
+  using namespace laserbt::drivers::sim;
+  RenderedFrame f = renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
+  drivers::ColorImage& image = f.frame.color;
+  if (inset >= 0.0) {
+    const double right = image.width - 1.0 - inset, bottom = image.height - 1.0 - inset;
+    for (const auto& [x, y] : {std::pair{inset, inset}, std::pair{right, inset},
+                               std::pair{inset, bottom}, std::pair{right, bottom}}) {
+      drawRedDisc(image, x, y, 1.5);
+    }
+  }
+  return image;
+}
+
 TEST(LearnedDetector, OwnForwardPassGivesOpenCvDnnsCandidates) {
   using namespace laserbt::drivers::sim;
   CameraRenderer renderer{CameraParams{}};
@@ -403,16 +421,7 @@ TEST(LearnedDetector, OwnForwardPassGivesOpenCvDnnsCandidates) {
     int compared = 0;
     for (int i = 0; i < 14; ++i) {
       SCOPED_TRACE(i);
-      RenderedFrame f =
-          renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
-      drivers::ColorImage& image = f.frame.color;
-      if (i % 2 == 1) {
-        for (const auto& [x, y] : {std::pair{1.0, 1.0}, std::pair{image.width - 2.0, 2.0},
-                                   std::pair{2.0, image.height - 2.0},
-                                   std::pair{image.width - 1.0, image.height - 1.0}}) {
-          drawRedDisc(image, x, y, 1.5);
-        }
-      }
+      const drivers::ColorImage image = hardImage(renderer, rng, i % 2 == 1 ? 1.0 : -1.0);
       ASSERT_EQ(own->detect(image, a), DetectStatus::kOk);
       ASSERT_EQ(opencv->detect(image, b), DetectStatus::kOk);
       ASSERT_EQ(a.size(), b.size());
@@ -648,15 +657,7 @@ TEST(LookAround, TheFirstNetworkIsAveragedOverTheRefinedPixelAndItsNeighbours) {
   std::vector<SpotCandidate> c1, c2;
   for (int i = 0; i < 10; ++i) {
     SCOPED_TRACE(i);
-    RenderedFrame f =
-        renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
-    drivers::ColorImage& image = f.frame.color;
-    if (i % 2 == 1) {
-      for (const auto& [x, y] : {std::pair{0.0, 0.0}, std::pair{image.width - 1.0, 1.0},
-                                 std::pair{1.0, image.height - 1.0}}) {
-        drawRedDisc(image, x, y, 1.5);
-      }
-    }
+    const drivers::ColorImage image = hardImage(renderer, rng, i % 2 == 1 ? 0.0 : -1.0);
     ASSERT_EQ(first->detect(image, c1), DetectStatus::kOk);
     ASSERT_EQ(detector->detect(image, c2), DetectStatus::kOk);
     // One candidate per crop, none dropped; two crops refined to the same pixel give the same
