@@ -213,25 +213,22 @@ class LearnedDetector final : public SpotDetector {
     const std::string base = p_.add_classical_candidates ? "combined" : "learned";
     std::string named =
         p_.model_path == defaultLearnedModelPath() ? base : base + ":" + p_.model_path;
+    const LearnedDetectorParams defaults;
+    const auto number = [](double v) {
+      std::ostringstream s;
+      s << v;
+      return s.str();
+    };
     if (p_.verifier_path.empty()) {
       named += ",verifier=none";
     } else {
       if (p_.verifier_path != defaultVerifierModelPath()) named += ",verifier=" + p_.verifier_path;
-      if (p_.verifier_weight != LearnedDetectorParams{}.verifier_weight) {
-        std::ostringstream w;
-        w << p_.verifier_weight;
-        named += ",verifier_weight=" + w.str();
-      }
-    }
-    if (!p_.verifier_path.empty()) {
-      const LearnedDetectorParams defaults;
+      if (p_.verifier_weight != defaults.verifier_weight)
+        named += ",verifier_weight=" + number(p_.verifier_weight);
       if (p_.look_radius_px != defaults.look_radius_px)
         named += ",look_radius=" + std::to_string(p_.look_radius_px);
-      if (p_.look_radius_px > 0 && p_.look_weight != defaults.look_weight) {
-        std::ostringstream w;
-        w << p_.look_weight;
-        named += ",look_weight=" + w.str();
-      }
+      if (p_.look_radius_px > 0 && p_.look_weight != defaults.look_weight)
+        named += ",look_weight=" + number(p_.look_weight);
     }
     if (!p_.own_forward) named += ",forward=opencv";
     return p_.motion_proposals > 0 ? named + "+motion" : named;
@@ -843,6 +840,12 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
                                  "verifier_weight=W (0 to 1), look_radius=R (0 to 3), "
                                  "look_weight=W (0 to 1) and forward=own|opencv");
   };
+  // A weight: a number from 0 to 1, the whole of the value.
+  const auto weight = [&](const std::string& entry, const std::string& value) {
+    const std::optional<double> w = wholeNumber(value);
+    if (!w || !(*w >= 0.0 && *w <= 1.0)) throw bad(entry, "is not 0 to 1");
+    return *w;
+  };
   std::size_t start = 0;
   while (start <= options.size()) {
     const auto end = std::min(options.find(',', start), options.size());
@@ -863,13 +866,9 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
       }
       p.look_radius_px = static_cast<int>(*r);
     } else if (key == "look_weight") {
-      const std::optional<double> w = wholeNumber(value);
-      if (!w || !(*w >= 0.0 && *w <= 1.0)) throw bad(entry, "is not 0 to 1");
-      p.look_weight = *w;
+      p.look_weight = weight(entry, value);
     } else if (key == "verifier_weight") {
-      const std::optional<double> w = wholeNumber(value);
-      if (!w || !(*w >= 0.0 && *w <= 1.0)) throw bad(entry, "is not 0 to 1");
-      p.verifier_weight = *w;
+      p.verifier_weight = weight(entry, value);
     } else {
       throw bad(entry, "is unknown");
     }
