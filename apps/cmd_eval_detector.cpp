@@ -427,9 +427,11 @@ int evalDetector(const std::vector<std::string>& dirs,
       const perception::SteadyLightParams& steady = spot_path.steady;
       out["clips"]["steady_s"] = steady.steady_for_s;
       out["clips"]["steady_px"] = steady.steady_px;
+      out["clips"]["split_rise_m"] = spot_path.split_rise_m;
       const nlohmann::json& c = out["clips"];
       std::cout << "  clips: lights steady within " << steady.steady_px << " px for "
-                << steady.steady_for_s << " s are dropped (0 s: never)\n"
+                << steady.steady_for_s << " s are dropped (0 s: never); of two spots at once, "
+                << "one " << spot_path.split_rise_m << " m higher is followed (0 m: never)\n"
                 << "  clips: spot reported within " << kCorrectPx << " px in "
                 << c["tracked_recall"].get<double>() << " of " << c["spot_frames"].get<int>()
                 << " frames with a spot, one where there was none in "
@@ -531,6 +533,12 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
   cmd->add_option("--steady-px", steady->steady_px,
                   "Clip folders: how still a steady light is [px] (<perception steady_px>)")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--split-rise-m", path->split_rise_m,
+                  "Clip folders: of two spots in view at once (a beam split by an outline), the "
+                  "spot path follows the one this much higher in the base frame [m], as the "
+                  "daemon's <perception split_rise_m>; 0 turns that off")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
   cmd->callback([datasets, detectors, per_frame, per_clip, json, path, &result] {

@@ -33,6 +33,10 @@ SpotPipeline::SpotPipeline(std::unique_ptr<SpotDetector> detector,
         std::to_string(params.surface_jump_px) + " and " +
         std::to_string(params.surface_change_frames));
   }
+  if (!(params.split_rise_m >= 0.0)) {
+    throw std::invalid_argument("SpotPipeline: split_rise_m must be >= 0, got " +
+                                std::to_string(params.split_rise_m));
+  }
   latest_.status = SpotStatus::kStale;  // nothing seen yet: never a spot
   candidates_.reserve(16);
 }
@@ -62,7 +66,12 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   obs.status = SpotStatus::kNoSpot;
   if (detector_->detect(frame.color, candidates_) != DetectStatus::kOk) candidates_.clear();
   steady_.filter(frame.color, frame.stamp, candidates_);
-  const std::optional<SpotCandidate> spot = gate_.update(candidates_);
+  std::optional<SpotCandidate> spot = gate_.update(candidates_);
+  if (spot && params_.split_rise_m > 0.0 && gate_.rivalled() &&
+      rivalIsHigher(frame, *spot, *gate_.rival())) {
+    spot = gate_.takeRival();
+    smoother_.reset();  // the other part is a new spot: no gliding over from the part behind
+  }
   if (!spot) {
     smoother_.reset();  // re-acquisition starts from the new point, never glides
     if (!gate_.tracking()) {
@@ -105,6 +114,15 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   obs.present = true;
   latest_ = obs;
   return latest_;
+}
+
+bool SpotPipeline::rivalIsHigher(const drivers::RgbdFrame& frame, const SpotCandidate& spot,
+                                 const SpotCandidate& rival) const {
+  const PointResult a = pixelToPoint(frame.depth, frame.intrinsics, spot.pixel, params_.depth);
+  const PointResult b = pixelToPoint(frame.depth, frame.intrinsics, rival.pixel, params_.depth);
+  if (a.status != PointStatus::kOk || b.status != PointStatus::kOk) return false;
+  return (X_BaseCamera_ * b.point_camera).z() >
+         (X_BaseCamera_ * a.point_camera).z() + params_.split_rise_m;
 }
 
 SpotObservation SpotPipeline::latest(Timestamp now) const {

@@ -12,6 +12,16 @@
 // surface then costs a frame or two of dropout (the dwell tolerates 0.3 s) instead of a
 // 5 cm jump to the table behind an object, which restarted the dwell; a real change (the
 // object taken away under a resting spot) is accepted three frames later.
+//
+// A beam split by an outline is followed on the part it met first. A beam that meets an
+// object's outline lights the object and, past the outline, the surface behind and below
+// it: two spots, 10-20 cm apart in 3D, both as bright as a spot. The gate keeps whichever
+// part its track was on (temporal_gate.h, rule 5), and when that is the part behind, a dwell
+// there sends the arm behind the object. A pointer worn on the head is above the table, so
+// its beam comes down to what it lights: of the two parts, the one that stands higher in
+// base_link (z up) by more than split_rise_m is where the beam landed first, on the object
+// the user aims at, and the rest of the light went past its edge. The pipeline gives the
+// track to that part (TemporalGate::takeRival) and starts the smoothing afresh there.
 
 #include <Eigen/Geometry>
 
@@ -40,6 +50,9 @@ struct SpotPipelineParams {
   /// holds for surface_change_frames frames [px].
   double surface_jump_px = 3.0;
   int surface_change_frames = 3;  ///< >= 1; 1 accepts every depth at once
+  /// Of two spots at once (TemporalGate::rivalled), the other one takes the track when its
+  /// point lies this much higher in base_link than the track's [m]; 0 turns that off.
+  double split_rise_m = 0.02;
 };
 
 /// Returns `obs` unchanged when its frame is at most max_age old at `now`, otherwise a
@@ -50,8 +63,8 @@ SpotObservation freshObservation(const SpotObservation& obs, Timestamp now, Dura
 class SpotPipeline {
  public:
   /// X_BaseCamera: pose of the camera optical frame in base_link (from calibration).
-  /// Throws std::invalid_argument for a null detector, max_age_s <= 0, surface_jump_px < 0
-  /// or surface_change_frames < 1 (and what the
+  /// Throws std::invalid_argument for a null detector, max_age_s <= 0, surface_jump_px < 0,
+  /// surface_change_frames < 1 or split_rise_m < 0 (and what the
   /// gate and smoother throw for their parameters).
   SpotPipeline(std::unique_ptr<SpotDetector> detector, const Eigen::Isometry3d& X_BaseCamera,
                const SpotPipelineParams& params = {});
@@ -71,6 +84,10 @@ class SpotPipeline {
   void reset();
 
  private:
+  /// The other part of a split beam stands higher than the track's (see above).
+  bool rivalIsHigher(const drivers::RgbdFrame& frame, const SpotCandidate& spot,
+                     const SpotCandidate& rival) const;
+
   std::unique_ptr<SpotDetector> detector_;
   Eigen::Isometry3d X_BaseCamera_;
   SpotPipelineParams params_;

@@ -1,6 +1,7 @@
 #include "perception/temporal_gate.h"
 
 #include <stdexcept>
+#include <utility>
 #include <string>
 
 namespace laserbt::perception {
@@ -29,6 +30,7 @@ TemporalGate::TemporalGate(const TemporalGateParams& params) : params_(params) {
 void TemporalGate::reset() {
   track_.reset();
   tentative_.reset();
+  rivalled_ = false;
 }
 
 const SpotCandidate* TemporalGate::nearest(const std::vector<SpotCandidate>& candidates,
@@ -41,6 +43,15 @@ const SpotCandidate* TemporalGate::nearest(const std::vector<SpotCandidate>& can
     if ((c.pixel - pixel).squaredNorm() <= r2) return &c;
   }
   return nullptr;
+}
+
+std::optional<SpotCandidate> TemporalGate::takeRival() {
+  if (!rivalled_) return std::nullopt;
+  std::swap(track_, tentative_);
+  track_->missed = 0;
+  track_->id = ++tracks_confirmed_;
+  tentative_->id = 0;
+  return track_->last;
 }
 
 std::optional<SpotCandidate> TemporalGate::update(const std::vector<SpotCandidate>& candidates) {
@@ -74,8 +85,11 @@ std::optional<SpotCandidate> TemporalGate::update(const std::vector<SpotCandidat
     ++tentative_->hits;
   }
 
+  rivalled_ = false;
   if (track_ && continuing != nullptr) {
-    // A live, continued track wins over any newcomer.
+    // A live, continued track wins over any newcomer; a confirmed one fed in this frame too
+    // means two spots are in view.
+    rivalled_ = other != nullptr && tentative_->hits >= params_.confirm_frames;
     track_->last = *continuing;
     track_->missed = 0;
     ++track_->hits;

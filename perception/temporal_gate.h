@@ -15,6 +15,12 @@
 //     the dwell; the cost is one more frame before a jump elsewhere is followed.
 //  4. A track that gets no consistent candidate survives max_missed_frames frames (reporting
 //     no spot during them); after that it is dropped and any new spot must be confirmed again.
+//  5. A frame in which the track is continued while a confirmed newcomer is in view as well
+//     (rule 3's tentative track, seen in confirm_frames consecutive frames outside the track's
+//     gate) shows two spots at once: rivalled() says so, and rival() is the newcomer. That is
+//     what a beam split by an object's outline looks like (part on the object, part on the
+//     surface behind it). The gate cannot tell which part is meant; the spot pipeline can,
+//     from depth, and hands the track over with takeRival() (spot_pipeline.h).
 // So one bright flicker (an LED blink, a glint) is never reported, and the spot keeps being
 // followed when a distractor appears next to it.
 
@@ -50,6 +56,17 @@ class TemporalGate {
 
   void reset();
   bool tracking() const { return track_.has_value(); }
+  /// The last update continued the confirmed track while a confirmed newcomer was also in
+  /// view, farther than gate_radius_px from it (rule 5): two spots at once.
+  bool rivalled() const { return rivalled_; }
+  /// The newcomer of a rivalled frame, nothing otherwise.
+  std::optional<SpotCandidate> rival() const {
+    return rivalled_ ? std::optional<SpotCandidate>(tentative_->last) : std::nullopt;
+  }
+  /// In a rivalled frame, makes the newcomer the track (a new trackId) and the old track the
+  /// newcomer, so the frame stays rivalled; returns the new track's candidate. Nothing, and no
+  /// change, in a frame that is not rivalled.
+  std::optional<SpotCandidate> takeRival();
   /// The confirmed track's number (1, 2, ... in the order tracks were confirmed; a takeover is a
   /// new track), or 0 without one. Kept through the track's tolerated dropouts.
   std::uint64_t trackId() const { return track_ ? track_->id : 0; }
@@ -68,6 +85,7 @@ class TemporalGate {
   std::optional<Track> track_;      // confirmed track
   std::optional<Track> tentative_;  // new track waiting for confirmation
   std::uint64_t tracks_confirmed_ = 0;
+  bool rivalled_ = false;
 };
 
 }  // namespace laserbt::perception

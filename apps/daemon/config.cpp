@@ -59,12 +59,13 @@ class Parser {
         checkAttributes(e, {"file"});
         config.robot_model = path(e, "file", true);
       } else if (name == "perception") {
-        checkAttributes(e, {"detector", "gate", "steady_s", "steady_px"});
+        checkAttributes(e, {"detector", "gate", "steady_s", "steady_px", "split_rise_m"});
         config.detector = text(e, "detector", "combined");
         if (config.detector.empty()) fail(e->GetLineNum(), "attribute 'detector' is empty");
         config.spot_gate = fraction(e, "gate", config.spot_gate);
         config.steady.steady_for_s = nonNegative(e, "steady_s", config.steady.steady_for_s);
         config.steady.steady_px = positive(e, "steady_px", config.steady.steady_px);
+        config.split_rise_m = nonNegative(e, "split_rise_m", config.split_rise_m);
       } else if (name == "run_log") {
         checkAttributes(e, {"file"});
         config.run_log = path(e, "file", true);

@@ -10,8 +10,7 @@
 #include <string>
 
 #include "core/clock.h"
-#include "perception/steady_light_filter.h"
-#include "perception/temporal_gate.h"
+#include "perception/spot_pipeline.h"  // SpotPipelineParams, SteadyLightParams, TemporalGateParams
 
 namespace laserbt::daemon {
 
@@ -67,6 +66,10 @@ struct DaemonConfig {
   /// A light too steady to be a pointer is ignored: `<perception steady_s steady_px>` set
   /// steady_for_s and steady_px; steady_s = 0 turns that off.
   perception::SteadyLightParams steady;
+  /// Of two spots at once (a beam split by an outline), the one this much higher is followed
+  /// [m] (`<perception split_rise_m>`, perception::SpotPipelineParams::split_rise_m); 0 turns
+  /// that off.
+  double split_rise_m = perception::SpotPipelineParams{}.split_rise_m;
   std::filesystem::path run_log;  ///< JSON-lines run log (empty = none)
   RateConfig rates;
   ApiConfig api;

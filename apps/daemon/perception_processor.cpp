@@ -27,6 +27,7 @@ perception::SpotPipelineParams spotPathParams(const DaemonConfig& config) {
   perception::SpotPipelineParams params;
   params.gate.min_confidence = config.spot_gate;
   params.steady = config.steady;
+  params.split_rise_m = config.split_rise_m;
   return params;
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -102,6 +103,44 @@ TEST(ClipJudge, ADwellAwayFromTheTargetIsAWrongPlace) {
   feed(judge, 40, steady);
   EXPECT_EQ(judge.button().kind, DwellOutcome::Kind::kWrongPlace);
   EXPECT_NEAR(judge.button().error_m, 0.2, 0.005);
+}
+
+// A beam split by an outline, as in the dwell clips: the camera 1 m above the table looking
+// down, the target on a box 0.3 m tall. The user's spot sweeps in over the table, so the track
+// arrives on the part B past the box's edge; then the part A on the box, where the target is,
+// shows as well. Followed as it came, B dwells into a wrong place 0.9 m away; the part that
+// stands higher takes the track and the target is selected.
+TEST(ClipJudge, ABeamSplitInTwoSelectsThePartOnTheObject) {
+  ClipRow row = clipRow(true, {0.0, 0.0, 0.0});
+  row.X_BaseCamera.linear() =
+      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  row.X_BaseCamera.translation() = Eigen::Vector3d(0.0, 0.0, 1.0);
+  // A at (10, 24) on the box (depth 0.7 m) is the target; B at (60, 24) on the table, 50 px off.
+  row.target = Eigen::Vector3d((10.0 - 32.0) / 50.0 * 0.7, 0.0, 0.3);
+  const auto judged = [&](double split_rise_m) {
+    perception::SpotPipelineParams path;
+    path.steady.steady_for_s = 0.0;  // the candidates stand on a blank part of the image
+    path.split_rise_m = split_rise_m;
+    ClipJudge judge(row, path);
+    for (int j = 0; j < 120; ++j) {
+      drivers::RgbdFrame frame = images(j);
+      for (int y = 0; y < kHeight; ++y) {
+        for (int x = 0; x < 20; ++x) frame.depth.mm[static_cast<std::size_t>(y * kWidth + x)] = 700;
+      }
+      std::vector<perception::SpotCandidate> c{candidateAt(60, 24)};
+      if (j >= 10) c.push_back(candidateAt(10, 24, 0.95));
+      judge.frame(j, c, frame);
+    }
+    return judge;
+  };
+  const ClipJudge followed = judged(0.0);
+  EXPECT_EQ(followed.button().kind, DwellOutcome::Kind::kWrongPlace);
+  EXPECT_EQ(followed.environment().kind, DwellOutcome::Kind::kWrongPlace);
+  const ClipJudge higher = judged(0.02);
+  EXPECT_EQ(higher.button().kind, DwellOutcome::Kind::kSelected);
+  EXPECT_EQ(higher.environment().kind, DwellOutcome::Kind::kSelected);
+  EXPECT_LT(higher.button().error_m, 0.005);
+  EXPECT_EQ(higher.reportedFrames(), 119);  // no frame lost to the handover
 }
 
 TEST(ClipJudge, AnyDwellWithTheLaserOffIsAFalseSelection) {

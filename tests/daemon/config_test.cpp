@@ -48,6 +48,7 @@ TEST(ConfigTest, MinimalConfigHasDocumentedDefaults) {
   EXPECT_EQ(c.spot_gate, 0.55);
   EXPECT_EQ(c.steady.steady_for_s, 0.5);
   EXPECT_EQ(c.steady.steady_px, 0.1);
+  EXPECT_EQ(c.split_rise_m, 0.02);
   EXPECT_EQ(c.rates.tree_hz, 50.0);
   EXPECT_EQ(c.rates.control_hz, 250.0);
   EXPECT_EQ(c.rates.camera_timeout, 500ms);
@@ -63,7 +64,7 @@ TEST(ConfigTest, EveryElementIsRead) {
       withBody("  <keyboard_layout file=\"k.xml\"/>\n  <calibration file=\"cal.xml\"/>\n"
                "  <robot_model file=\"/r.urdf\"/>\n  <run_log file=\"run.jsonl\"/>\n"
                "  <perception detector=\"hsv_baseline\" gate=\"0.85\" steady_s=\"0.4\" "
-               "steady_px=\"0.3\"/>\n"
+               "steady_px=\"0.3\" split_rise_m=\"0\"/>\n"
                "  <rates tree_hz=\"20\" control_hz=\"100\" camera_timeout_s=\"0.25\" "
                "command_timeout_s=\"0.2\" reload_poll_s=\"1\" run_log_period_s=\"0.05\"/>\n"
                "  <api listen=\"0.0.0.0:8000\" token=\"abc\"/>\n"),
@@ -75,6 +76,7 @@ TEST(ConfigTest, EveryElementIsRead) {
   EXPECT_EQ(c.spot_gate, 0.85);
   EXPECT_EQ(c.steady.steady_for_s, 0.4);
   EXPECT_EQ(c.steady.steady_px, 0.3);
+  EXPECT_EQ(c.split_rise_m, 0.0);
   EXPECT_EQ(c.run_log, "/base/run.jsonl");
   EXPECT_EQ(c.rates.tree_hz, 20.0);
   EXPECT_EQ(c.rates.control_hz, 100.0);
@@ -132,7 +134,7 @@ TEST(ConfigTest, SpotGateMustBeAFractionAboveZero) {
   }
   EXPECT_EQ(errorOf(withBody("  <perception gates=\"0.8\"/>\n")),
             "cfg.xml:4: error: unknown attribute 'gates' on <perception> (known: detector, gate, "
-            "steady_px, steady_s)");
+            "split_rise_m, steady_px, steady_s)");
 }
 
 TEST(ConfigTest, SteadyLightSettingsAreCheckedAndZeroTurnsTheFilterOff) {
@@ -146,6 +148,16 @@ TEST(ConfigTest, SteadyLightSettingsAreCheckedAndZeroTurnsTheFilterOff) {
   for (const std::string bad : {"0", "-1", "x"}) {
     EXPECT_EQ(errorOf(withBody("  <perception steady_px=\"" + bad + "\"/>\n")),
               "cfg.xml:4: error: attribute 'steady_px': '" + bad + "' is not a positive number");
+  }
+}
+
+TEST(ConfigTest, SplitRiseIsCheckedAndZeroTurnsItOff) {
+  EXPECT_EQ(parseDaemonConfig(withBody("  <perception split_rise_m=\"0\"/>\n"), "cfg.xml", "/base")
+                .split_rise_m,
+            0.0);
+  for (const std::string bad : {"-0.1", "high", ""}) {
+    EXPECT_EQ(errorOf(withBody("  <perception split_rise_m=\"" + bad + "\"/>\n")),
+              "cfg.xml:4: error: attribute 'split_rise_m': '" + bad + "' is not a number >= 0");
   }
 }
 

@@ -82,10 +82,12 @@ TEST(PerceptionProcessor, TheConfigsSettingsReachThePipeline) {
   config.spot_gate = 0.7;
   config.steady.steady_for_s = 0.8;
   config.steady.steady_px = 0.2;
+  config.split_rise_m = 0.25;
   const perception::SpotPipelineParams p = spotPathParams(config);
   EXPECT_EQ(p.gate.min_confidence, 0.7);
   EXPECT_EQ(p.steady.steady_for_s, 0.8);
   EXPECT_EQ(p.steady.steady_px, 0.2);
+  EXPECT_EQ(p.split_rise_m, 0.25);
   // The rest are the pipeline's own defaults.
   EXPECT_EQ(p.max_age_s, perception::SpotPipelineParams{}.max_age_s);
   EXPECT_EQ(p.gate.gate_radius_px, perception::TemporalGateParams{}.gate_radius_px);

@@ -267,6 +267,14 @@ TEST(SpotPipeline, RejectsBadSetup) {
   params = SpotPipelineParams{};
   params.surface_jump_px = -1.0;
   EXPECT_THROW(SpotPipeline(fake(), Eigen::Isometry3d::Identity(), params), std::invalid_argument);
+  params = SpotPipelineParams{};
+  params.split_rise_m = -0.01;
+  try {
+    SpotPipeline p(fake(), Eigen::Isometry3d::Identity(), params);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "SpotPipeline: split_rise_m must be >= 0, got -0.010000");
+  }
 }
 
 // The expectation: a rendered spot at a known 3D point comes back within 5 mm.
@@ -328,6 +336,69 @@ TEST(SpotPipeline, ASteadyLightIsDroppedAndNoLongerHoldsTheTrackAgainstTheSpot) 
   const SpotObservation unfiltered = run(SteadyLightParams{.steady_for_s = 0.0}, 45);
   ASSERT_TRUE(unfiltered.present);
   EXPECT_NEAR(unfiltered.pixel.x(), 100.0, 1.0);
+}
+
+// A beam split by an object's outline, seen by a camera 1 m above the table looking straight
+// down: part A on a box 0.4 m tall (depth 0.6 m), the rest B past its edge on the table (depth
+// 1 m). The track is on whichever part came first; the part that stands higher takes it.
+TEST(SpotPipeline, OfABeamSplitInTwoThePartThatStandsHigherIsFollowed) {
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+  X_BaseCamera.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  X_BaseCamera.translation() = Eigen::Vector3d(0.0, 0.0, 1.0);
+  const Eigen::Vector2d a(200.0, 240.0), b(280.0, 240.0);  // 80 px apart
+  // first: the part the track starts on (alone for frames 0-4); both from frame 5.
+  const auto run = [&](const Eigen::Vector2d& first, double split_rise_m, double box_mm) {
+    auto detector = std::make_unique<ScriptedDetector>();
+    ScriptedDetector* script = detector.get();
+    SpotPipelineParams params;
+    params.steady.steady_for_s = 0.0;  // the scripted candidates stand on a blank image
+    params.split_rise_m = split_rise_m;
+    SpotPipeline pipeline(std::move(detector), X_BaseCamera, params);
+    std::vector<SpotObservation> out;
+    for (int k = 0; k < 12; ++k) {
+      const Eigen::Vector2d tremor(0.3 * (k % 3), 0.0);
+      script->next = {{first + tremor, 0.9, 3.0}};
+      if (k >= 5) script->next.push_back({(first == a ? b : a) + tremor, 0.95, 3.0});
+      drivers::RgbdFrame f;
+      f.color = uniformImage(640, 480, 110, 110, 110);
+      f.depth = {640, 480, std::vector<std::uint16_t>(640 * 480, 1000)};
+      for (int v = 200; v < 280; ++v) {
+        for (int u = 160; u < 240; ++u) f.depth.mm[static_cast<std::size_t>(v) * 640 + u] = box_mm;
+      }
+      f.stamp = milliseconds(33 * k);
+      f.sequence = k + 1;
+      out.push_back(pipeline.process(f));
+    }
+    return out;
+  };
+  // The track arrives on the table part B; from frame 6 (A seen in two frames) it is on A,
+  // placed on the box at once, not smoothed over from the table.
+  const std::vector<SpotObservation> from_table = run(b, 0.02, 600);
+  for (int k = 1; k < 12; ++k) {
+    const SpotObservation& o = from_table[static_cast<std::size_t>(k)];
+    ASSERT_TRUE(o.present) << "frame " << k;
+    EXPECT_NEAR(o.pixel.x(), (k >= 6 ? a.x() : b.x()) + 0.3 * (k % 3), 1e-9) << "frame " << k;
+    EXPECT_NEAR(o.point.z(), k >= 6 ? 0.4 : 0.0, 0.002) << "frame " << k;
+  }
+  // A track on the box part stays there when the lower part appears.
+  for (const SpotObservation& o : run(a, 0.02, 600)) {
+    if (o.present) {
+      EXPECT_NEAR(o.point.z(), 0.4, 0.002);
+    }
+  }
+  // Off, or with the box only 1 cm tall (both parts on about one surface: not told apart),
+  // the track stays on the part it came to.
+  for (const SpotObservation& o : run(b, 0.0, 600)) {
+    if (o.present) {
+      EXPECT_NEAR(o.pixel.x(), 280.0, 1.0);
+    }
+  }
+  for (const SpotObservation& o : run(b, 0.02, 990)) {
+    if (o.present) {
+      EXPECT_NEAR(o.pixel.x(), 280.0, 1.0);
+    }
+  }
+  EXPECT_FALSE(from_table[0].present);  // a new track waits for its second frame
 }
 
 TEST(SpotPipeline, RenderedSpotAtAKnownPointComesBackWithinFiveMillimetres) {

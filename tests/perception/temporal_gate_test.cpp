@@ -108,6 +108,86 @@ TEST(TemporalGate, EveryConfirmedTrackHasItsOwnNumber) {
   EXPECT_EQ(gate.trackId(), 0u);
 }
 
+// Rule 5: a beam split by an object's outline shows two spots in every frame, one on the object
+// and one on the surface behind it. The gate keeps its track and says that a second confirmed
+// spot is in view.
+TEST(TemporalGate, ASecondConfirmedSpotBesideTheTrackIsARival) {
+  TemporalGate gate;
+  gate.update({at(100, 100)});
+  ASSERT_TRUE(gate.update({at(101, 100)}));
+  EXPECT_FALSE(gate.rivalled());
+  // The other part appears 60 px away: in its first frame it may be a flicker.
+  auto s = gate.update({at(102, 100), at(160, 100, 0.95)});
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(s->pixel.x(), 102);
+  EXPECT_FALSE(gate.rivalled());
+  // In its second it is a second spot, even when it is the stronger one: the track is kept.
+  s = gate.update({at(161, 100, 0.95), at(101, 100)});
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(s->pixel.x(), 101);
+  EXPECT_TRUE(gate.rivalled());
+  EXPECT_TRUE(gate.update({at(100, 100), at(160, 101)}));
+  EXPECT_TRUE(gate.rivalled());
+  // A frame without it ends the rivalry, and it must be confirmed again.
+  gate.update({at(100, 100)});
+  EXPECT_FALSE(gate.rivalled());
+  gate.update({at(100, 100), at(160, 100)});
+  EXPECT_FALSE(gate.rivalled());
+  gate.update({at(100, 100), at(160, 100)});
+  EXPECT_TRUE(gate.rivalled());
+  ASSERT_TRUE(gate.rival());
+  EXPECT_DOUBLE_EQ(gate.rival()->pixel.x(), 160);
+  // A frame in which the track is not continued is no rivalry: the newcomer may take over.
+  EXPECT_FALSE(gate.update({at(160, 100)}));
+  EXPECT_FALSE(gate.rivalled());
+  EXPECT_FALSE(gate.rival());
+  gate.update({at(100, 100), at(160, 100)});
+  gate.update({at(100, 100), at(160, 100)});
+  ASSERT_TRUE(gate.rivalled());
+  gate.reset();
+  EXPECT_FALSE(gate.rivalled());
+}
+
+// The spot pipeline hands the track to the other part of a split beam.
+TEST(TemporalGate, TakeRivalSwapsTheTrackAndTheNewcomer) {
+  TemporalGate gate;
+  EXPECT_FALSE(gate.takeRival());  // nothing to take
+  gate.update({at(100, 100)});
+  gate.update({at(100, 100)});
+  gate.update({at(100, 100), at(160, 100)});
+  EXPECT_FALSE(gate.takeRival());  // a newcomer seen once is no rival yet
+  EXPECT_EQ(gate.trackId(), 1u);
+  gate.update({at(100, 100), at(160, 100)});
+  const auto taken = gate.takeRival();
+  ASSERT_TRUE(taken);
+  EXPECT_DOUBLE_EQ(taken->pixel.x(), 160);
+  EXPECT_EQ(gate.trackId(), 2u);
+  // From now on the track is the other part, and the first one its rival.
+  const auto s = gate.update({at(101, 100, 0.99), at(161, 100)});
+  ASSERT_TRUE(s);
+  EXPECT_DOUBLE_EQ(s->pixel.x(), 161);
+  ASSERT_TRUE(gate.rivalled());
+  EXPECT_DOUBLE_EQ(gate.rival()->pixel.x(), 101);
+  EXPECT_EQ(gate.trackId(), 2u);
+  // The part taken is a track like any other: it survives a missed frame, and the first
+  // part cannot take it back by the missed frame alone.
+  EXPECT_FALSE(gate.update({at(101, 100)}));
+  EXPECT_TRUE(gate.update({at(101, 100), at(161, 100)}));
+  EXPECT_EQ(gate.trackId(), 2u);
+}
+
+TEST(TemporalGate, NoRivalInsideTheTracksGateOrBelowTheGatesConfidence) {
+  TemporalGate gate;
+  gate.update({at(100, 100)});
+  gate.update({at(100, 100)});
+  for (int i = 0; i < 5; ++i) {
+    // 30 px away is inside the 40 px gate (a halo or a streak of the same spot); 0.5 is below
+    // the 0.55 gate.
+    ASSERT_TRUE(gate.update({at(100, 100), at(130, 100), at(300, 100, 0.5)}));
+    EXPECT_FALSE(gate.rivalled()) << "frame " << i;
+  }
+}
+
 TEST(TemporalGate, TrackSurvivesShortDropoutsOnly) {
   TemporalGate gate(TemporalGateParams{.max_missed_frames = 2});
   gate.update({at(100, 100)});
