@@ -500,7 +500,7 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
   cmd->add_option("--detector", *detectors,
                   "Detector name (classical, learned, combined, hsv_baseline, yolov5:PATH; "
                   "learned and combined take ',verifier=none' for the first network alone, "
-                  "',look_radius=1' for the first network's look around the refined pixel "
+                  "',look_radius=0' to drop the first network's look around the refined pixel "
                   "and ',forward=opencv' to run their networks with OpenCV DNN; "
                   "learned+motion and combined+motion also use the image sequence, which only "
                   "clip folders have); repeat it to compare several on the same frames "

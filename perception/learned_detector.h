@@ -67,17 +67,16 @@ struct LearnedDetectorParams {
   std::string verifier_path = defaultVerifierModelPath();
   double verify_min_confidence = 0.1;
   double verifier_weight = 0.5;
-  /// The look-around (not the default). Where the verifier is asked, the first network also
-  /// judges the 4 r + 1 crops centred at the refined pixel and at the pixels up to r =
-  /// `look_radius_px` from it along each axis (a plus; 0: no look-around). Its refined position
-  /// becomes their mean, and its logit (1 - look_weight) x its first view's + look_weight x
-  /// their mean. Its word on a faint dot depends on where in the crop the dot sits, to the
-  /// pixel (max pooling is not shift invariant), and its offset from one crop is noisy; the
-  /// neighbourhood smooths both. At r = 1 it finds more spots of the hard sets at the same
-  /// false-positive rate, but not more targets on the dwell clips, with a few more wrong
-  /// frames there (perception/models/README.md, "The look-around"). Not used without a
-  /// verifier.
-  int look_radius_px = 0;
+  /// The look-around (the default since 15 Dec 2026; 0 turns it off). Where the verifier is
+  /// asked, the first network also judges the 4 r + 1 crops centred at the refined pixel and
+  /// at the pixels up to r = `look_radius_px` from it along each axis (a plus). Its refined
+  /// position becomes their mean, and its logit (1 - look_weight) x its first view's +
+  /// look_weight x their mean. Its word on a faint dot depends on where in the crop the dot
+  /// sits, to the pixel (max pooling is not shift invariant), and its offset from one crop is
+  /// noisy; the neighbourhood smooths both. At r = 1 it finds more spots of the hard sets at
+  /// the same false-positive rate, and on the dwell clips as many targets or more
+  /// (perception/models/README.md, "The look-around"). Not used without a verifier.
+  int look_radius_px = 1;
   double look_weight = 0.5;
   /// Which code runs the crop networks: our own forward pass (perception/crop_cnn.h) for every
   /// network of the family tools/train_learned_detector.py trains, checked at load against

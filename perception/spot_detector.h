@@ -103,8 +103,9 @@ std::unique_ptr<SpotDetector> makeHsvBaselineDetector(const HsvBaselineParams& p
 /// (another first crop-network ONNX file), "combined" (the network also verifying the classical
 /// candidates), any of the last four with options ",verifier=PATH" (another verifier),
 /// ",verifier=none" (the first network alone), ",verifier_weight=W", ",look_radius=R",
-/// ",look_weight=W" (the look-around, off unless R > 0) or ",forward=opencv" (OpenCV DNN runs the
-/// networks instead of laserbt's own forward pass; LearnedDetectorParams),
+/// ",look_weight=W" (the look-around, radius 1 by default, 0: off) or ",forward=opencv"
+/// (OpenCV DNN runs the networks instead of laserbt's own forward pass;
+/// LearnedDetectorParams),
 /// and/or "+motion" at the end (also using where light newly appeared in the stream:
 /// learned_detector.h, motion_cue.h), e.g. "combined,verifier=none+motion"; or
 /// "yolov5:PATH[,KEY=VALUE]..." (a YOLOv5-layout ONNX

@@ -742,16 +742,21 @@ TEST(Verifier, NamesAndOptions) {
   for (const std::string& name : {std::string("combined,verifier=none"), other}) {
     EXPECT_EQ(makeSpotDetector(makeSpotDetector(name)->name())->name(), name);
   }
-  EXPECT_EQ(makeSpotDetector("combined,look_radius=0")->name(), "combined");
-  EXPECT_EQ(makeSpotDetector("combined,look_radius=1")->name(), "combined,look_radius=1");
-  EXPECT_EQ(makeSpotDetector("combined,look_radius=1,look_weight=1")->name(),
-            "combined,look_radius=1,look_weight=1");
+  // The look-around is on by default (radius 1).
+  EXPECT_EQ(makeSpotDetector("combined,look_radius=1")->name(), "combined");
+  EXPECT_EQ(makeSpotDetector("combined,look_radius=0")->name(), "combined,look_radius=0");
+  EXPECT_EQ(makeSpotDetector("combined,look_weight=1")->name(), "combined,look_weight=1");
+  EXPECT_EQ(makeSpotDetector("combined,look_radius=2,look_weight=1")->name(),
+            "combined,look_radius=2,look_weight=1");
   EXPECT_EQ(
       makeSpotDetector(makeSpotDetector("learned,look_radius=2,look_weight=0.25")->name())->name(),
       "learned,look_radius=2,look_weight=0.25");
+  EXPECT_EQ(makeSpotDetector(makeSpotDetector("learned,look_radius=0")->name())->name(),
+            "learned,look_radius=0");
   // The weight of no look-around, and the look-around without a verifier, change nothing.
-  EXPECT_EQ(makeSpotDetector("combined,look_weight=1")->name(), "combined");
-  EXPECT_EQ(makeSpotDetector("combined,verifier=none,look_radius=1")->name(),
+  EXPECT_EQ(makeSpotDetector("combined,look_radius=0,look_weight=1")->name(),
+            "combined,look_radius=0");
+  EXPECT_EQ(makeSpotDetector("combined,verifier=none,look_radius=2")->name(),
             "combined,verifier=none");
   EXPECT_EQ(makeSpotDetector("combined,forward=opencv")->name(), "combined,forward=opencv");
   EXPECT_EQ(makeSpotDetector("learned,forward=own")->name(), "learned");
