@@ -1,8 +1,8 @@
 #include "perception/temporal_gate.h"
 
 #include <stdexcept>
-#include <utility>
 #include <string>
+#include <utility>
 
 namespace laserbt::perception {
 
