@@ -118,11 +118,12 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
 
 bool SpotPipeline::rivalIsHigher(const drivers::RgbdFrame& frame, const SpotCandidate& spot,
                                  const SpotCandidate& rival) const {
-  const PointResult a = pixelToPoint(frame.depth, frame.intrinsics, spot.pixel, params_.depth);
-  const PointResult b = pixelToPoint(frame.depth, frame.intrinsics, rival.pixel, params_.depth);
-  if (a.status != PointStatus::kOk || b.status != PointStatus::kOk) return false;
-  return (X_BaseCamera_ * b.point_camera).z() >
-         (X_BaseCamera_ * a.point_camera).z() + params_.split_rise_m;
+  Eigen::Vector3d a, b;
+  return pixelToBasePoint(frame.depth, frame.intrinsics, X_BaseCamera_, spot.pixel, a,
+                          params_.depth) &&
+         pixelToBasePoint(frame.depth, frame.intrinsics, X_BaseCamera_, rival.pixel, b,
+                          params_.depth) &&
+         b.z() > a.z() + params_.split_rise_m;
 }
 
 SpotObservation SpotPipeline::latest(Timestamp now) const {
