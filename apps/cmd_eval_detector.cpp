@@ -36,6 +36,7 @@
 #include "apps/daemon/perception_processor.h"
 #include "apps/eval_clips.h"
 #include "core/clock.h"
+#include "perception/dwell_tracker.h"
 #include "perception/spot_detector.h"
 #include "perception/spot_pipeline.h"
 
@@ -241,7 +242,7 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
 int evalDetector(const std::vector<std::string>& dirs,
                  const std::vector<std::string>& detector_names, const std::string& per_frame_path,
                  const std::string& per_clip_path, bool json,
-                 const perception::SpotPipelineParams& spot_path) {
+                 const perception::SpotPipelineParams& spot_path, double max_dropout_s) {
   std::vector<DetectorRun> runs;
   for (const std::string& name : detector_names) {
     DetectorRun run;
@@ -304,7 +305,7 @@ int evalDetector(const std::vector<std::string>& dirs,
     for (std::size_t li = 0; li < d.labels.size(); ++li) {
       const ImageLabel& l = d.labels[li];
       if (next_clip < d.clips.size() && d.clip_first_label[next_clip] == static_cast<int>(li)) {
-        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], spot_path);
+        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], spot_path, max_dropout_s);
         clip_frame = 0;
         ++next_clip;
       }
@@ -428,10 +429,12 @@ int evalDetector(const std::vector<std::string>& dirs,
       out["clips"]["steady_s"] = steady.steady_for_s;
       out["clips"]["steady_px"] = steady.steady_px;
       out["clips"]["split_rise_m"] = spot_path.split_rise_m;
+      out["clips"]["dwell_dropout_s"] = max_dropout_s;
       const nlohmann::json& c = out["clips"];
       std::cout << "  clips: lights steady within " << steady.steady_px << " px for "
                 << steady.steady_for_s << " s are dropped (0 s: never); of two spots at once, "
-                << "one " << spot_path.split_rise_m << " m higher is followed (0 m: never)\n"
+                << "one " << spot_path.split_rise_m << " m higher is followed (0 m: never); "
+                << "the dwells tolerate dropouts of " << max_dropout_s << " s\n"
                 << "  clips: spot reported within " << kCorrectPx << " px in "
                 << c["tracked_recall"].get<double>() << " of " << c["spot_frames"].get<int>()
                 << " frames with a spot, one where there was none in "
@@ -540,10 +543,17 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "daemon's <perception split_rise_m>; 0 turns that off")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  auto dwell_dropout = std::make_shared<double>(perception::DwellParams{}.max_dropout_s);
+  cmd->add_option("--dwell-dropout-s", *dwell_dropout,
+                  "Clip folders: the longest run of frames without the spot that the 3 s and 1 s "
+                  "dwells tolerate [s], as SpotStable's and SpotOnButton's max_dropout")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
-  cmd->callback([datasets, detectors, per_frame, per_clip, json, path, &result] {
+  cmd->callback([datasets, detectors, per_frame, per_clip, json, path, dwell_dropout, &result] {
     if (detectors->empty()) detectors->push_back("classical");
-    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *path);
+    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *path,
+                                    *dwell_dropout);
   });
 }
 

@@ -77,7 +77,7 @@ bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips, s
 }
 
 struct ClipJudge::Impl {
-  Impl(const ClipRow& c, const perception::SpotPipelineParams& path)
+  Impl(const ClipRow& c, const perception::SpotPipelineParams& path, double max_dropout_s)
       : clip(c),
         pipeline(
             [&] {
@@ -86,10 +86,15 @@ struct ClipJudge::Impl {
               return d;
             }(),
             c.X_BaseCamera, path),
-        environment(perception::DwellParams{}),
-        button([] {
+        environment([&] {
+          perception::DwellParams p;
+          p.max_dropout_s = max_dropout_s;
+          return p;
+        }()),
+        button([&] {
           perception::DwellParams p;
           p.dwell_time_s = 1.0;
+          p.max_dropout_s = max_dropout_s;
           return p;
         }()) {}
 
@@ -118,8 +123,9 @@ struct ClipJudge::Impl {
   int labelled = 0, spot_frames = 0, right = 0, wrong = 0, false_frames = 0;
 };
 
-ClipJudge::ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path)
-    : impl_(std::make_unique<Impl>(clip, path)) {}
+ClipJudge::ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path,
+                     double max_dropout_s)
+    : impl_(std::make_unique<Impl>(clip, path, max_dropout_s)) {}
 ClipJudge::~ClipJudge() = default;
 ClipJudge::ClipJudge(ClipJudge&&) noexcept = default;
 ClipJudge& ClipJudge::operator=(ClipJudge&&) noexcept = default;

@@ -23,6 +23,7 @@
 
 #include "apps/bench_stats.h"  // kCorrectPx
 #include "drivers/types.h"
+#include "perception/dwell_tracker.h"
 #include "perception/spot_detector.h"
 #include "perception/spot_pipeline.h"
 
@@ -56,8 +57,10 @@ struct DwellOutcome {
 class ClipJudge {
  public:
   /// `path`: the spot path's settings, the daemon's (gate, steady lights; camera pose and
-  /// intrinsics come from the clip).
-  explicit ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path = {});
+  /// intrinsics come from the clip). `max_dropout_s`: the dropout both dwell trackers tolerate
+  /// (perception::DwellParams::max_dropout_s) [s], >= 0.
+  explicit ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path = {},
+                     double max_dropout_s = perception::DwellParams{}.max_dropout_s);
   ~ClipJudge();
   ClipJudge(ClipJudge&&) noexcept;
   ClipJudge& operator=(ClipJudge&&) noexcept;

@@ -36,6 +36,10 @@ void DwellTracker::forgetExcursion() {
 const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now) {
   now = std::max(now, last_now_);
   last_now_ = now;
+  if (obs.retractions != retractions_) {
+    retractions_ = obs.retractions;
+    reset();  // what the dwell held was a steady light
+  }
   const bool overdue = toSeconds(now - last_seen_) > params_.max_dropout_s;
   if (obs.present) {
     if (!state_.dwelling) {

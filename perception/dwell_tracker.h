@@ -13,13 +13,16 @@
 // tolerated for up to max_dropout_s in a row (the dwell clock keeps running); a longer dropout
 // ends the dwell. The dwell is stable once dwell_time_s has passed since its start, the spot
 // is not on an excursion, and it is present (or within the tolerated dropout). The dwell point
-// is the mean of the dwell's points.
+// is the mean of the dwell's points. An observation whose retraction count
+// (SpotObservation::retractions) differs from the one before ends the dwell first: the spot it
+// held turned out to be a steady light.
 // (Until 14 Dec 2026 any point outside the radius restarted the dwell at once; on the dwell
 // clips of perception/DETECTOR.md one frame's switch to a steady LED beside the spot restarted
 // 3 s dwells that were otherwise complete.)
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -48,9 +51,10 @@ class DwellTracker {
   /// dropout tolerance.
   explicit DwellTracker(const DwellParams& params = {});
 
-  /// Feeds the observation current at `now` (pass it through freshObservation first). Returns
-  /// the state after it. Calls with a time earlier than the previous one are treated as `now`
-  /// equal to the previous time.
+  /// Feeds the observation current at `now` (pass it through freshObservation first), also
+  /// when it has no spot: its retraction count matters whatever its status. Returns the state
+  /// after it. Calls with a time earlier than the previous one are treated as `now` equal to
+  /// the previous time.
   const DwellState& update(const SpotObservation& obs, Timestamp now);
   const DwellState& state() const { return state_; }
   void reset();
@@ -69,6 +73,7 @@ class DwellTracker {
   Eigen::Vector3d excursion_sum_{0.0, 0.0, 0.0};
   long excursion_count_ = 0;
   Timestamp excursion_start_{0};
+  std::uint32_t retractions_ = 0;  ///< the count of the last observation fed
 };
 
 /// The same rule for discrete targets (keyboard buttons): stable once the same key has been

@@ -36,6 +36,11 @@ struct SpotObservation {
   Eigen::Vector3d point{0.0, 0.0, 0.0};  ///< smoothed spot position in base_link [m]
   Timestamp stamp{0};          ///< acquisition time of the frame this came from (camera clock)
   std::uint64_t sequence = 0;  ///< sequence number of that frame
+  /// How many times so far the spot followed turned out to be a steady light (an LED, a glint
+  /// that stays put) when the steady-light filter dropped it (spot_pipeline.h). Every
+  /// observation carries the running count, whatever its status. A dwell that sees it change
+  /// starts again: what it held was a light, not the user's spot.
+  std::uint32_t retractions = 0;
 };
 
 }  // namespace laserbt::perception

@@ -1,6 +1,7 @@
 #include "perception/spot_pipeline.h"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -49,9 +50,11 @@ void SpotPipeline::reset() {
   candidates_.clear();
   latest_ = SpotObservation{};
   latest_.status = SpotStatus::kStale;
+  latest_.retractions = retractions_;  // a running count: never goes back
   any_frame_ = false;
   surface_depth_m_ = 0.0;
   surface_track_ = 0;
+  retracted_track_ = 0;
   surface_change_run_ = 0;
 }
 
@@ -65,7 +68,20 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   obs.sequence = frame.sequence;
   obs.status = SpotStatus::kNoSpot;
   if (detector_->detect(frame.color, candidates_) != DetectStatus::kOk) candidates_.clear();
+  const std::optional<Eigen::Vector2d> followed = gate_.trackPixel();
   steady_.filter(frame.color, frame.stamp, candidates_);
+  if (followed && gate_.trackId() != retracted_track_) {
+    for (const Eigen::Vector2d& light : steady_.removedPixels()) {
+      if ((light - *followed).norm() <= params_.steady.match_px) {
+        // The track was on what the filter now knows is a steady light; once per track (it
+        // lives on through its tolerated dropouts, beside the light still dropped).
+        ++retractions_;
+        retracted_track_ = gate_.trackId();
+        break;
+      }
+    }
+  }
+  obs.retractions = retractions_;
   std::optional<SpotCandidate> spot = gate_.update(candidates_);
   if (spot && params_.split_rise_m > 0.0 && gate_.rivalled() &&
       rivalIsHigher(frame, *spot, *gate_.rival())) {

@@ -22,6 +22,14 @@
 // base_link (z up) by more than split_rise_m is where the beam landed first, on the object
 // the user aims at, and the rest of the light went past its edge. The pipeline gives the
 // track to that part (TemporalGate::takeRival) and starts the smoothing afresh there.
+//
+// A track that turns out to be a steady light is retracted. The steady-light filter knows a
+// light only after steady_for_s, so a new LED that the detector accepts is followed and
+// reported as the spot until then. When the filter drops the candidate the track was on
+// (within the filter's match_px of the track's last pixel), the pipeline counts a retraction
+// (SpotObservation::retractions), and every dwell restarts on it: the time held there was a
+// light's. So a steady light can never hold a dwell for longer than steady_for_s, whatever
+// the dwell's dropout tolerance bridges (perception/DETECTOR.md, "Steady lights").
 
 #include <Eigen/Geometry>
 
@@ -101,6 +109,8 @@ class SpotPipeline {
   Eigen::Vector2d surface_pixel_{0.0, 0.0};  ///< the spot's pixel in that frame
   std::uint64_t surface_track_ = 0;          ///< the gate's track in that frame
   int surface_change_run_ = 0;               ///< frames in a row whose depth left that surface
+  std::uint32_t retractions_ = 0;            ///< SpotObservation::retractions
+  std::uint64_t retracted_track_ = 0;        ///< the gate's track last retracted
 };
 
 }  // namespace laserbt::perception

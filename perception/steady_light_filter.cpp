@@ -141,6 +141,7 @@ SteadyLightFilter::SteadyLightFilter(const SteadyLightParams& params) : params_(
     throw std::invalid_argument(s.str());
   }
   lights_.reserve(kMaxLights);
+  removed_.reserve(kMaxLights);
   const std::size_t big = 4 * static_cast<std::size_t>(p.window_half_px) + 1;
   patch_size_ = 5 * big * big;
   faint_.resize(kMaxFaintLights);
@@ -286,7 +287,7 @@ SteadyLightFilter::Light* SteadyLightFilter::nearest(const Eigen::Vector2d& cent
 
 void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp,
                                std::vector<SpotCandidate>& candidates) {
-  removed_ = 0;
+  removed_.clear();
   if (params_.steady_for_s <= 0.0) return;
   const Duration forget = fromSeconds(params_.forget_s);
   lights_.erase(std::remove_if(lights_.begin(), lights_.end(),
@@ -334,7 +335,7 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
       steady = faintSteady(image, it->pixel, stamp);
     }
     if (steady) {
-      ++removed_;
+      removed_.push_back(it->pixel);
       continue;
     }
     if (keep != it) *keep = *it;

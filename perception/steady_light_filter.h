@@ -90,9 +90,12 @@ class SteadyLightFilter {
   void reset() {
     lights_.clear();
     for (FaintLight& f : faint_) f.active = false;
+    removed_.clear();
   }
   /// Candidates removed from the last frame given to filter().
-  std::size_t removedLastFrame() const { return removed_; }
+  std::size_t removedLastFrame() const { return removed_.size(); }
+  /// Their pixels, in the order the detector gave them.
+  const std::vector<Eigen::Vector2d>& removedPixels() const { return removed_; }
   const SteadyLightParams& params() const { return params_; }
 
  private:
@@ -136,7 +139,7 @@ class SteadyLightFilter {
   std::size_t patch_size_ = 0;         ///< channel sums kept per faint light
   std::vector<std::int16_t> patches_;  ///< one patch per slot of faint_
   std::vector<float> change_;          ///< scratch: one window's change
-  std::size_t removed_ = 0;
+  std::vector<Eigen::Vector2d> removed_;  ///< pixels of the last frame's removed candidates
 };
 
 }  // namespace laserbt::perception

@@ -70,6 +70,10 @@ class TemporalGate {
   /// The confirmed track's number (1, 2, ... in the order tracks were confirmed; a takeover is a
   /// new track), or 0 without one. Kept through the track's tolerated dropouts.
   std::uint64_t trackId() const { return track_ ? track_->id : 0; }
+  /// Where the confirmed track was last seen (its last consistent candidate), or nothing.
+  std::optional<Eigen::Vector2d> trackPixel() const {
+    return track_ ? std::optional<Eigen::Vector2d>(track_->last.pixel) : std::nullopt;
+  }
 
  private:
   struct Track {

@@ -43,6 +43,7 @@ json observationJson(const DaemonStatus& s) {
           {"stamp_ns", o.stamp.count()},
           {"age_s", s.frame_age ? json(toSeconds(*s.frame_age)) : json(nullptr)},
           {"status", status},
+          {"retractions", o.retractions},
           {"spot", spot}};
 }
 

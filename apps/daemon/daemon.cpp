@@ -456,7 +456,9 @@ struct Daemon::Impl final : RobotContext {
     nlohmann::json line;
     line["t_s"] = toSeconds(now);
     const perception::SpotObservation obs = latestObservation();
-    line["frame"] = {{"sequence", obs.sequence}, {"stamp_ns", obs.stamp.count()}};
+    line["frame"] = {{"sequence", obs.sequence},
+                     {"stamp_ns", obs.stamp.count()},
+                     {"retractions", obs.retractions}};
     if (obs.present) {
       line["spot"] = {{"pixel", {obs.pixel.x(), obs.pixel.y()}},
                       {"point", {obs.point.x(), obs.point.y(), obs.point.z()}},

@@ -116,6 +116,7 @@ class OnButtonNode final : public bt::DecoratorNode {
   /// Feeds the dwell tracker (each camera frame once; our button or nothing) and says whether
   /// the press has completed.
   bool pressed(Where where, const ObservationCursor::Step& step) {
+    if (step.retracted) tracker_->reset();  // the dwell so far was on a steady light
     if (step.spot && !step.is_new) return false;  // this frame was counted already
     std::optional<std::string> key;
     if (where == Where::kOnButton) key = button_;
@@ -125,7 +126,9 @@ class OnButtonNode final : public bt::DecoratorNode {
   bt::NodeStatus running(Where where, const ObservationCursor::Step& step) {
     switch (mode_) {
       case Mode::kHold:
-        if (left(where, step)) {  // seen elsewhere: at once; no spot: after max_dropout
+        // Seen elsewhere: at once; no spot: after max_dropout; what held the button was a
+        // steady light after all: at once.
+        if (step.retracted || left(where, step)) {
           haltChild();
           rearm();
           return bt::NodeStatus::Failure;

@@ -121,6 +121,9 @@ ObservationCursor::Step ObservationCursor::next(const RobotContext& context, dou
   last_tick_ = step.now;
   if (step.gap) last_sequence_.reset();
   const perception::SpotObservation obs = context.latestObservation();
+  step.retractions = obs.retractions;
+  step.retracted = last_retractions_ && *last_retractions_ != obs.retractions;
+  last_retractions_ = obs.retractions;
   if (!isFresh(obs, step.now, max_age_s)) return step;
   step.is_new = !last_sequence_ || *last_sequence_ != obs.sequence;
   last_sequence_ = obs.sequence;
@@ -131,6 +134,7 @@ ObservationCursor::Step ObservationCursor::next(const RobotContext& context, dou
 void ObservationCursor::reset() {
   last_sequence_.reset();
   last_tick_.reset();
+  last_retractions_.reset();
 }
 
 }  // namespace laserbt::laser

@@ -89,6 +89,11 @@ class ObservationCursor {
     std::optional<perception::SpotObservation> spot;
     bool is_new = false;  ///< `spot` was not handed out before
     bool gap = false;     ///< the previous tick was more than max_gap_s ago (or never)
+    /// The newest observation's retraction count (perception::SpotObservation::retractions),
+    /// fresh or not, and whether it changed since the previous tick: the spot followed until
+    /// now was a steady light, so a dwell on it must start again.
+    std::uint32_t retractions = 0;
+    bool retracted = false;
     /// When to feed a tracker: the new spot's acquisition stamp, else `now`.
     Timestamp feedTime() const { return spot && is_new ? spot->stamp : now; }
   };
@@ -100,6 +105,7 @@ class ObservationCursor {
  private:
   std::optional<std::uint64_t> last_sequence_;
   std::optional<Timestamp> last_tick_;
+  std::optional<std::uint32_t> last_retractions_;
 };
 
 // ---- conversions ----

@@ -100,7 +100,9 @@ class SpotStableNode final : public bt::ConditionNode {
       // tolerated like one during the dwell.
       if (tracker_->update(*step.spot, step.feedTime()).stable) confirmed_ = true;
     } else if (!step.spot) {
-      tracker_->update(perception::SpotObservation{}, step.now);
+      perception::SpotObservation none;
+      none.retractions = step.retractions;  // a retraction ends the dwell, spot or not
+      tracker_->update(none, step.now);
     }
     const perception::DwellState& state = tracker_->state();
     if (!state.stable) confirmed_ = false;
@@ -193,7 +195,10 @@ class SpotInButtonNode final : public bt::ConditionNode {
       button_ = button;
     }
     const ObservationCursor::Step step = cursor_.next(context, max_age, params.max_dropout_s);
-    if (step.gap) tracker_->reset();
+    if (step.gap || step.retracted) {
+      tracker_->reset();  // a retraction: the dwell so far was on a steady light
+      stable_ = false;
+    }
     const bool on_button = step.spot && layout->buttonAt(step.spot->point) == button;
     if (step.spot && !on_button && stable_) {
       // Seen elsewhere after the press: the press is over, a new one needs a full dwell.

@@ -159,6 +159,27 @@ TEST_F(OnButtonTest, HoldToleratesADropoutThenHaltsAfterMaxDropout) {
   EXPECT_EQ(counts_["jog"].halts, 1);
 }
 
+// A retraction (what the spot pipeline followed was a steady light) halts a hold at once,
+// within the dropout tolerance, and a press half done before one needs a full dwell after it.
+TEST_F(OnButtonTest, ARetractionHaltsAHoldAtOnceAndRestartsAPress) {
+  auto tree =
+      build(R"(<OnButton button="z_plus" max_dropout="0.2"><Child name="jog"/></OnButton>)");
+  ASSERT_GT(press(tree, "z_plus"), 0);
+  EXPECT_EQ(frames(tree, button("z_plus"), 200), NodeStatus::Running);
+  ctx_.manualClock().advance(milliseconds(33));
+  ctx_.retractSpot();
+  EXPECT_EQ(tree.tickOnce(), NodeStatus::Failure);
+  EXPECT_EQ(counts_["jog"].halts, 1);
+
+  auto armed = build(R"(<OnButton button="z_minus"><Child name="other"/></OnButton>)");
+  EXPECT_EQ(frames(armed, button("z_minus"), 500), NodeStatus::Failure);
+  ctx_.manualClock().advance(milliseconds(33));
+  ctx_.retractSpot();
+  EXPECT_EQ(armed.tickOnce(), NodeStatus::Failure);
+  EXPECT_EQ(press(armed, "z_minus"), 31 * 33);  // a full dwell from the spot's return
+  EXPECT_EQ(counts_["other"].starts, 1);
+}
+
 TEST_F(OnButtonTest, HoldFrozenCameraHaltsTheChild) {
   auto tree = build(R"(<OnButton button="z_plus"><Child name="jog"/></OnButton>)");
   ASSERT_GT(press(tree, "z_plus"), 0);

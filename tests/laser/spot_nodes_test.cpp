@@ -196,6 +196,29 @@ TEST_F(SpotNodesTest, SpotStableToleratesShortDropoutsButNotLongOnes) {
   EXPECT_EQ(holdSpot(lossy, kTarget, 750), NodeStatus::Success);
 }
 
+// The pipeline retracts a track that turns out to be a steady light (an LED followed until
+// the steady-light filter knew it): the dwell held so far was the light's.
+TEST_F(SpotNodesTest, SpotStableStartsAgainAfterARetraction) {
+  auto tree = build(R"(<SpotStable duration="1.0" max_dropout="0.3"/>)");
+  EXPECT_EQ(holdSpot(tree, kTarget, 500), NodeStatus::Failure);
+  wait(50);
+  ctx_.retractSpot();  // within the dropout tolerance, but a retraction
+  EXPECT_EQ(tree.tickOnce(), NodeStatus::Failure);
+  EXPECT_EQ(holdSpot(tree, kTarget, 300), NodeStatus::Failure);  // was a success without it
+  EXPECT_EQ(holdSpot(tree, kTarget, 600), NodeStatus::Failure);  // 0.9 s since it came back
+  EXPECT_EQ(holdSpot(tree, kTarget, 150), NodeStatus::Success);
+  // A retraction seen only while the node was not ticked counts as well.
+  auto later = build(R"(<SpotStable duration="1.0" max_dropout="0.3"/>)");
+  EXPECT_EQ(holdSpot(later, kTarget, 500), NodeStatus::Failure);
+  wait(30);
+  ctx_.retractSpot();
+  wait(30);
+  ctx_.showSpot(kTarget);  // the next frame already has a spot again, with the new count
+  EXPECT_EQ(later.tickOnce(), NodeStatus::Failure);
+  EXPECT_EQ(holdSpot(later, kTarget, 900), NodeStatus::Failure);
+  EXPECT_EQ(holdSpot(later, kTarget, 150), NodeStatus::Success);
+}
+
 TEST_F(SpotNodesTest, SpotStableCompletesOnlyOnAFrameThatSeesTheSpot) {
   auto tree = build(R"(<SpotStable duration="1.0" max_dropout="0.3"/>)");
   ctx_.showSpot(kTarget);
@@ -337,6 +360,17 @@ TEST_F(SpotNodesTest, SpotInButtonToleratesShortDropouts) {
   }
   EXPECT_EQ(holdSpot(tree, button("x_plus"), 300), NodeStatus::Failure);  // 0.97 s
   EXPECT_EQ(holdSpot(tree, button("x_plus"), 100), NodeStatus::Success);
+}
+
+TEST_F(SpotNodesTest, SpotInButtonStartsAgainAfterARetraction) {
+  auto tree = build(R"(<SpotInButton button="x_plus" max_dropout="0.3"/>)");
+  EXPECT_EQ(holdSpot(tree, button("x_plus"), 500), NodeStatus::Failure);
+  wait(50);
+  ctx_.retractSpot();
+  tree.tickOnce();
+  EXPECT_EQ(holdSpot(tree, button("x_plus"), 400), NodeStatus::Failure);  // was a press without it
+  EXPECT_EQ(holdSpot(tree, button("x_plus"), 500), NodeStatus::Failure);  // 0.9 s since
+  EXPECT_EQ(holdSpot(tree, button("x_plus"), 150), NodeStatus::Success);
 }
 
 TEST_F(SpotNodesTest, SpotInButtonCompletesOnlyOnAFrameOnTheButton) {

@@ -107,6 +107,7 @@ void TestRobotContext::showSpot(const Eigen::Vector3d& p_Base) {
   o.stamp = clock_.now();
   std::lock_guard lock(mutex_);
   o.sequence = ++sequence_;
+  o.retractions = retractions_;
   observation_ = o;
 }
 
@@ -115,7 +116,16 @@ void TestRobotContext::hideSpot() {
   o.stamp = clock_.now();
   std::lock_guard lock(mutex_);
   o.sequence = ++sequence_;
+  o.retractions = retractions_;
   observation_ = o;
+}
+
+void TestRobotContext::retractSpot() {
+  {
+    std::lock_guard lock(mutex_);
+    ++retractions_;
+  }
+  hideSpot();
 }
 
 void TestRobotContext::setObservation(const perception::SpotObservation& observation) {

@@ -74,6 +74,10 @@ class TestRobotContext final : public RobotContext {
   void showSpot(const Eigen::Vector3d& p_Base);
   /// Publishes "no spot", stamped now, with the next sequence number.
   void hideSpot();
+  /// What the spot pipeline publishes when the spot it followed turns out to be a steady
+  /// light: "no spot", stamped now, with the retraction count one higher (showSpot and hideSpot
+  /// carry the count from then on).
+  void retractSpot();
   /// Publishes `observation` as it is (stamp and sequence included).
   void setObservation(const perception::SpotObservation& observation);
   void setLayout(std::shared_ptr<const perception::KeyboardLayout> layout);
@@ -147,6 +151,7 @@ class TestRobotContext final : public RobotContext {
   std::map<std::string, motion::JointVector> named_poses_;
   perception::SpotObservation observation_;
   std::uint64_t sequence_ = 0;
+  std::uint32_t retractions_ = 0;
   std::shared_ptr<const perception::KeyboardLayout> layout_;
   double speed_scale_ = 1.0;
   CommandKind command_ = CommandKind::kNone;

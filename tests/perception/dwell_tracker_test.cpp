@@ -150,6 +150,50 @@ TEST(DwellTracker, StaleObservationsDoNotKeepADwellAlive) {
   EXPECT_FALSE(dwell.update(frozen, clock.now()).stable);
 }
 
+// The spot pipeline counts a retraction when the track it reported turns out to be a steady
+// light (spot_pipeline.h): the dwell held so far was the light's, and starts again.
+TEST(DwellTracker, ARetractionEndsTheDwellWhateverTheObservationsStatus) {
+  ManualClock clock;
+  DwellTracker dwell(DwellParams{.dwell_time_s = 1.0, .max_dropout_s = 0.3});
+  const Eigen::Vector3d light(0.4, 0.2, 0.0);
+  for (int k = 0; k < 15; ++k) {  // 0.5 s on the light, count 0
+    EXPECT_TRUE(dwell.update(seen(light), clock.now()).dwelling);
+    clock.advance(milliseconds(33));
+  }
+  SpotObservation dropped = lost();  // the frame in which the filter drops the light
+  dropped.retractions = 1;
+  const DwellState& after = dwell.update(dropped, clock.now());
+  EXPECT_FALSE(after.dwelling);
+  EXPECT_DOUBLE_EQ(after.held_s, 0.0);
+  // Back within the tolerated dropout: a new dwell, counted from here, not from the light.
+  clock.advance(milliseconds(100));
+  SpotObservation again = seen(light);
+  again.retractions = 1;
+  const Timestamp restart = clock.now();
+  EXPECT_TRUE(dwell.update(again, clock.now()).dwelling);
+  for (int k = 0; k < 29; ++k) {
+    clock.advance(milliseconds(33));
+    EXPECT_FALSE(dwell.update(again, clock.now()).stable) << "frame " << k;
+  }
+  clock.set(restart + milliseconds(1000));
+  EXPECT_TRUE(dwell.update(again, clock.now()).stable);
+  // Without the retraction the same observations complete the dwell on the light at 1 s.
+  DwellTracker blind(DwellParams{.dwell_time_s = 1.0, .max_dropout_s = 0.3});
+  ManualClock c2;
+  for (int k = 0; k < 15; ++k) {
+    blind.update(seen(light), c2.now());
+    c2.advance(milliseconds(33));
+  }
+  blind.update(lost(), c2.now());
+  c2.advance(milliseconds(100));
+  bool stable = false;
+  for (int k = 0; k < 16 && !stable; ++k) {
+    stable = blind.update(seen(light), c2.now()).stable;
+    c2.advance(milliseconds(33));
+  }
+  EXPECT_TRUE(stable);
+}
+
 TEST(DwellTracker, RejectsBadParameters) {
   try {
     DwellTracker d(DwellParams{.radius_m = 0.0});

@@ -10,6 +10,7 @@
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/reference_scene.h"
 #include "drivers/sim/scene.h"
+#include "perception/dwell_tracker.h"
 #include "synthetic_images.h"
 
 namespace laserbt::perception {
@@ -336,6 +337,98 @@ TEST(SpotPipeline, ASteadyLightIsDroppedAndNoLongerHoldsTheTrackAgainstTheSpot) 
   const SpotObservation unfiltered = run(SteadyLightParams{.steady_for_s = 0.0}, 45);
   ASSERT_TRUE(unfiltered.present);
   EXPECT_NEAR(unfiltered.pixel.x(), 100.0, 1.0);
+}
+
+// A steady LED is followed until the filter knows it (half a second), and then, after a
+// noise excursion makes it live again, for another half second. Joined by a dwell's dropout
+// tolerance the two would hold a 1 s button dwell with nobody pointing; each drop of the
+// track's light is a retraction, which ends the dwell.
+TEST(SpotPipeline, ATrackThatTurnsOutToBeASteadyLightIsRetracted) {
+  auto detector = std::make_unique<ScriptedDetector>();
+  ScriptedDetector* script = detector.get();
+  SpotPipeline pipeline(std::move(detector), Eigen::Isometry3d::Identity());
+  const DwellParams button{.dwell_time_s = 1.0, .max_dropout_s = 0.3};
+  DwellTracker dwell(button);
+  DwellTracker blind(button);  // the same observations with the count wiped
+  bool stable = false;
+  bool blind_stable = false;
+  std::vector<std::uint32_t> count;
+  std::vector<bool> present;
+  for (int k = 0; k < 60; ++k) {
+    // At frame 22 the light's centre shifts by half a pixel (more than steady_px): live again.
+    const double x = k < 22 ? 100.0 : 100.5;
+    drivers::ColorImage img = uniformImage(640, 480, 90, 90, 90);
+    addGaussian(img, x, 100.0, 0.9, 60, 60, 500);
+    script->next = {{{x, 100.0}, 0.9, 1.5}};
+    addNoise(img, 2, 70 + k);
+    drivers::RgbdFrame f;
+    f.color = std::move(img);
+    f.depth = {640, 480, std::vector<std::uint16_t>(640 * 480, 1000)};
+    f.stamp = milliseconds(33 * k);
+    f.sequence = k + 1;
+    const SpotObservation o = pipeline.process(f);
+    count.push_back(o.retractions);
+    present.push_back(o.present);
+    stable = dwell.update(o, f.stamp).stable || stable;
+    SpotObservation wiped = o;
+    wiped.retractions = 0;
+    blind_stable = blind.update(wiped, f.stamp).stable || blind_stable;
+  }
+  // Reported from its confirmation to the drop, then again once live and confirmed.
+  EXPECT_TRUE(present[1]);
+  EXPECT_TRUE(present[15]);
+  EXPECT_FALSE(present[16]);
+  EXPECT_TRUE(present[23]);
+  EXPECT_TRUE(present[37]);
+  EXPECT_FALSE(present[38]);
+  // One retraction at each drop, carried by every observation after it.
+  EXPECT_EQ(count[15], 0u);
+  EXPECT_EQ(count[16], 1u);
+  EXPECT_EQ(count[37], 1u);
+  EXPECT_EQ(count[38], 2u);
+  EXPECT_EQ(count[59], 2u);
+  EXPECT_FALSE(stable);
+  EXPECT_TRUE(blind_stable);  // what a dwell without the retraction would have done
+  // A reset of the pipeline does not take the count back.
+  pipeline.reset();
+  EXPECT_EQ(pipeline.latest(milliseconds(2000)).retractions, 2u);
+}
+
+// A light dropped beside the user's spot is not the track: no retraction, and the user's
+// dwell completes.
+TEST(SpotPipeline, ALightDroppedBesideTheFollowedSpotIsNoRetraction) {
+  auto detector = std::make_unique<ScriptedDetector>();
+  ScriptedDetector* script = detector.get();
+  SpotPipeline pipeline(std::move(detector), Eigen::Isometry3d::Identity());
+  DwellTracker dwell(DwellParams{.dwell_time_s = 1.0});
+  bool stable = false;
+  std::size_t dropped = 0;
+  for (int k = 0; k < 45; ++k) {
+    drivers::ColorImage img = uniformImage(640, 480, 90, 90, 90);
+    const double x = 400.0 + 0.8 * std::sin(1.7 * k);  // the user's spot, trembling
+    drawLaserSpot(img, x, 300.0);
+    script->next = {{{std::round(x), 300.0}, 0.8, 3.0}};
+    if (k >= 5) {  // an LED comes on beside it
+      addGaussian(img, 100.0, 100.0, 0.9, 60, 60, 500);
+      script->next.push_back({{100.0, 100.0}, 0.9, 1.5});
+    }
+    addNoise(img, 2, 140 + k);
+    drivers::RgbdFrame f;
+    f.color = std::move(img);
+    f.depth = {640, 480, std::vector<std::uint16_t>(640 * 480, 1000)};
+    f.stamp = milliseconds(33 * k);
+    f.sequence = k + 1;
+    const SpotObservation o = pipeline.process(f);
+    EXPECT_EQ(pipeline.candidates().size(), k < 5 ? 1u : k < 21 ? 2u : 1u) << "frame " << k;
+    dropped += pipeline.candidates().size() < script->next.size() ? 1 : 0;
+    if (k == 0) continue;  // the spot is reported once confirmed
+    ASSERT_TRUE(o.present) << "frame " << k;
+    EXPECT_NEAR(o.pixel.x(), 400.0, 1.5) << "frame " << k;
+    EXPECT_EQ(o.retractions, 0u) << "frame " << k;
+    stable = dwell.update(o, f.stamp).stable || stable;
+  }
+  EXPECT_EQ(dropped, 24u);  // the LED, steady from frame 21 on
+  EXPECT_TRUE(stable);
 }
 
 // A beam split by an object's outline, seen by a camera 1 m above the table looking straight

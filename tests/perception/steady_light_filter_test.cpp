@@ -67,14 +67,18 @@ TEST(SteadyLightFilter, ASteadyLightIsDroppedOnceSteadyForTheSetTime) {
   std::uniform_real_distribution<double> px(-1.0, 1.0);  // the detector's own jitter
   for (int k = 0; k < 60; ++k) {
     const drivers::ColorImage img = ledImage(300.4, 200.6, 100 + k);
-    std::vector<SpotCandidate> c{{{300.4 + px(jitter), 200.6 + px(jitter)}, 0.9, 1.5}};
+    const Eigen::Vector2d given(300.4 + px(jitter), 200.6 + px(jitter));
+    std::vector<SpotCandidate> c{{given, 0.9, 1.5}};
     filter.filter(img, frameStamp(k), c);
     if (frameStamp(k) < milliseconds(500)) {
       EXPECT_EQ(c.size(), 1u) << "frame " << k;
       EXPECT_EQ(filter.removedLastFrame(), 0u);
+      EXPECT_TRUE(filter.removedPixels().empty());
     } else {
       EXPECT_TRUE(c.empty()) << "frame " << k;
       EXPECT_EQ(filter.removedLastFrame(), 1u);
+      ASSERT_EQ(filter.removedPixels().size(), 1u);
+      EXPECT_EQ(filter.removedPixels()[0], given);  // the candidate's pixel, as given
     }
   }
 }

@@ -191,14 +191,19 @@ TEST(TemporalGate, NoRivalInsideTheTracksGateOrBelowTheGatesConfidence) {
 TEST(TemporalGate, TrackSurvivesShortDropoutsOnly) {
   TemporalGate gate(TemporalGateParams{.max_missed_frames = 2});
   gate.update({at(100, 100)});
+  EXPECT_FALSE(gate.trackPixel());  // tentative only
   gate.update({at(100, 100)});
   EXPECT_FALSE(gate.update({}));
   EXPECT_FALSE(gate.update({}));
+  ASSERT_TRUE(gate.trackPixel());  // kept through the dropout, where it was last seen
+  EXPECT_EQ(*gate.trackPixel(), Eigen::Vector2d(100, 100));
   EXPECT_TRUE(gate.update({at(103, 100)}));  // back within the tolerance: reported at once
+  EXPECT_EQ(*gate.trackPixel(), Eigen::Vector2d(103, 100));
   EXPECT_FALSE(gate.update({}));
   EXPECT_FALSE(gate.update({}));
   EXPECT_FALSE(gate.update({}));  // third miss: track dropped
   EXPECT_FALSE(gate.tracking());
+  EXPECT_FALSE(gate.trackPixel());
   EXPECT_FALSE(gate.update({at(103, 100)}));  // must be confirmed again
 }
 
