@@ -38,6 +38,13 @@ SpotPipeline::SpotPipeline(std::unique_ptr<SpotDetector> detector,
     throw std::invalid_argument("SpotPipeline: split_rise_m must be >= 0, got " +
                                 std::to_string(params.split_rise_m));
   }
+  if (!params.up.allFinite() || !(params.up.norm() > 0.0)) {
+    throw std::invalid_argument("SpotPipeline: up must be a finite direction, not (" +
+                                std::to_string(params.up.x()) + ", " +
+                                std::to_string(params.up.y()) + ", " +
+                                std::to_string(params.up.z()) + ")");
+  }
+  params_.up.normalize();
   latest_.status = SpotStatus::kStale;  // nothing seen yet: never a spot
   candidates_.reserve(16);
 }
@@ -139,7 +146,7 @@ bool SpotPipeline::rivalIsHigher(const drivers::RgbdFrame& frame, const SpotCand
                           params_.depth) &&
          pixelToBasePoint(frame.depth, frame.intrinsics, X_BaseCamera_, rival.pixel, b,
                           params_.depth) &&
-         b.z() > a.z() + params_.split_rise_m;
+         (b - a).dot(params_.up) > params_.split_rise_m;
 }
 
 SpotObservation SpotPipeline::latest(Timestamp now) const {

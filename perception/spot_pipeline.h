@@ -19,7 +19,8 @@
 // part its track was on (temporal_gate.h, rule 5), and when that is the part behind, a dwell
 // there sends the arm behind the object. A pointer worn on the head is above the table, so
 // its beam comes down to what it lights: of the two parts, the one that stands higher in
-// base_link (z up) by more than split_rise_m is where the beam landed first, on the object
+// base_link (along `up`, +z by default) by more than split_rise_m is where the beam landed
+// first, on the object
 // the user aims at, and the rest of the light went past its edge. The pipeline gives the
 // track to that part (TemporalGate::takeRival) and starts the smoothing afresh there.
 //
@@ -61,6 +62,10 @@ struct SpotPipelineParams {
   /// Of two spots at once (TemporalGate::rivalled), the other one takes the track when its
   /// point lies this much higher in base_link than the track's [m]; 0 turns that off.
   double split_rise_m = 0.02;
+  /// The direction in base_link that points up, against gravity, for split_rise_m: +z for an
+  /// arm on a table or the floor; another direction for an arm on a wall or hung from above.
+  /// Any length above 0 (it is normalised).
+  Eigen::Vector3d up{0.0, 0.0, 1.0};
 };
 
 /// Returns `obs` unchanged when its frame is at most max_age old at `now`, otherwise a
@@ -72,7 +77,8 @@ class SpotPipeline {
  public:
   /// X_BaseCamera: pose of the camera optical frame in base_link (from calibration).
   /// Throws std::invalid_argument for a null detector, max_age_s <= 0, surface_jump_px < 0,
-  /// surface_change_frames < 1 or split_rise_m < 0 (and what the
+  /// surface_change_frames < 1, split_rise_m < 0 or an `up` that is zero or not finite (and
+  /// what the
   /// gate and smoother throw for their parameters).
   SpotPipeline(std::unique_ptr<SpotDetector> detector, const Eigen::Isometry3d& X_BaseCamera,
                const SpotPipelineParams& params = {});

@@ -59,13 +59,14 @@ class Parser {
         checkAttributes(e, {"file"});
         config.robot_model = path(e, "file", true);
       } else if (name == "perception") {
-        checkAttributes(e, {"detector", "gate", "steady_s", "steady_px", "split_rise_m"});
+        checkAttributes(e, {"detector", "gate", "steady_s", "steady_px", "split_rise_m", "up"});
         config.detector = text(e, "detector", "combined");
         if (config.detector.empty()) fail(e->GetLineNum(), "attribute 'detector' is empty");
         config.spot_gate = fraction(e, "gate", config.spot_gate);
         config.steady.steady_for_s = nonNegative(e, "steady_s", config.steady.steady_for_s);
         config.steady.steady_px = positive(e, "steady_px", config.steady.steady_px);
         config.split_rise_m = nonNegative(e, "split_rise_m", config.split_rise_m);
+        config.up = direction(e, "up", config.up);
       } else if (name == "run_log") {
         checkAttributes(e, {"file"});
         config.run_log = path(e, "file", true);
@@ -162,6 +163,23 @@ class Parser {
   // A number in (0, 1]: 0 is excluded because a gate of 0 would accept every candidate.
   double fraction(const tinyxml2::XMLElement* e, const char* attr, double fallback) const {
     return number(e, attr, fallback, 1.0, "a number in (0, 1]");
+  }
+
+  // Three finite numbers separated by spaces, not all 0; `fallback` when absent.
+  Eigen::Vector3d direction(const tinyxml2::XMLElement* e, const char* attr,
+                            const Eigen::Vector3d& fallback) const {
+    const char* v = e->Attribute(attr);
+    if (v == nullptr) return fallback;
+    const std::string s = v;
+    std::istringstream in(s);
+    Eigen::Vector3d out;
+    std::string extra;
+    if (!(in >> out.x() >> out.y() >> out.z()) || (in >> extra) || !out.allFinite() ||
+        out.norm() == 0.0) {
+      fail(e->GetLineNum(), std::string("attribute '") + attr + "': '" + s +
+                                "' is not a direction (three numbers 'x y z', not all 0)");
+    }
+    return out;
   }
 
   void parseDevices(const tinyxml2::XMLElement* devices, DaemonConfig& config) const {

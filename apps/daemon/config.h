@@ -70,6 +70,9 @@ struct DaemonConfig {
   /// [m] (`<perception split_rise_m>`, perception::SpotPipelineParams::split_rise_m); 0 turns
   /// that off.
   double split_rise_m = perception::SpotPipelineParams{}.split_rise_m;
+  /// Which way is up in base_link, for split_rise_m (`<perception up="x y z">`,
+  /// perception::SpotPipelineParams::up): +z unless the arm hangs on a wall or from above.
+  Eigen::Vector3d up = perception::SpotPipelineParams{}.up;
   std::filesystem::path run_log;  ///< JSON-lines run log (empty = none)
   RateConfig rates;
   ApiConfig api;

@@ -28,6 +28,7 @@ perception::SpotPipelineParams spotPathParams(const DaemonConfig& config) {
   params.gate.min_confidence = config.spot_gate;
   params.steady = config.steady;
   params.split_rise_m = config.split_rise_m;
+  params.up = config.up;
   return params;
 }
 

@@ -49,6 +49,7 @@ TEST(ConfigTest, MinimalConfigHasDocumentedDefaults) {
   EXPECT_EQ(c.steady.steady_for_s, 0.5);
   EXPECT_EQ(c.steady.steady_px, 0.1);
   EXPECT_EQ(c.split_rise_m, 0.02);
+  EXPECT_EQ(c.up, Eigen::Vector3d(0, 0, 1));
   EXPECT_EQ(c.rates.tree_hz, 50.0);
   EXPECT_EQ(c.rates.control_hz, 250.0);
   EXPECT_EQ(c.rates.camera_timeout, 500ms);
@@ -134,7 +135,7 @@ TEST(ConfigTest, SpotGateMustBeAFractionAboveZero) {
   }
   EXPECT_EQ(errorOf(withBody("  <perception gates=\"0.8\"/>\n")),
             "cfg.xml:4: error: unknown attribute 'gates' on <perception> (known: detector, gate, "
-            "split_rise_m, steady_px, steady_s)");
+            "split_rise_m, steady_px, steady_s, up)");
 }
 
 TEST(ConfigTest, SteadyLightSettingsAreCheckedAndZeroTurnsTheFilterOff) {
@@ -148,6 +149,21 @@ TEST(ConfigTest, SteadyLightSettingsAreCheckedAndZeroTurnsTheFilterOff) {
   for (const std::string bad : {"0", "-1", "x"}) {
     EXPECT_EQ(errorOf(withBody("  <perception steady_px=\"" + bad + "\"/>\n")),
               "cfg.xml:4: error: attribute 'steady_px': '" + bad + "' is not a positive number");
+  }
+}
+
+TEST(ConfigTest, UpIsADirectionOfThreeNumbers) {
+  // An arm hung on a wall whose base_link x points at the ceiling.
+  EXPECT_EQ(
+      parseDaemonConfig(withBody("  <perception up=\"1 0 0\"/>\n"), "cfg.xml", "/base").up,
+      Eigen::Vector3d(1, 0, 0));
+  EXPECT_EQ(
+      parseDaemonConfig(withBody("  <perception up=\" 0 -0.5  0 \"/>\n"), "cfg.xml", "/base").up,
+      Eigen::Vector3d(0, -0.5, 0));
+  for (const std::string bad : {"0 0 0", "0 0", "0 0 1 0", "x y z", "", "0,0,1", "0 0 1e999"}) {
+    EXPECT_EQ(errorOf(withBody("  <perception up=\"" + bad + "\"/>\n")),
+              "cfg.xml:4: error: attribute 'up': '" + bad +
+                  "' is not a direction (three numbers 'x y z', not all 0)");
   }
 }
 

@@ -83,11 +83,13 @@ TEST(PerceptionProcessor, TheConfigsSettingsReachThePipeline) {
   config.steady.steady_for_s = 0.8;
   config.steady.steady_px = 0.2;
   config.split_rise_m = 0.25;
+  config.up = Eigen::Vector3d(0, 0, -1);
   const perception::SpotPipelineParams p = spotPathParams(config);
   EXPECT_EQ(p.gate.min_confidence, 0.7);
   EXPECT_EQ(p.steady.steady_for_s, 0.8);
   EXPECT_EQ(p.steady.steady_px, 0.2);
   EXPECT_EQ(p.split_rise_m, 0.25);
+  EXPECT_EQ(p.up, Eigen::Vector3d(0, 0, -1));
   // The rest are the pipeline's own defaults.
   EXPECT_EQ(p.max_age_s, perception::SpotPipelineParams{}.max_age_s);
   EXPECT_EQ(p.gate.gate_radius_px, perception::TemporalGateParams{}.gate_radius_px);

@@ -276,6 +276,17 @@ TEST(SpotPipeline, RejectsBadSetup) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "SpotPipeline: split_rise_m must be >= 0, got -0.010000");
   }
+  params = SpotPipelineParams{};
+  params.up = Eigen::Vector3d::Zero();
+  try {
+    SpotPipeline p(fake(), Eigen::Isometry3d::Identity(), params);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "SpotPipeline: up must be a finite direction, not (0.000000, 0.000000, 0.000000)");
+  }
+  params.up = Eigen::Vector3d(0.0, std::nan(""), 1.0);
+  EXPECT_THROW(SpotPipeline(fake(), Eigen::Isometry3d::Identity(), params), std::invalid_argument);
 }
 
 // The expectation: a rendered spot at a known 3D point comes back within 5 mm.
@@ -440,13 +451,20 @@ TEST(SpotPipeline, OfABeamSplitInTwoThePartThatStandsHigherIsFollowed) {
   X_BaseCamera.translation() = Eigen::Vector3d(0.0, 0.0, 1.0);
   const Eigen::Vector2d a(200.0, 240.0), b(280.0, 240.0);  // 80 px apart
   // first: the part the track starts on (alone for frames 0-4); both from frame 5.
-  const auto run = [&](const Eigen::Vector2d& first, double split_rise_m, double box_mm) {
+  // R_BaseTable: how base_link is turned against the table's frame (z up), and `up` the
+  // pipeline's up in base_link.
+  const auto run = [&](const Eigen::Vector2d& first, double split_rise_m, double box_mm,
+                       const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ(),
+                       const Eigen::Matrix3d& R_BaseTable = Eigen::Matrix3d::Identity()) {
     auto detector = std::make_unique<ScriptedDetector>();
     ScriptedDetector* script = detector.get();
     SpotPipelineParams params;
     params.steady.steady_for_s = 0.0;  // the scripted candidates stand on a blank image
     params.split_rise_m = split_rise_m;
-    SpotPipeline pipeline(std::move(detector), X_BaseCamera, params);
+    params.up = up;
+    Eigen::Isometry3d X_BaseTable = Eigen::Isometry3d::Identity();
+    X_BaseTable.linear() = R_BaseTable;
+    SpotPipeline pipeline(std::move(detector), X_BaseTable * X_BaseCamera, params);
     std::vector<SpotObservation> out;
     for (int k = 0; k < 12; ++k) {
       const Eigen::Vector2d tremor(0.3 * (k % 3), 0.0);
@@ -492,6 +510,21 @@ TEST(SpotPipeline, OfABeamSplitInTwoThePartThatStandsHigherIsFollowed) {
     }
   }
   EXPECT_FALSE(from_table[0].present);  // a new track waits for its second frame
+  // An arm on a wall: its base_link -x points up (table z), its z along the table's x. Told
+  // so (up = -x, of any length), the box part is followed as before; told nothing, "higher"
+  // is along the table's x, where the table part lies (0.05 m farther), and the track goes
+  // the wrong way.
+  const Eigen::Matrix3d R_wall =
+      Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  ASSERT_TRUE((R_wall * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitX()));
+  const std::vector<SpotObservation> wall = run(b, 0.02, 600, {-2.0, 0.0, 0.0}, R_wall);
+  EXPECT_NEAR(wall[11].pixel.x(), a.x() + 0.3 * (11 % 3), 1e-9);
+  EXPECT_NEAR(wall[11].point.x(), -0.4, 0.002);
+  const std::vector<SpotObservation> untold = run(a, 0.02, 600, Eigen::Vector3d::UnitZ(), R_wall);
+  EXPECT_NEAR(untold[11].pixel.x(), b.x() + 0.3 * (11 % 3), 1e-9);
+  // And upside down on a table (up = -z) the table part wins.
+  EXPECT_NEAR(run(a, 0.02, 600, -Eigen::Vector3d::UnitZ())[11].pixel.x(), b.x() + 0.3 * (11 % 3),
+              1e-9);
 }
 
 TEST(SpotPipeline, RenderedSpotAtAKnownPointComesBackWithinFiveMillimetres) {
