@@ -65,6 +65,16 @@ class ResetCountingDetector final : public SpotDetector {
   int& resets_;
 };
 
+// Frame k of a 30 Hz stream (stamp 33 k ms, sequence k + 1): `image` over a flat depth of 1 m.
+drivers::RgbdFrame streamFrame(drivers::ColorImage image, int k) {
+  drivers::RgbdFrame f;
+  f.color = std::move(image);
+  f.depth = {640, 480, std::vector<std::uint16_t>(640 * 480, 1000)};
+  f.stamp = milliseconds(33 * k);
+  f.sequence = static_cast<std::uint64_t>(k) + 1;
+  return f;
+}
+
 // A synthetic frame: grey image with a spot at (u, v) over a flat depth of 1 m.
 drivers::RgbdFrame syntheticFrame(double u, double v, bool spot, Timestamp stamp,
                                   std::uint64_t seq) {
@@ -325,12 +335,7 @@ TEST(SpotPipeline, ASteadyLightIsDroppedAndNoLongerHoldsTheTrackAgainstTheSpot) 
         script->next.push_back({{std::round(x), 300.0}, 0.8, 3.0});
       }
       addNoise(img, 2, 40 + k);
-      drivers::RgbdFrame f;
-      f.color = std::move(img);
-      f.depth = {640, 480, std::vector<std::uint16_t>(640 * 480, 1000)};
-      f.stamp = milliseconds(33 * k);
-      f.sequence = k + 1;
-      o = pipeline.process(f);
+      o = pipeline.process(streamFrame(std::move(img), k));
     }
     return o;
   };
@@ -372,18 +377,13 @@ TEST(SpotPipeline, ATrackThatTurnsOutToBeASteadyLightIsRetracted) {
     addGaussian(img, x, 100.0, 0.9, 60, 60, 500);
     script->next = {{{x, 100.0}, 0.9, 1.5}};
     addNoise(img, 2, 70 + k);
-    drivers::RgbdFrame f;
-    f.color = std::move(img);
-    f.depth = {640, 480, std::vector<std::uint16_t>(640 * 480, 1000)};
-    f.stamp = milliseconds(33 * k);
-    f.sequence = k + 1;
-    const SpotObservation o = pipeline.process(f);
+    const SpotObservation o = pipeline.process(streamFrame(std::move(img), k));
     count.push_back(o.retractions);
     present.push_back(o.present);
-    stable = dwell.update(o, f.stamp).stable || stable;
+    stable = dwell.update(o, o.stamp).stable || stable;
     SpotObservation wiped = o;
     wiped.retractions = 0;
-    blind_stable = blind.update(wiped, f.stamp).stable || blind_stable;
+    blind_stable = blind.update(wiped, o.stamp).stable || blind_stable;
   }
   // Reported from its confirmation to the drop, then again once live and confirmed.
   EXPECT_TRUE(present[1]);
@@ -424,19 +424,14 @@ TEST(SpotPipeline, ALightDroppedBesideTheFollowedSpotIsNoRetraction) {
       script->next.push_back({{100.0, 100.0}, 0.9, 1.5});
     }
     addNoise(img, 2, 140 + k);
-    drivers::RgbdFrame f;
-    f.color = std::move(img);
-    f.depth = {640, 480, std::vector<std::uint16_t>(640 * 480, 1000)};
-    f.stamp = milliseconds(33 * k);
-    f.sequence = k + 1;
-    const SpotObservation o = pipeline.process(f);
+    const SpotObservation o = pipeline.process(streamFrame(std::move(img), k));
     EXPECT_EQ(pipeline.candidates().size(), k < 5 ? 1u : k < 21 ? 2u : 1u) << "frame " << k;
     dropped += pipeline.candidates().size() < script->next.size() ? 1 : 0;
     if (k == 0) continue;  // the spot is reported once confirmed
     ASSERT_TRUE(o.present) << "frame " << k;
     EXPECT_NEAR(o.pixel.x(), 400.0, 1.5) << "frame " << k;
     EXPECT_EQ(o.retractions, 0u) << "frame " << k;
-    stable = dwell.update(o, f.stamp).stable || stable;
+    stable = dwell.update(o, o.stamp).stable || stable;
   }
   EXPECT_EQ(dropped, 24u);  // the LED, steady from frame 21 on
   EXPECT_TRUE(stable);
