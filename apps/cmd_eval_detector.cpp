@@ -242,7 +242,7 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
 int evalDetector(const std::vector<std::string>& dirs,
                  const std::vector<std::string>& detector_names, const std::string& per_frame_path,
                  const std::string& per_clip_path, bool json,
-                 const perception::SpotPipelineParams& spot_path, double max_dropout_s) {
+                 const perception::SpotPipelineParams& spot_path, const ClipDwellParams& dwell) {
   std::vector<DetectorRun> runs;
   for (const std::string& name : detector_names) {
     DetectorRun run;
@@ -305,7 +305,7 @@ int evalDetector(const std::vector<std::string>& dirs,
     for (std::size_t li = 0; li < d.labels.size(); ++li) {
       const ImageLabel& l = d.labels[li];
       if (next_clip < d.clips.size() && d.clip_first_label[next_clip] == static_cast<int>(li)) {
-        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], spot_path, max_dropout_s);
+        for (DetectorRun& run : runs) run.clip.emplace(d.clips[next_clip], spot_path, dwell);
         clip_frame = 0;
         ++next_clip;
       }
@@ -429,12 +429,14 @@ int evalDetector(const std::vector<std::string>& dirs,
       out["clips"]["steady_s"] = steady.steady_for_s;
       out["clips"]["steady_px"] = steady.steady_px;
       out["clips"]["split_rise_m"] = spot_path.split_rise_m;
-      out["clips"]["dwell_dropout_s"] = max_dropout_s;
+      out["clips"]["dwell_dropout_s"] = dwell.max_dropout_s;
+      out["clips"]["dwell_retractions"] = dwell.retractions;
       const nlohmann::json& c = out["clips"];
       std::cout << "  clips: lights steady within " << steady.steady_px << " px for "
                 << steady.steady_for_s << " s are dropped (0 s: never); of two spots at once, "
                 << "one " << spot_path.split_rise_m << " m higher is followed (0 m: never); "
-                << "the dwells tolerate dropouts of " << max_dropout_s << " s\n"
+                << "the dwells tolerate dropouts of " << dwell.max_dropout_s << " s"
+                << (dwell.retractions ? " and restart on a retraction\n" : "; retractions ignored\n")
                 << "  clips: spot reported within " << kCorrectPx << " px in "
                 << c["tracked_recall"].get<double>() << " of " << c["spot_frames"].get<int>()
                 << " frames with a spot, one where there was none in "
@@ -543,18 +545,24 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "daemon's <perception split_rise_m>; 0 turns that off")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  auto dwell_dropout = std::make_shared<double>(perception::DwellParams{}.max_dropout_s);
-  cmd->add_option("--dwell-dropout-s", *dwell_dropout,
+  auto dwell = std::make_shared<ClipDwellParams>();
+  cmd->add_option("--dwell-dropout-s", dwell->max_dropout_s,
                   "Clip folders: the longest run of frames without the spot that the 3 s and 1 s "
-                  "dwells tolerate [s], as SpotStable's and SpotOnButton's max_dropout")
+                  "dwells tolerate [s], as SpotStable's and SpotInButton's max_dropout")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  auto no_retractions = std::make_shared<bool>(false);
+  cmd->add_flag("--no-retractions", *no_retractions,
+                "Clip folders: the dwells ignore retractions (a track found to be a steady "
+                "light), as before 24 Dec 2026, to measure what they change");
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
-  cmd->callback([datasets, detectors, per_frame, per_clip, json, path, dwell_dropout, &result] {
-    if (detectors->empty()) detectors->push_back("classical");
-    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *path,
-                                    *dwell_dropout);
-  });
+  cmd->callback(
+      [datasets, detectors, per_frame, per_clip, json, path, dwell, no_retractions, &result] {
+        if (detectors->empty()) detectors->push_back("classical");
+        dwell->retractions = !*no_retractions;
+        result.exit_code =
+            evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *path, *dwell);
+      });
 }
 
 }  // namespace laserbt::apps

@@ -77,8 +77,9 @@ bool readClips(const std::filesystem::path& path, std::vector<ClipRow>& clips, s
 }
 
 struct ClipJudge::Impl {
-  Impl(const ClipRow& c, const perception::SpotPipelineParams& path, double max_dropout_s)
+  Impl(const ClipRow& c, const perception::SpotPipelineParams& path, const ClipDwellParams& d)
       : clip(c),
+        retractions(d.retractions),
         pipeline(
             [&] {
               auto d = std::make_unique<GivenCandidates>();
@@ -88,13 +89,13 @@ struct ClipJudge::Impl {
             c.X_BaseCamera, path),
         environment([&] {
           perception::DwellParams p;
-          p.max_dropout_s = max_dropout_s;
+          p.max_dropout_s = d.max_dropout_s;
           return p;
         }()),
         button([&] {
           perception::DwellParams p;
           p.dwell_time_s = 1.0;
-          p.max_dropout_s = max_dropout_s;
+          p.max_dropout_s = d.max_dropout_s;
           return p;
         }()) {}
 
@@ -114,6 +115,7 @@ struct ClipJudge::Impl {
   }
 
   ClipRow clip;
+  bool retractions = true;
   GivenCandidates* given = nullptr;
   perception::SpotPipeline pipeline;
   perception::DwellTracker environment, button;
@@ -124,8 +126,8 @@ struct ClipJudge::Impl {
 };
 
 ClipJudge::ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path,
-                     double max_dropout_s)
-    : impl_(std::make_unique<Impl>(clip, path, max_dropout_s)) {}
+                     const ClipDwellParams& dwell)
+    : impl_(std::make_unique<Impl>(clip, path, dwell)) {}
 ClipJudge::~ClipJudge() = default;
 ClipJudge::ClipJudge(ClipJudge&&) noexcept = default;
 ClipJudge& ClipJudge::operator=(ClipJudge&&) noexcept = default;
@@ -154,8 +156,10 @@ void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& c
     m.wrong += obs.present && !right ? 1 : 0;
     m.false_frames += obs.present && !label->has_value() ? 1 : 0;
   }
-  m.track(m.environment, m.environment_outcome, obs, frame.stamp);
-  m.track(m.button, m.button_outcome, obs, frame.stamp);
+  perception::SpotObservation dwelt = obs;
+  if (!m.retractions) dwelt.retractions = 0;
+  m.track(m.environment, m.environment_outcome, dwelt, frame.stamp);
+  m.track(m.button, m.button_outcome, dwelt, frame.stamp);
 }
 
 DwellOutcome ClipJudge::environment() const { return impl_->environment_outcome; }

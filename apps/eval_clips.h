@@ -53,14 +53,21 @@ struct DwellOutcome {
   double error_m = 0.0;          ///< dwell point to target (clips with a target)
 };
 
+/// How the judge's two dwell trackers (3 s and 1 s, radius 0.04 m) are set.
+struct ClipDwellParams {
+  double max_dropout_s = perception::DwellParams{}.max_dropout_s;  ///< >= 0 [s]
+  /// The dwells start again on a retraction (perception::SpotObservation::retractions), as the
+  /// tree's do; false measures them as they were before retractions (24 Dec 2026).
+  bool retractions = true;
+};
+
 /// Feeds one clip's frames, in order, through the spot path and the dwell trackers.
 class ClipJudge {
  public:
   /// `path`: the spot path's settings, the daemon's (gate, steady lights; camera pose and
-  /// intrinsics come from the clip). `max_dropout_s`: the dropout both dwell trackers tolerate
-  /// (perception::DwellParams::max_dropout_s) [s], >= 0.
+  /// intrinsics come from the clip).
   explicit ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path = {},
-                     double max_dropout_s = perception::DwellParams{}.max_dropout_s);
+                     const ClipDwellParams& dwell = {});
   ~ClipJudge();
   ClipJudge(ClipJudge&&) noexcept;
   ClipJudge& operator=(ClipJudge&&) noexcept;

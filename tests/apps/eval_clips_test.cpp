@@ -168,6 +168,32 @@ TEST(ClipJudge, ACandidateOnAPictureThatDoesNotChangeSelectsNothing) {
   }
 }
 
+// A fixed light that a noise excursion makes live again after its drop (here: its picture
+// moves by a pixel at frame 22) is reported twice for about half a second, 0.3 s apart.
+// Joined by the dwell's dropout tolerance that would be a 1 s dwell with the laser off; the
+// spot path retracts each stint, and the dwells start again on it.
+TEST(ClipJudge, ALightReportedAgainAfterItsDropIsNoSelection) {
+  const auto run = [](const ClipDwellParams& dwell) {
+    ClipJudge judge(clipRow(false, {0.0, 0.0, 0.0}), {}, dwell);
+    for (int j = 0; j < 90; ++j) {
+      drivers::RgbdFrame frame = images(j < 22 ? 0 : 1);
+      const std::vector<perception::SpotCandidate> c{candidateAt(j < 22 ? 32 : 33, 24)};
+      judge.frame(j, c, frame);
+    }
+    return judge;
+  };
+  const ClipJudge retracted = run({});
+  EXPECT_EQ(retracted.button().kind, DwellOutcome::Kind::kNone);
+  // Frames 1-14 (confirmed in the second, dropped at 0.5 s) and 23-36.
+  EXPECT_EQ(retracted.reportedFrames(), 28);
+  EXPECT_EQ(run({.max_dropout_s = 0.4, .retractions = false}).button().kind,
+            DwellOutcome::Kind::kFalseSelection);
+  EXPECT_EQ(run({.max_dropout_s = 0.4}).button().kind, DwellOutcome::Kind::kNone);
+  // With a tolerance shorter than the gap, nothing joins them either.
+  EXPECT_EQ(run({.max_dropout_s = 0.2, .retractions = false}).button().kind,
+            DwellOutcome::Kind::kNone);
+}
+
 TEST(ClipJudge, CandidatesBelowTheGateAndOneFrameFlickersSelectNothing) {
   ClipJudge weak(clipRow(false, {0.0, 0.0, 0.0}));
   feed(weak, 60,
