@@ -7,6 +7,13 @@
 
 namespace laserbt::perception {
 
+namespace {
+/// A track whose pixel went this far from where it was first reported is the user's pointer
+/// (a light does not move), and a new track this close to where the user's was last reported
+/// is the user's again [px].
+constexpr double kPointerMovedPx = 6.0;
+}  // namespace
+
 SpotObservation freshObservation(const SpotObservation& obs, Timestamp now, Duration max_age) {
   if (now - obs.stamp <= max_age && !stampAhead(obs.stamp, now)) return obs;
   SpotObservation stale = obs;
@@ -62,6 +69,9 @@ void SpotPipeline::reset() {
   surface_depth_m_ = 0.0;
   surface_track_ = 0;
   retracted_track_ = 0;
+  record_track_ = 0;
+  record_users_ = false;
+  users_pixel_.reset();
   surface_change_run_ = 0;
 }
 
@@ -77,7 +87,7 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   if (detector_->detect(frame.color, candidates_) != DetectStatus::kOk) candidates_.clear();
   const std::optional<Eigen::Vector2d> followed = gate_.trackPixel();
   steady_.filter(frame.color, frame.stamp, candidates_);
-  if (followed && gate_.trackId() != retracted_track_) {
+  if (followed && !record_users_ && gate_.trackId() != retracted_track_) {
     for (const Eigen::Vector2d& light : steady_.removedPixels()) {
       if ((light - *followed).norm() <= params_.steady.match_px) {
         // The track was on what the filter now knows is a steady light; once per track (it
@@ -90,11 +100,14 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   }
   obs.retractions = retractions_;
   std::optional<SpotCandidate> spot = gate_.update(candidates_);
+  bool took_rival = false;
   if (spot && params_.split_rise_m > 0.0 && gate_.rivalled() &&
       rivalIsHigher(frame, *spot, *gate_.rival())) {
     spot = gate_.takeRival();
+    took_rival = true;
     smoother_.reset();  // the other part is a new spot: no gliding over from the part behind
   }
+  if (spot) recordTrack(*spot, frame.stamp, took_rival);
   if (!spot) {
     smoother_.reset();  // re-acquisition starts from the new point, never glides
     if (!gate_.tracking()) {
@@ -137,6 +150,23 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   obs.present = true;
   latest_ = obs;
   return latest_;
+}
+
+void SpotPipeline::recordTrack(const SpotCandidate& spot, Timestamp stamp, bool took_rival) {
+  if (gate_.trackId() != record_track_) {
+    // A new track. It took over the user's split beam (and is the user's if the track before
+    // was), or it may be the user's resting spot found again after the filter dropped it.
+    const bool resumes = users_pixel_ && (spot.pixel - *users_pixel_).norm() <= kPointerMovedPx &&
+                         stamp - users_stamp_ <= fromSeconds(params_.steady.forget_s);
+    record_users_ = took_rival ? record_users_ : resumes;
+    record_track_ = gate_.trackId();
+    record_origin_ = spot.pixel;
+  }
+  if ((spot.pixel - record_origin_).norm() > kPointerMovedPx) record_users_ = true;  // it moved
+  if (record_users_) {
+    users_pixel_ = spot.pixel;
+    users_stamp_ = stamp;
+  }
 }
 
 bool SpotPipeline::rivalIsHigher(const drivers::RgbdFrame& frame, const SpotCandidate& spot,

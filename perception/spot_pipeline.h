@@ -31,10 +31,18 @@
 // (SpotObservation::retractions), and every dwell restarts on it: the time held there was a
 // light's. So a steady light can never hold a dwell for longer than steady_for_s, whatever
 // the dwell's dropout tolerance bridges (perception/DETECTOR.md, "Steady lights").
+// The user's own spot at rest can be still enough for the filter too, and retracting it
+// would restart the user's dwell. So a track that is the user's is never retracted: one
+// whose pixel went more than 6 px from where it was first reported (the pointer came there),
+// one that starts within 6 px of where a user's track was last reported less than the
+// filter's forget_s ago (the resting spot found again after a drop), and the part of a split
+// beam that took over from a user's track. A light has none of these: it appears where it is
+// and stays there.
 
 #include <Eigen/Geometry>
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/clock.h"
@@ -101,6 +109,8 @@ class SpotPipeline {
   /// The other part of a split beam stands higher than the track's (see above).
   bool rivalIsHigher(const drivers::RgbdFrame& frame, const SpotCandidate& spot,
                      const SpotCandidate& rival) const;
+  /// Follows the reported track's record: where it started, whether it is the user's.
+  void recordTrack(const SpotCandidate& spot, Timestamp stamp, bool took_rival);
 
   std::unique_ptr<SpotDetector> detector_;
   Eigen::Isometry3d X_BaseCamera_;
@@ -117,6 +127,12 @@ class SpotPipeline {
   int surface_change_run_ = 0;               ///< frames in a row whose depth left that surface
   std::uint32_t retractions_ = 0;            ///< SpotObservation::retractions
   std::uint64_t retracted_track_ = 0;        ///< the gate's track last retracted
+  // What is known of the gate's track, for retractions (recordTrack).
+  std::uint64_t record_track_ = 0;            ///< the track recorded
+  Eigen::Vector2d record_origin_{0.0, 0.0};  ///< where it was first reported [px]
+  bool record_users_ = false;                 ///< it is the user's: never retracted
+  std::optional<Eigen::Vector2d> users_pixel_;  ///< where a user's track was last reported
+  Timestamp users_stamp_{0};                    ///< and when
 };
 
 }  // namespace laserbt::perception

@@ -405,6 +405,45 @@ TEST(SpotPipeline, ATrackThatTurnsOutToBeASteadyLightIsRetracted) {
   EXPECT_EQ(pipeline.latest(milliseconds(2000)).retractions, 2u);
 }
 
+// The user's spot can rest still enough for the steady-light filter (a head on a rest), but
+// a pointer comes to where it rests, and a light is there from the start. The same picture
+// from frame 10 on, once reached by a sweep and once lit there from frame 0: only the light
+// is retracted, at both of its drops, and the spot found again after a drop stays the user's.
+TEST(SpotPipeline, TheUsersSpotAtRestIsNeverRetractedALightThereIs) {
+  const auto run = [](bool sweep) {
+    auto detector = std::make_unique<ScriptedDetector>();
+    ScriptedDetector* script = detector.get();
+    SpotPipeline pipeline(std::move(detector), Eigen::Isometry3d::Identity());
+    std::vector<SpotObservation> out;
+    for (int k = 0; k < 70; ++k) {
+      // Swept in 10 px a frame, at rest from frame 10; at frame 40 a half-pixel excursion
+      // makes it live again for the filter.
+      const double x = sweep && k < 10 ? 300.0 + 10.0 * k : k < 40 ? 400.0 : 400.5;
+      drivers::ColorImage img = uniformImage(640, 480, 90, 90, 90);
+      addGaussian(img, x, 200.0, 1.0, 60, 60, 500);
+      script->next = {{{x, 200.0}, 0.9, 2.0}};
+      addNoise(img, 2, 300 + k);
+      out.push_back(pipeline.process(streamFrame(std::move(img), k)));
+    }
+    return out;
+  };
+  const std::vector<SpotObservation> spot = run(true);
+  const std::vector<SpotObservation> light = run(false);
+  // Both are dropped by the filter after half a second at rest (from frame 25 and frame 15),
+  // live again from frame 40 (reported once confirmed) and dropped again from frame 55.
+  EXPECT_TRUE(spot[20].present);
+  EXPECT_FALSE(spot[30].present);
+  EXPECT_TRUE(light[10].present);
+  EXPECT_FALSE(light[20].present);
+  for (const auto* o : {&spot, &light}) {
+    EXPECT_TRUE((*o)[45].present);
+    EXPECT_FALSE((*o)[60].present);
+  }
+  EXPECT_EQ(spot.back().retractions, 0u);
+  EXPECT_EQ(light[20].retractions, 1u);
+  EXPECT_EQ(light.back().retractions, 2u);
+}
+
 // A light dropped beside the user's spot is not the track: no retraction, and the user's
 // dwell completes.
 TEST(SpotPipeline, ALightDroppedBesideTheFollowedSpotIsNoRetraction) {
