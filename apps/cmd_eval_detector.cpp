@@ -444,7 +444,9 @@ int evalDetector(const std::vector<std::string>& dirs,
                 << c["false_frames"].get<int>() << "); wrong (none there, or farther) in "
                 << c["wrong_frames"].get<int>() << " of " << c["frames"].get<int>() << " frames; "
                 << c["unrecorded_spot_clips"].get<int>()
-                << " clips with a target whose spot no frame records\n";
+                << " clips with a target whose spot no frame records; tracks retracted as "
+                << "steady lights: " << c["retractions"].get<int>() << " in clips with a target, "
+                << c["laser_off_retractions"].get<int>() << " with the laser off\n";
       for (const char* key : {"dwell_3s", "dwell_1s"}) {
         const nlohmann::json& t = c[key];
         std::cout << "  clips, " << key << ": selected " << t["selected"].get<int>() << " of "

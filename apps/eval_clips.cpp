@@ -116,6 +116,7 @@ struct ClipJudge::Impl {
 
   ClipRow clip;
   bool retractions = true;
+  std::uint32_t retractions_seen = 0;  ///< the newest observation's count
   GivenCandidates* given = nullptr;
   perception::SpotPipeline pipeline;
   perception::DwellTracker environment, button;
@@ -145,6 +146,7 @@ void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& c
   m.given->given = nullptr;
   // Judged at the frame's own time: the daemon's latency is its own bench.
   const perception::SpotObservation obs = m.pipeline.latest(frame.stamp);
+  m.retractions_seen = obs.retractions;
   m.reported += obs.present ? 1 : 0;
   m.no_depth += obs.status == perception::SpotStatus::kNoDepth ? 1 : 0;
   if (label != nullptr) {
@@ -172,11 +174,12 @@ int ClipJudge::spotFrames() const { return impl_->spot_frames; }
 int ClipJudge::rightFrames() const { return impl_->right; }
 int ClipJudge::wrongFrames() const { return impl_->wrong; }
 int ClipJudge::falseFrames() const { return impl_->false_frames; }
+int ClipJudge::retractions() const { return static_cast<int>(impl_->retractions_seen); }
 
 const char* const kPerClipHeader =
     "dataset,clip,detector,spot,arrive_s,frames,reported,no_depth,outcome_3s,after_arrival_3s,"
     "error_m_3s,outcome_1s,after_arrival_1s,error_m_1s,spot_frames,right_frames,wrong_frames,"
-    "false_frames";
+    "false_frames,retractions";
 
 namespace {
 const char* outcomeName(DwellOutcome::Kind kind, bool spot) {
@@ -209,7 +212,7 @@ std::string perClipRow(const std::string& dataset, const ClipRow& clip, const st
     }
   }
   row << ',' << judge.spotFrames() << ',' << judge.rightFrames() << ',' << judge.wrongFrames()
-      << ',' << judge.falseFrames();
+      << ',' << judge.falseFrames() << ',' << judge.retractions();
   return row.str();
 }
 
@@ -256,6 +259,7 @@ void ClipTally::add(const ClipRow& clip, const ClipJudge& judge) {
   right_frames_ += judge.rightFrames();
   wrong_frames_ += judge.wrongFrames();
   false_frames_ += judge.falseFrames();
+  (clip.spot ? retractions_ : laser_off_retractions_) += judge.retractions();
   labelled_frames_ += judge.labelledFrames();
   environment_.add(judge.environment());
   button_.add(judge.button());
@@ -278,6 +282,8 @@ nlohmann::json ClipTally::json() const {
   j["wrong_frames"] = wrong_frames_;
   j["wrong_frame_rate"] =
       labelled_frames_ > 0 ? static_cast<double>(wrong_frames_) / labelled_frames_ : 0.0;
+  j["retractions"] = retractions_;
+  j["laser_off_retractions"] = laser_off_retractions_;
   j["dwell_3s"] = environment_.json(spot_clips_);
   j["dwell_1s"] = button_.json(spot_clips_);
   return j;

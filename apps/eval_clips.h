@@ -93,6 +93,9 @@ class ClipJudge {
   int falseFrames() const;
   /// Frames in which the gate passed a spot but depth could not place it (SpotStatus::kNoDepth).
   int noDepthFrames() const;
+  /// Tracks the spot path retracted in the clip (perception::SpotObservation::retractions):
+  /// followed as the spot until the steady-light filter knew them for lights.
+  int retractions() const;
   DwellOutcome environment() const;  ///< the 3 s tracker
   DwellOutcome button() const;       ///< the 1 s tracker
 
@@ -104,7 +107,8 @@ class ClipJudge {
 /// Header and one row of the per-clip file (`eval-detector --per-clip`): the clip's outcome
 /// for one detector (selected, wrong_place, missed, false_selection, none), seconds after
 /// arrival and metres from the target of each tracker's first stable dwell, then the labelled
-/// spot frames and the frames reported right, wrong and false (ClipJudge::rightFrames, ...).
+/// spot frames, the frames reported right, wrong and false (ClipJudge::rightFrames, ...) and
+/// the retractions.
 extern const char* const kPerClipHeader;
 std::string perClipRow(const std::string& dataset, const ClipRow& clip, const std::string& detector,
                        const ClipJudge& judge);
@@ -118,7 +122,8 @@ class ClipTally {
   /// "unrecorded_spot_clips" (clips with a target whose spot no frame records), "spot_frames",
   /// "tracked_recall" (right / spot frames), "false_frames", "tracked_false_positive_rate" (false
   /// frames / labelled frames without a spot), "wrong_frames", "wrong_frame_rate" (wrong / labelled
-  /// frames), "dwell_3s": {...}, "dwell_1s": {...}}; each
+  /// frames), "retractions" (in clips with a target), "laser_off_retractions", "dwell_3s":
+  /// {...}, "dwell_1s": {...}}; each
   /// dwell object: selected, wrong_place, missed, selection_rate, false_selections,
   /// median_s_after_arrival, max_s_after_arrival.
   nlohmann::json json() const;
@@ -133,6 +138,7 @@ class ClipTally {
   int clips_ = 0, spot_clips_ = 0, reported_frames_ = 0, frames_ = 0;
   int labelled_frames_ = 0, spot_frames_ = 0, right_frames_ = 0, wrong_frames_ = 0;
   int false_frames_ = 0, unrecorded_spot_clips_ = 0;
+  int retractions_ = 0, laser_off_retractions_ = 0;
   PerTracker environment_, button_;
 };
 

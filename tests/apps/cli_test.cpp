@@ -578,16 +578,18 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_EQ(line,
             "dataset,clip,detector,spot,arrive_s,frames,reported,no_depth,outcome_3s,"
             "after_arrival_3s,error_m_3s,outcome_1s,after_arrival_1s,error_m_1s,spot_frames,"
-            "right_frames,wrong_frames,false_frames");
+            "right_frames,wrong_frames,false_frames,retractions");
   std::map<std::string, int> outcomes_1s;
   int n = 0, spot_rows = 0, spot_frames = 0, wrong_frames = 0, false_frames = 0;
+  int retractions = 0, laser_off_retractions = 0;
   while (std::getline(rows, line)) {
     const std::vector<std::string> cells = csvFields(line);
-    ASSERT_EQ(cells.size(), 18u) << line;
+    ASSERT_EQ(cells.size(), 19u) << line;
     EXPECT_LE(std::stoi(cells[17]), std::stoi(cells[16])) << line;  // false frames are wrong
     false_frames += std::stoi(cells[17]);
     spot_frames += std::stoi(cells[14]);
     wrong_frames += std::stoi(cells[16]);
+    (cells[3] == "1" ? retractions : laser_off_retractions) += std::stoi(cells[18]);
     EXPECT_EQ(std::stoi(cells[15]) + std::stoi(cells[16]), std::stoi(cells[6])) << line;
     ++n;
     EXPECT_EQ(cells[1], std::to_string(n)) << line;
@@ -601,6 +603,8 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_EQ(spot_frames, c["spot_frames"].get<int>());
   EXPECT_EQ(wrong_frames, c["wrong_frames"].get<int>());
   EXPECT_EQ(false_frames, c["false_frames"].get<int>());
+  EXPECT_EQ(retractions, c["retractions"].get<int>());
+  EXPECT_EQ(laser_off_retractions, c["laser_off_retractions"].get<int>());
   EXPECT_NEAR(c["tracked_false_positive_rate"].get<double>(),
               false_frames / (120.0 - c["spot_frames"].get<double>()), 1e-12);
   EXPECT_EQ(outcomes_1s["selected"], c["dwell_1s"]["selected"].get<int>());

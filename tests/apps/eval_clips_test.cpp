@@ -186,6 +186,9 @@ TEST(ClipJudge, ALightReportedAgainAfterItsDropIsNoSelection) {
   EXPECT_EQ(retracted.button().kind, DwellOutcome::Kind::kNone);
   // Frames 1-14 (confirmed in the second, dropped at 0.5 s) and 23-36.
   EXPECT_EQ(retracted.reportedFrames(), 28);
+  EXPECT_EQ(retracted.retractions(), 2);
+  const std::string row = perClipRow("d", clipRow(false, {0.0, 0.0, 0.0}), "x", retracted);
+  EXPECT_EQ(row.substr(row.rfind(',')), ",2") << row;  // the last column
   EXPECT_EQ(run({.max_dropout_s = 0.4, .retractions = false}).button().kind,
             DwellOutcome::Kind::kFalseSelection);
   EXPECT_EQ(run({.max_dropout_s = 0.4}).button().kind, DwellOutcome::Kind::kNone);
