@@ -12,6 +12,11 @@ namespace {
 /// (a light does not move), and a new track this close to where the user's was last reported
 /// is the user's again [px].
 constexpr double kPointerMovedPx = 6.0;
+/// Two candidates at least this far apart are two spots, not one seen twice [px].
+constexpr double kSplitMinPx = 8.0;
+/// A part of a split beam inside the track's gate counts once a candidate of the frame before
+/// lay within this of it (a one-frame glint does not) [px].
+constexpr double kSplitConfirmPx = 4.0;
 }  // namespace
 
 SpotObservation freshObservation(const SpotObservation& obs, Timestamp now, Duration max_age) {
@@ -54,6 +59,7 @@ SpotPipeline::SpotPipeline(std::unique_ptr<SpotDetector> detector,
   params_.up.normalize();
   latest_.status = SpotStatus::kStale;  // nothing seen yet: never a spot
   candidates_.reserve(16);
+  previous_pixels_.reserve(16);
 }
 
 void SpotPipeline::reset() {
@@ -72,6 +78,9 @@ void SpotPipeline::reset() {
   record_track_ = 0;
   record_users_ = false;
   users_pixel_.reset();
+  previous_pixels_.clear();
+  reported_ = false;
+  split_ = false;
   surface_change_run_ = 0;
 }
 
@@ -107,7 +116,29 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
     took_rival = true;
     smoother_.reset();  // the other part is a new spot: no gliding over from the part behind
   }
-  if (spot) recordTrack(*spot, frame.stamp, took_rival);
+  bool split = false;
+  if (spot && !took_rival && params_.split_rise_m > 0.0) {
+    // Two parts of a split beam closer than the gate radius are both in the track's gate; the
+    // gate continued with the more confident one.
+    const SpotCandidate* part = splitPartInGate(*spot);
+    split = part != nullptr;
+    if (split && rivalIsHigher(frame, *spot, *part)) {
+      spot = *part;
+      gate_.moveTrack(*spot);
+    }
+  }
+  if (spot && (split || split_) && reported_ &&
+      (spot->pixel - reported_pixel_).norm() > kSplitMinPx) {
+    smoother_.reset();  // from one part of a split to the other: a jump, not a glide
+  }
+  split_ = split;
+  previous_pixels_.clear();
+  for (const SpotCandidate& c : candidates_) previous_pixels_.push_back(c.pixel);
+  reported_ = spot.has_value();
+  if (spot) {
+    reported_pixel_ = spot->pixel;
+    recordTrack(*spot, frame.stamp, took_rival);
+  }
   if (!spot) {
     smoother_.reset();  // re-acquisition starts from the new point, never glides
     if (!gate_.tracking()) {
@@ -150,6 +181,19 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
   obs.present = true;
   latest_ = obs;
   return latest_;
+}
+
+const SpotCandidate* SpotPipeline::splitPartInGate(const SpotCandidate& spot) const {
+  const double gate = params_.gate.gate_radius_px;
+  for (const SpotCandidate& c : candidates_) {  // best first
+    if (c.confidence < params_.gate.min_confidence) continue;
+    const double apart = (c.pixel - spot.pixel).norm();
+    if (apart < kSplitMinPx || apart > gate) continue;
+    for (const Eigen::Vector2d& p : previous_pixels_) {
+      if ((p - c.pixel).norm() <= kSplitConfirmPx) return &c;
+    }
+  }
+  return nullptr;
 }
 
 void SpotPipeline::recordTrack(const SpotCandidate& spot, Timestamp stamp, bool took_rival) {

@@ -22,7 +22,12 @@
 // base_link (along `up`, +z by default) by more than split_rise_m is where the beam landed
 // first, on the object
 // the user aims at, and the rest of the light went past its edge. The pipeline gives the
-// track to that part (TemporalGate::takeRival) and starts the smoothing afresh there.
+// track to that part (TemporalGate::takeRival) and starts the smoothing afresh there. Parts
+// closer than the gate's radius (a low object: 35 px apart for one 5 cm tall) are both in
+// the track's gate, and the gate continues with whichever is more confident in the frame: of
+// two candidates 8 px or more apart inside the gate, both seen in this frame and the one
+// before, the pipeline follows the one that stands higher by split_rise_m
+// (TemporalGate::moveTrack, the same track).
 //
 // A track that turns out to be a steady light is retracted. The steady-light filter knows a
 // light only after steady_for_s, so a new LED that the detector accepts is followed and
@@ -109,6 +114,10 @@ class SpotPipeline {
   /// The other part of a split beam stands higher than the track's (see above).
   bool rivalIsHigher(const drivers::RgbdFrame& frame, const SpotCandidate& spot,
                      const SpotCandidate& rival) const;
+  /// Another part of a split beam inside the track's gate: the most confident candidate of
+  /// this frame 8..gate_radius_px from `spot` that a candidate of the frame before lay within
+  /// 4 px of, or null.
+  const SpotCandidate* splitPartInGate(const SpotCandidate& spot) const;
   /// Follows the reported track's record: where it started, whether it is the user's.
   void recordTrack(const SpotCandidate& spot, Timestamp stamp, bool took_rival);
 
@@ -133,6 +142,10 @@ class SpotPipeline {
   bool record_users_ = false;                 ///< it is the user's: never retracted
   std::optional<Eigen::Vector2d> users_pixel_;  ///< where a user's track was last reported
   Timestamp users_stamp_{0};                    ///< and when
+  std::vector<Eigen::Vector2d> previous_pixels_;  ///< the last frame's candidates
+  bool reported_ = false;                         ///< the gate reported a spot in that frame
+  Eigen::Vector2d reported_pixel_{0.0, 0.0};      ///< at this pixel
+  bool split_ = false;  ///< that frame showed two parts of a split beam in the track's gate
 };
 
 }  // namespace laserbt::perception

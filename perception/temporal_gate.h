@@ -20,7 +20,9 @@
 //     gate) shows two spots at once: rivalled() says so, and rival() is the newcomer. That is
 //     what a beam split by an object's outline looks like (part on the object, part on the
 //     surface behind it). The gate cannot tell which part is meant; the spot pipeline can,
-//     from depth, and hands the track over with takeRival() (spot_pipeline.h).
+//     from depth, and hands the track over with takeRival() (spot_pipeline.h). Parts closer
+//     than the gate radius both lie in the track's gate; the pipeline tells those apart itself
+//     and puts the track on the part it follows with moveTrack().
 // So one bright flicker (an LED blink, a glint) is never reported, and the spot keeps being
 // followed when a distractor appears next to it.
 
@@ -67,6 +69,12 @@ class TemporalGate {
   /// newcomer, so the frame stays rivalled; returns the new track's candidate. Nothing, and no
   /// change, in a frame that is not rivalled.
   std::optional<SpotCandidate> takeRival();
+  /// After an update that continued the track, puts the track on `candidate` instead: the
+  /// same track (same trackId), corrected to the other part of a split beam that lies inside
+  /// its gate (spot_pipeline.h). Nothing happens without a track.
+  void moveTrack(const SpotCandidate& candidate) {
+    if (track_) track_->last = candidate;
+  }
   /// The confirmed track's number (1, 2, ... in the order tracks were confirmed; a takeover is a
   /// new track), or 0 without one. Kept through the track's tolerated dropouts.
   std::uint64_t trackId() const { return track_ ? track_->id : 0; }

@@ -561,6 +561,62 @@ TEST(SpotPipeline, OfABeamSplitInTwoThePartThatStandsHigherIsFollowed) {
               1e-9);
 }
 
+// The same for a low object: part A on a box 5 cm tall, part B past its edge on the table,
+// 30 px apart, inside the gate's 40 px. The gate continues with the more confident part, B;
+// the pipeline follows A once both have been seen in two frames.
+TEST(SpotPipeline, OfASplitInsideTheGateThePartThatStandsHigherIsFollowed) {
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+  X_BaseCamera.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  X_BaseCamera.translation() = Eigen::Vector3d(0.0, 0.0, 1.0);
+  const Eigen::Vector2d a(200.0, 240.0), b(230.0, 240.0);
+  // a_from: the first frame with part A (B alone before); a_only_at: one frame with A alone.
+  const auto run = [&](int a_from, int a_until, double box_mm, double split_rise_m = 0.02) {
+    auto detector = std::make_unique<ScriptedDetector>();
+    ScriptedDetector* script = detector.get();
+    SpotPipelineParams params;
+    params.steady.steady_for_s = 0.0;
+    params.split_rise_m = split_rise_m;
+    SpotPipeline pipeline(std::move(detector), X_BaseCamera, params);
+    std::vector<SpotObservation> out;
+    for (int k = 0; k < 14; ++k) {
+      const Eigen::Vector2d tremor(0.3 * (k % 3), 0.0);
+      script->next = {{b + tremor, 0.97, 3.0}};
+      if (k >= a_from && k < a_until) script->next.push_back({a + tremor, 0.9, 3.0});
+      drivers::ColorImage img = uniformImage(640, 480, 110, 110, 110);
+      drivers::RgbdFrame f = streamFrame(std::move(img), k);
+      for (int v = 200; v < 280; ++v) {
+        for (int u = 160; u < 215; ++u) f.depth.mm[static_cast<std::size_t>(v) * 640 + u] = box_mm;
+      }
+      out.push_back(pipeline.process(f));
+    }
+    return out;
+  };
+  const std::vector<SpotObservation> split = run(5, 14, 950);
+  for (int k = 1; k < 14; ++k) {
+    const SpotObservation& o = split[static_cast<std::size_t>(k)];
+    ASSERT_TRUE(o.present) << "frame " << k;
+    EXPECT_NEAR(o.pixel.x(), (k >= 6 ? a.x() : b.x()) + 0.3 * (k % 3), 1e-9) << "frame " << k;
+    // On the box at once from frame 6: the smoothing starts there, no glide from the table.
+    EXPECT_NEAR(o.point.z(), k >= 6 ? 0.05 : 0.0, 0.003) << "frame " << k;
+  }
+  // Part A in one frame only (a glint on the box, say): not followed.
+  for (const SpotObservation& o : run(7, 8, 950)) {
+    if (o.present) EXPECT_NEAR(o.pixel.x(), b.x(), 1.0);
+  }
+  // Both parts on one surface (no box), or the rule off: the gate's choice stays.
+  for (const SpotObservation& o : run(5, 14, 1000)) {
+    if (o.present) EXPECT_NEAR(o.pixel.x(), b.x(), 1.0);
+  }
+  for (const SpotObservation& o : run(5, 14, 950, 0.0)) {
+    if (o.present) EXPECT_NEAR(o.pixel.x(), b.x(), 1.0);
+  }
+  // When part A goes (frame 10 on), the track is on B again, the same track throughout.
+  const std::vector<SpotObservation> ends = run(5, 10, 950);
+  EXPECT_NEAR(ends[9].pixel.x(), a.x(), 1.0);
+  EXPECT_NEAR(ends[11].pixel.x(), b.x() + 0.3 * (11 % 3), 1e-9);
+  EXPECT_NEAR(ends[11].point.z(), 0.0, 0.003);
+}
+
 TEST(SpotPipeline, RenderedSpotAtAKnownPointComesBackWithinFiveMillimetres) {
   using namespace laserbt::drivers::sim;
   ReferenceSceneOptions options;

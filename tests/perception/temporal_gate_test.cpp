@@ -207,6 +207,23 @@ TEST(TemporalGate, TrackSurvivesShortDropoutsOnly) {
   EXPECT_FALSE(gate.update({at(103, 100)}));  // must be confirmed again
 }
 
+TEST(TemporalGate, MoveTrackPutsTheSameTrackOnAnotherCandidate) {
+  TemporalGate gate;
+  gate.moveTrack(at(5, 5));  // no track: nothing
+  EXPECT_FALSE(gate.tracking());
+  gate.update({at(100, 100)});
+  ASSERT_TRUE(gate.update({at(100, 100)}));
+  const std::uint64_t id = gate.trackId();
+  gate.moveTrack(at(130, 100));
+  EXPECT_EQ(gate.trackId(), id);
+  EXPECT_EQ(*gate.trackPixel(), Eigen::Vector2d(130, 100));
+  // The gate is centred there now: 165 is inside it, and the old place's 70 is not.
+  const auto next = gate.update({at(70, 100, 0.99), at(165, 100, 0.8)});
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->pixel, Eigen::Vector2d(165, 100));
+  EXPECT_EQ(gate.trackId(), id);
+}
+
 TEST(TemporalGate, IgnoresLowConfidence) {
   TemporalGate gate;
   EXPECT_FALSE(gate.update({at(100, 100, 0.5)}));
