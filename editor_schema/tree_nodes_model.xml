@@ -189,7 +189,7 @@
             </MetaFields>
             <input_port name="button" type="string">name of the button in the keyboard layout</input_port>
             <input_port name="dwell" type="double" default="1">how long the spot must rest [s]</input_port>
-            <input_port name="max_dropout" type="double" default="0.3">longest run without the spot that does not end the dwell [s]</input_port>
+            <input_port name="max_dropout" type="double" default="0.5">longest run without the spot that does not end the dwell [s]</input_port>
             <input_port name="max_age" type="double" default="0.2">an observation older than this is no spot [s]</input_port>
         </Condition>
         <Condition ID="SpotInRegion">
@@ -221,7 +221,7 @@
             </MetaFields>
             <input_port name="radius" type="double" default="0.04">the spot must stay within this of the dwell's mean [m]</input_port>
             <input_port name="duration" type="double" default="3">how long the spot must rest [s]</input_port>
-            <input_port name="max_dropout" type="double" default="0.3">longest run without the spot that does not end the dwell [s]</input_port>
+            <input_port name="max_dropout" type="double" default="0.5">longest run without the spot that does not end the dwell [s]</input_port>
             <input_port name="max_age" type="double" default="0.2">an observation older than this is no spot [s]</input_port>
             <output_port name="point" type="Vector3">the dwell point: mean of the dwell [m, base_link]</output_port>
         </Condition>

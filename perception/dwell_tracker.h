@@ -34,7 +34,10 @@ namespace laserbt::perception {
 struct DwellParams {
   double radius_m = 0.04;      ///< paper: 0.04 m [m]
   double dwell_time_s = 3.0;   ///< paper: 3 s for the environment, 1 s for buttons [s]
-  double max_dropout_s = 0.3;  ///< longest tolerated run of missing observations [s]
+  /// Longest tolerated run of missing observations [s]. 0.5 s since 24 Dec 2026 (0.3 s
+  /// before): more selections on the dwell clips, and retractions keep a steady light from
+  /// bridging its stints into a dwell (perception/DETECTOR.md, "The dwell's dropout tolerance").
+  double max_dropout_s = 0.5;
 };
 
 struct DwellState {
@@ -81,7 +84,7 @@ class DwellTracker {
 /// a brief excursion over a neighbour does not restart the dwell on the original key).
 struct KeyDwellParams {
   double dwell_time_s = 1.0;   ///< paper: 1 s for buttons [s]
-  double max_dropout_s = 0.3;  ///< [s]
+  double max_dropout_s = 0.5;  ///< [s]
 };
 
 class KeyDwellTracker {

@@ -9,7 +9,7 @@
 // spot that stays within surface_jump_px of its last pixel but lands more than the depth
 // window's max_deviation_m off that surface is "no depth" (kNoDepth) until the new depth has
 // held surface_change_frames frames in a row. A hole wide enough to hide the spot's own
-// surface then costs a frame or two of dropout (the dwell tolerates 0.3 s) instead of a
+// surface then costs a frame or two of dropout (the dwell tolerates 0.5 s) instead of a
 // 5 cm jump to the table behind an object, which restarted the dwell; a real change (the
 // object taken away under a resting spot) is accepted three frames later.
 //

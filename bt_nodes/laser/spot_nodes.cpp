@@ -74,7 +74,7 @@ class SpotStableNode final : public bt::ConditionNode {
                     positiveDouble),
         bt::checked(bt::InputPort<double>("duration", 3.0, "how long the spot must rest [s]"),
                     positiveDouble),
-        dropoutPort(0.3), maxAgePort(),
+        dropoutPort(0.5), maxAgePort(),
         bt::OutputPort<bt::Vector3>("point", "the dwell point: mean of the dwell [m, base_link]")};
   }
 
@@ -172,7 +172,7 @@ class SpotInButtonNode final : public bt::ConditionNode {
     return {bt::InputPort<std::string>("button", "name of the button in the keyboard layout"),
             bt::checked(bt::InputPort<double>("dwell", 1.0, "how long the spot must rest [s]"),
                         positiveDouble),
-            dropoutPort(0.3), maxAgePort()};
+            dropoutPort(0.5), maxAgePort()};
   }
 
  protected:

@@ -241,11 +241,25 @@ TEST(KeyDwellTracker, BriefExcursionKeepsTheKeyLongOneRestarts) {
 
 TEST(KeyDwellTracker, NoKeyForLongEndsTheDwell) {
   ManualClock clock;
-  KeyDwellTracker dwell;
+  KeyDwellTracker dwell;  // tolerates 0.5 s
   dwell.update(std::string("x_plus"), clock.now());
-  clock.set(milliseconds(400));
+  clock.set(milliseconds(450));
+  EXPECT_FALSE(dwell.update(std::nullopt, clock.now()));
+  EXPECT_EQ(dwell.currentKey(), "x_plus");
+  clock.set(milliseconds(600));
   EXPECT_FALSE(dwell.update(std::nullopt, clock.now()));
   EXPECT_EQ(dwell.currentKey(), "");
+}
+
+TEST(DwellTracker, TheDefaultToleranceIsHalfASecond) {
+  ManualClock clock;
+  DwellTracker dwell(DwellParams{.dwell_time_s = 1.0});
+  const Eigen::Vector3d p(0.3, 0.0, 0.0);
+  dwell.update(seen(p), clock.now());
+  clock.set(milliseconds(480));
+  EXPECT_TRUE(dwell.update(lost(), clock.now()).dwelling);
+  clock.set(milliseconds(520));
+  EXPECT_FALSE(dwell.update(lost(), clock.now()).dwelling);
 }
 
 }  // namespace

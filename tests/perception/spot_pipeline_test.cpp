@@ -601,14 +601,20 @@ TEST(SpotPipeline, OfASplitInsideTheGateThePartThatStandsHigherIsFollowed) {
   }
   // Part A in one frame only (a glint on the box, say): not followed.
   for (const SpotObservation& o : run(7, 8, 950)) {
-    if (o.present) EXPECT_NEAR(o.pixel.x(), b.x(), 1.0);
+    if (o.present) {
+      EXPECT_NEAR(o.pixel.x(), b.x(), 1.0);
+    }
   }
   // Both parts on one surface (no box), or the rule off: the gate's choice stays.
   for (const SpotObservation& o : run(5, 14, 1000)) {
-    if (o.present) EXPECT_NEAR(o.pixel.x(), b.x(), 1.0);
+    if (o.present) {
+      EXPECT_NEAR(o.pixel.x(), b.x(), 1.0);
+    }
   }
   for (const SpotObservation& o : run(5, 14, 950, 0.0)) {
-    if (o.present) EXPECT_NEAR(o.pixel.x(), b.x(), 1.0);
+    if (o.present) {
+      EXPECT_NEAR(o.pixel.x(), b.x(), 1.0);
+    }
   }
   // When part A goes (frame 10 on), the track is on B again, the same track throughout.
   const std::vector<SpotObservation> ends = run(5, 10, 950);
