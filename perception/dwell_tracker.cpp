@@ -26,6 +26,8 @@ void DwellTracker::reset() {
   sum_.setZero();
   count_ = 0;
   forgetExcursion();
+  has_previous_ = false;
+  back_at_previous_ = Timestamp::min();
 }
 
 void DwellTracker::forgetExcursion() {
@@ -64,8 +66,15 @@ const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now
       }
       excursion_sum_ += obs.point;
       ++excursion_count_;
+      if (has_previous_ && (obs.point - previous_point_).norm() <= params_.radius_m) {
+        back_at_previous_ = now;  // back where the dwell before this one was
+      }
       if (overdue) {
-        // Away for longer than a tolerated dropout: the excursion is the dwell now.
+        // Away for longer than a tolerated dropout: the excursion is the dwell now, and the
+        // dwell it replaces is remembered.
+        previous_point_ = state_.point;
+        has_previous_ = true;
+        back_at_previous_ = Timestamp::min();
         sum_ = excursion_sum_;
         count_ = excursion_count_;
         start_ = excursion_start_;
@@ -81,7 +90,12 @@ const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now
   if (state_.dwelling) {
     state_.held_s = toSeconds(now - start_);
     state_.progress = std::clamp(state_.held_s / params_.dwell_time_s, 0.0, 1.0);
-    state_.stable = state_.held_s >= params_.dwell_time_s && excursion_count_ == 0;
+    // A spot that keeps going back to where the dwell before was (a beam slipping off an
+    // edge to the table behind and back) completes neither: this dwell needs dwell_time_s
+    // since the last return as well.
+    const bool settled = back_at_previous_ == Timestamp::min() ||
+                         toSeconds(now - back_at_previous_) >= params_.dwell_time_s;
+    state_.stable = state_.held_s >= params_.dwell_time_s && excursion_count_ == 0 && settled;
   }
   return state_;
 }

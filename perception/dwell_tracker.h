@@ -13,7 +13,10 @@
 // tolerated for up to max_dropout_s in a row (the dwell clock keeps running); a longer dropout
 // ends the dwell. The dwell is stable once dwell_time_s has passed since its start, the spot
 // is not on an excursion, and it is present (or within the tolerated dropout). The dwell point
-// is the mean of the dwell's points. An observation whose retraction count
+// is the mean of the dwell's points. A dwell that an excursion replaced is remembered: while
+// the spot keeps going back there (a beam at an object's edge that slips whole to the table
+// behind and back), the new dwell needs dwell_time_s since the last return too, so neither
+// place completes until the spot has settled on one. An observation whose retraction count
 // (SpotObservation::retractions) differs from the one before ends the dwell first: the spot it
 // held turned out to be a steady light.
 // (Until 14 Dec 2026 any point outside the radius restarted the dwell at once; on the dwell
@@ -77,6 +80,10 @@ class DwellTracker {
   long excursion_count_ = 0;
   Timestamp excursion_start_{0};
   std::uint32_t retractions_ = 0;  ///< the count of the last observation fed
+  // The dwell that an excursion replaced, and when the spot last went back there.
+  Eigen::Vector3d previous_point_{0.0, 0.0, 0.0};
+  bool has_previous_ = false;
+  Timestamp back_at_previous_ = Timestamp::min();
 };
 
 /// The same rule for discrete targets (keyboard buttons): stable once the same key has been

@@ -194,6 +194,34 @@ TEST(DwellTracker, ARetractionEndsTheDwellWhateverTheObservationsStatus) {
   EXPECT_TRUE(stable);
 }
 
+// A beam at an object's edge slips whole to the table behind and back: the true spot
+// alternates between two places. The dwell that replaced the first place does not complete
+// until a dwell time has passed since the spot was last back there.
+TEST(DwellTracker, ASpotGoingBackAndForthBetweenTwoPlacesCompletesNeither) {
+  const Eigen::Vector3d a(0.30, 0.00, 0.05), b(0.30, 0.20, 0.0);
+  const auto first_stable = [&](bool goes_back) {
+    ManualClock clock;
+    DwellTracker dwell(DwellParams{.dwell_time_s = 1.0, .max_dropout_s = 0.5});
+    for (int k = 0; k < 120; ++k) {  // 30 Hz for 4 s
+      const double t = k / 30.0;
+      const bool at_a = t < 0.6 || (goes_back && t >= 1.2 && t < 1.3);
+      if (dwell.update(seen(at_a ? a : b), clock.now()).stable) {
+        return std::make_pair(t, dwell.state().point);
+      }
+      clock.advance(std::chrono::nanoseconds(33'333'333));
+    }
+    return std::make_pair(-1.0, Eigen::Vector3d(0, 0, 0));
+  };
+  // Moved from A to B for good: the dwell on B counts from when the spot got there.
+  const auto [moved_at, moved_point] = first_stable(false);
+  EXPECT_NEAR(moved_at, 1.6, 0.04);
+  EXPECT_TRUE(moved_point.isApprox(b));
+  // Back at A for 0.1 s at 1.2 s: B is not stable until a second after that.
+  const auto [back_at, back_point] = first_stable(true);
+  EXPECT_NEAR(back_at, 2.3, 0.04);
+  EXPECT_TRUE(back_point.isApprox(b));
+}
+
 TEST(DwellTracker, RejectsBadParameters) {
   try {
     DwellTracker d(DwellParams{.radius_m = 0.0});
