@@ -26,8 +26,8 @@ void DwellTracker::reset() {
   sum_.setZero();
   count_ = 0;
   forgetExcursion();
-  has_previous_ = false;
-  back_at_previous_ = Timestamp::min();
+  previous_point_.reset();
+  back_at_previous_.reset();
 }
 
 void DwellTracker::forgetExcursion() {
@@ -66,15 +66,14 @@ const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now
       }
       excursion_sum_ += obs.point;
       ++excursion_count_;
-      if (has_previous_ && (obs.point - previous_point_).norm() <= params_.radius_m) {
+      if (previous_point_ && (obs.point - *previous_point_).norm() <= params_.radius_m) {
         back_at_previous_ = now;  // back where the dwell before this one was
       }
       if (overdue) {
         // Away for longer than a tolerated dropout: the excursion is the dwell now, and the
         // dwell it replaces is remembered.
         previous_point_ = state_.point;
-        has_previous_ = true;
-        back_at_previous_ = Timestamp::min();
+        back_at_previous_.reset();
         sum_ = excursion_sum_;
         count_ = excursion_count_;
         start_ = excursion_start_;
@@ -93,8 +92,8 @@ const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now
     // A spot that keeps going back to where the dwell before was (a beam slipping off an
     // edge to the table behind and back) completes neither: this dwell needs dwell_time_s
     // since the last return as well.
-    const bool settled = back_at_previous_ == Timestamp::min() ||
-                         toSeconds(now - back_at_previous_) >= params_.dwell_time_s;
+    const bool settled =
+        !back_at_previous_ || toSeconds(now - *back_at_previous_) >= params_.dwell_time_s;
     state_.stable = state_.held_s >= params_.dwell_time_s && excursion_count_ == 0 && settled;
   }
   return state_;

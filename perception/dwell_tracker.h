@@ -80,10 +80,8 @@ class DwellTracker {
   long excursion_count_ = 0;
   Timestamp excursion_start_{0};
   std::uint32_t retractions_ = 0;  ///< the count of the last observation fed
-  // The dwell that an excursion replaced, and when the spot last went back there.
-  Eigen::Vector3d previous_point_{0.0, 0.0, 0.0};
-  bool has_previous_ = false;
-  Timestamp back_at_previous_ = Timestamp::min();
+  std::optional<Eigen::Vector3d> previous_point_;  ///< the dwell that an excursion replaced
+  std::optional<Timestamp> back_at_previous_;       ///< when the spot last went back there
 };
 
 /// The same rule for discrete targets (keyboard buttons): stable once the same key has been

@@ -79,7 +79,7 @@ void SpotPipeline::reset() {
   record_users_ = false;
   users_pixel_.reset();
   previous_pixels_.clear();
-  reported_ = false;
+  reported_pixel_.reset();
   split_ = false;
   surface_change_run_ = 0;
 }
@@ -127,14 +127,14 @@ const SpotObservation& SpotPipeline::process(const drivers::RgbdFrame& frame) {
       gate_.moveTrack(*spot);
     }
   }
-  if (spot && (split || split_) && reported_ &&
-      (spot->pixel - reported_pixel_).norm() > kSplitMinPx) {
+  if (spot && (split || split_) && reported_pixel_ &&
+      (spot->pixel - *reported_pixel_).norm() > kSplitMinPx) {
     smoother_.reset();  // from one part of a split to the other: a jump, not a glide
   }
   split_ = split;
   previous_pixels_.clear();
   for (const SpotCandidate& c : candidates_) previous_pixels_.push_back(c.pixel);
-  reported_ = spot.has_value();
+  reported_pixel_.reset();
   if (spot) {
     reported_pixel_ = spot->pixel;
     recordTrack(*spot, frame.stamp, took_rival);

@@ -20,8 +20,7 @@
 // there sends the arm behind the object. A pointer worn on the head is above the table, so
 // its beam comes down to what it lights: of the two parts, the one that stands higher in
 // base_link (along `up`, +z by default) by more than split_rise_m is where the beam landed
-// first, on the object
-// the user aims at, and the rest of the light went past its edge. The pipeline gives the
+// first, on the object the user aims at, and the rest of the light went past its edge. The pipeline gives the
 // track to that part (TemporalGate::takeRival) and starts the smoothing afresh there. Parts
 // closer than the gate's radius (a low object: 35 px apart for one 5 cm tall) are both in
 // the track's gate, and the gate continues with whichever is more confident in the frame: of
@@ -91,8 +90,7 @@ class SpotPipeline {
   /// X_BaseCamera: pose of the camera optical frame in base_link (from calibration).
   /// Throws std::invalid_argument for a null detector, max_age_s <= 0, surface_jump_px < 0,
   /// surface_change_frames < 1, split_rise_m < 0 or an `up` that is zero or not finite (and
-  /// what the
-  /// gate and smoother throw for their parameters).
+  /// what the gate and smoother throw for their parameters).
   SpotPipeline(std::unique_ptr<SpotDetector> detector, const Eigen::Isometry3d& X_BaseCamera,
                const SpotPipelineParams& params = {});
 
@@ -143,8 +141,7 @@ class SpotPipeline {
   std::optional<Eigen::Vector2d> users_pixel_;  ///< where a user's track was last reported
   Timestamp users_stamp_{0};                    ///< and when
   std::vector<Eigen::Vector2d> previous_pixels_;  ///< the last frame's candidates
-  bool reported_ = false;                         ///< the gate reported a spot in that frame
-  Eigen::Vector2d reported_pixel_{0.0, 0.0};      ///< at this pixel
+  std::optional<Eigen::Vector2d> reported_pixel_;  ///< the spot the gate reported in that frame
   bool split_ = false;  ///< that frame showed two parts of a split beam in the track's gate
 };
 
