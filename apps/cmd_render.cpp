@@ -1,6 +1,7 @@
 // `laserbt render --out DIR --frames N --seed S [--set easy|hard|no_spot_mix] [--json]`:
 // writes a labelled image folder (DESIGN.md format) from the simulated camera.
-// `laserbt render --out DIR --set dwell_clips --clips N [--clip-frames F] [--tremor RAD] --seed S`:
+// `laserbt render --out DIR --set dwell_clips --clips N [--clip-frames F] [--tremor RAD]
+//  [--changing-leds F] --seed S`:
 // clips of a user resting the spot on a target in the hard conditions
 // (drivers/sim/world/dwell_clips.h).
 
@@ -35,8 +36,10 @@ struct RenderArgs {
   int clips = -1;  // dwell_clips: number of clips (required there, refused elsewhere)
   int clip_frames = drivers::sim::world::ClipSetOptions{}.frames_per_clip;
   double tremor = drivers::sim::world::ClipSetOptions{}.tremor_amplitude;
+  double changing_leds = drivers::sim::world::ClipSetOptions{}.changing_leds;
   bool frames_given = false;
   bool tremor_given = false;
+  bool changing_leds_given = false;
 };
 
 int runRenderClips(const RenderArgs& args) {
@@ -51,6 +54,7 @@ int runRenderClips(const RenderArgs& args) {
   options.seed = args.seed;
   options.no_spot_fraction = args.no_spot_fraction;
   options.tremor_amplitude = args.tremor;
+  options.changing_leds = args.changing_leds;
   if (args.no_depth) {
     std::cerr << "laserbt render: dwell clips always carry depth (the spot pipeline needs it)\n";
     return 2;
@@ -152,8 +156,9 @@ int runRender(const RenderArgs& args) {
     return 2;
   }
   if (args.set == "dwell_clips") return runRenderClips(args);
-  if (args.clips >= 0 || args.tremor_given) {
-    std::cerr << "laserbt render: --clips and --tremor are for --set dwell_clips\n";
+  if (args.clips >= 0 || args.tremor_given || args.changing_leds_given) {
+    std::cerr
+        << "laserbt render: --clips, --tremor and --changing-leds are for --set dwell_clips\n";
     return 2;
   }
   drivers::sim::DatasetOptions options;
@@ -228,6 +233,10 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
                   "dwell_clips: the simulated user's head tremor, bound per axis [rad]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--changing-leds", args->changing_leds,
+                  "dwell_clips: share of the LEDs that blink or pulse (0..1; leds.csv says which)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_flag("--no-depth", args->no_depth, "Do not write the depth/ folder");
   cmd->add_flag("--json", args->json, "End with one JSON object on the last line");
   cmd->add_flag("--bench", args->bench,
@@ -235,6 +244,7 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
   cmd->callback([cmd, args, &result] {
     args->frames_given = cmd->count("--frames") > 0;
     args->tremor_given = cmd->count("--tremor") > 0;
+    args->changing_leds_given = cmd->count("--changing-leds") > 0;
     result.exit_code = runRender(*args);
   });
 }

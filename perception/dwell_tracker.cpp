@@ -88,13 +88,16 @@ const DwellState& DwellTracker::update(const SpotObservation& obs, Timestamp now
   }
   if (state_.dwelling) {
     state_.held_s = toSeconds(now - start_);
-    state_.progress = std::clamp(state_.held_s / params_.dwell_time_s, 0.0, 1.0);
+    // What counts is the time the spot was seen over: a dropout bridges a gap inside the
+    // dwell, but the dwell completes only on a point seen dwell_time_s after its start.
+    const double seen_s = toSeconds(last_seen_ - start_);
+    state_.progress = std::clamp(seen_s / params_.dwell_time_s, 0.0, 1.0);
     // A spot that keeps going back to where the dwell before was (a beam slipping off an
     // edge to the table behind and back) completes neither: this dwell needs dwell_time_s
     // since the last return as well.
     const bool settled =
         !back_at_previous_ || toSeconds(now - *back_at_previous_) >= params_.dwell_time_s;
-    state_.stable = state_.held_s >= params_.dwell_time_s && excursion_count_ == 0 && settled;
+    state_.stable = seen_s >= params_.dwell_time_s && excursion_count_ == 0 && settled;
   }
   return state_;
 }
@@ -127,8 +130,10 @@ std::optional<std::string> KeyDwellTracker::update(const std::optional<std::stri
     start_ = now;
     last_seen_ = now;
   }
-  progress_ = std::clamp(toSeconds(now - start_) / params_.dwell_time_s, 0.0, 1.0);
-  if (toSeconds(now - start_) >= params_.dwell_time_s) return key_;
+  // As for DwellTracker: complete only once the key has been seen dwell_time_s after the start.
+  const double seen_s = toSeconds(last_seen_ - start_);
+  progress_ = std::clamp(seen_s / params_.dwell_time_s, 0.0, 1.0);
+  if (seen_s >= params_.dwell_time_s) return key_;
   return std::nullopt;
 }
 

@@ -10,9 +10,12 @@
 // the dwell, the excursion is forgotten (a glint or an LED reported for a frame or two, a
 // twitch); when it lasts longer, the dwell restarts as the excursion, from its first point and
 // time, so moving to a new target costs no time. Observations that are not present are
-// tolerated for up to max_dropout_s in a row (the dwell clock keeps running); a longer dropout
-// ends the dwell. The dwell is stable once dwell_time_s has passed since its start, the spot
-// is not on an excursion, and it is present (or within the tolerated dropout). The dwell point
+// tolerated for up to max_dropout_s in a row; a longer dropout ends the dwell. The dwell is
+// stable once a point of it has been seen dwell_time_s or more after its start and the spot
+// is not on an excursion: a dropout bridges a gap inside the dwell, never its end. (Until
+// 24 Dec 2026 the dwell clock ran on through a tolerated dropout and could complete in one:
+// with 0.5 s of tolerance a 1 s dwell of a light seen for half a second, then gone, was
+// stable.) Once stable, it stays so through a tolerated dropout. The dwell point
 // is the mean of the dwell's points. A dwell that an excursion replaced is remembered: while
 // the spot keeps going back there (a beam at an object's edge that slips whole to the table
 // behind and back), the new dwell needs dwell_time_s since the last return too, so neither
@@ -45,10 +48,12 @@ struct DwellParams {
 
 struct DwellState {
   bool dwelling = false;                 ///< a dwell is under way
-  bool stable = false;                   ///< the dwell has lasted dwell_time_s
+  bool stable = false;  ///< a point of the dwell was seen dwell_time_s after its start
   Eigen::Vector3d point{0.0, 0.0, 0.0};  ///< mean of the dwell's points, base_link [m]
   double held_s = 0.0;                   ///< time since the dwell started [s]
-  double progress = 0.0;                 ///< held_s / dwell_time_s, clamped to 0..1
+  /// Time from the start to the dwell's last point seen, over dwell_time_s, clamped to 0..1:
+  /// it stands still during a dropout.
+  double progress = 0.0;
 };
 
 class DwellTracker {
@@ -85,8 +90,9 @@ class DwellTracker {
 };
 
 /// The same rule for discrete targets (keyboard buttons): stable once the same key has been
-/// reported for dwell_time_s, tolerating up to max_dropout_s without a key (or with another key:
-/// a brief excursion over a neighbour does not restart the dwell on the original key).
+/// reported again dwell_time_s or more after it was first, tolerating gaps of up to
+/// max_dropout_s without a key (or with another key: a brief excursion over a neighbour does not
+/// restart the dwell on the original key), but never completing in one.
 struct KeyDwellParams {
   double dwell_time_s = 1.0;   ///< paper: 1 s for buttons [s]
   double max_dropout_s = 0.5;  ///< [s]
@@ -99,7 +105,7 @@ class KeyDwellTracker {
   /// `key`: the key the spot is on at `now`, or nothing. Returns the key once stable.
   std::optional<std::string> update(const std::optional<std::string>& key, Timestamp now);
   const std::string& currentKey() const { return key_; }  ///< empty when no dwell
-  double progress() const { return progress_; }           ///< 0..1
+  double progress() const { return progress_; }           ///< 0..1, up to the last sighting
   void reset();
 
  private:

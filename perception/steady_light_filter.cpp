@@ -1,5 +1,7 @@
 #include "perception/steady_light_filter.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -21,6 +23,11 @@ constexpr std::size_t kMaxFaintLights = 64;
 // rounding noise, so that a picture that did not change at all (a frozen stream, a noiseless
 // image) gives a ratio of 1, still, rather than 0 / 0.
 constexpr double kChangeFloor = 0.05;
+// The level rule keeps at most this many windows per light (a second at 30 Hz), and
+// compares those of the last steady_for_s when there are at least kMinWindows of them.
+constexpr int kRing = 32;
+constexpr int kMinWindows = 8;
+using RingMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kRing, kRing>;
 int brightness(const drivers::ColorImage& image, int x, int y) {
   const std::uint8_t* p = image.bgr.data() + 3 * (static_cast<std::size_t>(y) * image.width + x);
   return p[0] + p[1] + p[2];
@@ -130,14 +137,17 @@ SteadyLightFilter::SteadyLightFilter(const SteadyLightParams& params) : params_(
   if (!(p.steady_for_s >= 0.0) || !(p.steady_px > 0.0) || !(p.match_px > 0.0) ||
       !(p.forget_s > 0.0) || p.window_half_px < 1 || p.window_half_px > 16 ||
       !(p.min_contrast >= 0.0) || !(p.faint_still_ratio >= 1.0) ||
-      !(p.faint_moved_ratio > p.faint_still_ratio) || !std::isfinite(p.faint_moved_ratio)) {
+      !(p.faint_moved_ratio > p.faint_still_ratio) || !std::isfinite(p.faint_moved_ratio) ||
+      !(p.level_rule_ratio >= 0.0) || !std::isfinite(p.level_rule_ratio) ||
+      !(p.level_rule_min_change >= 0.0 && p.level_rule_min_change <= 1.0)) {
     std::ostringstream s;
     s << "SteadyLightFilter: need steady_for_s >= 0, steady_px, match_px and forget_s > 0, "
-         "window_half_px in 1..16, min_contrast >= 0 and 1 <= faint_still_ratio < "
-         "faint_moved_ratio (finite), got "
+         "window_half_px in 1..16, min_contrast >= 0, 1 <= faint_still_ratio < "
+         "faint_moved_ratio (finite), level_rule_ratio >= 0 (finite) and level_rule_min_change "
+         "in 0..1, got "
       << p.steady_for_s << ", " << p.steady_px << ", " << p.match_px << ", " << p.forget_s << ", "
-      << p.window_half_px << ", " << p.min_contrast << ", " << p.faint_still_ratio << " and "
-      << p.faint_moved_ratio;
+      << p.window_half_px << ", " << p.min_contrast << ", " << p.faint_still_ratio << ", "
+      << p.faint_moved_ratio << ", " << p.level_rule_ratio << " and " << p.level_rule_min_change;
     throw std::invalid_argument(s.str());
   }
   lights_.reserve(kMaxLights);
@@ -147,6 +157,129 @@ SteadyLightFilter::SteadyLightFilter(const SteadyLightParams& params) : params_(
   faint_.resize(kMaxFaintLights);
   patches_.resize(kMaxFaintLights * patch_size_);
   change_.resize(big * big);
+  const std::size_t side = 2 * static_cast<std::size_t>(p.window_half_px) + 1;
+  window_size_ = side * side;
+  windows_.resize(kMaxLights * kRing * window_size_);
+  window_stamps_.resize(kMaxLights * kRing);
+  free_slots_.reserve(kMaxLights);
+  for (int i = static_cast<int>(kMaxLights) - 1; i >= 0; --i) free_slots_.push_back(i);
+  scratch_.resize(kRing * window_size_);
+}
+
+void SteadyLightFilter::reset() {
+  lights_.clear();
+  for (FaintLight& f : faint_) f.active = false;
+  removed_.clear();
+  free_slots_.clear();
+  for (int i = static_cast<int>(kMaxLights) - 1; i >= 0; --i) free_slots_.push_back(i);
+}
+
+void SteadyLightFilter::startLight(Light& l, const Eigen::Vector2d& centre, Timestamp stamp) {
+  const int slot = l.slot;
+  l = Light{centre, 1, stamp, stamp, true};
+  l.slot = slot;
+  l.anchor = Eigen::Vector2i(static_cast<int>(std::lround(centre.x())),
+                             static_cast<int>(std::lround(centre.y())));
+}
+
+bool SteadyLightFilter::keepWindow(const drivers::ColorImage& image, Light& l, Timestamp stamp) {
+  const int h = params_.window_half_px;
+  const int x0 = l.anchor.x() - h;
+  const int y0 = l.anchor.y() - h;
+  if (l.slot < 0 || x0 < 0 || y0 < 0 || x0 + 2 * h >= image.width || y0 + 2 * h >= image.height) {
+    l.kept = 0;
+    return false;
+  }
+  l.head = (l.head + 1) % kRing;
+  l.kept = std::min(l.kept + 1, kRing);
+  const std::size_t at =
+      static_cast<std::size_t>(l.slot) * kRing + static_cast<std::size_t>(l.head);
+  window_stamps_[at] = stamp;
+  std::int16_t* out = windows_.data() + at * window_size_;
+  for (int y = y0; y <= y0 + 2 * h; ++y) {
+    for (int x = x0; x <= x0 + 2 * h; ++x) {
+      *out++ = static_cast<std::int16_t>(brightness(image, x, y));
+    }
+  }
+  return true;
+}
+
+bool SteadyLightFilter::onlyLevelChanged(const Light& l, Timestamp stamp) {
+  if (l.slot < 0 || params_.level_rule_ratio <= 0.0) return false;
+  const Duration steady_for = fromSeconds(params_.steady_for_s);
+  // The windows of the last steady_for_s, newest first, and the one before them: the oldest
+  // compared is at least steady_for_s old, as a light must have been followed that long.
+  const std::size_t base = static_cast<std::size_t>(l.slot) * kRing;
+  const auto entry = [&](int back) {
+    return base + static_cast<std::size_t>((l.head - back + kRing) % kRing);
+  };
+  int n = 0;
+  while (n < l.kept && stamp - window_stamps_[entry(n)] < steady_for) ++n;
+  if (n == l.kept) return false;  // not followed for steady_for_s yet (or the ring is short)
+  ++n;
+  if (n < kMinWindows) return false;
+  const int side = 2 * params_.window_half_px + 1;
+  const Eigen::Index pixels = static_cast<Eigen::Index>(window_size_);
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> x(
+      scratch_.data(), n, pixels);
+  for (int i = 0; i < n; ++i) {
+    const std::int16_t* w = windows_.data() + entry(i) * window_size_;
+    for (Eigen::Index j = 0; j < pixels; ++j) x(i, j) = w[j];
+  }
+  using Row = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, 33 * 33>;
+  const Row mean = x.colwise().mean();
+  // Did the level change? Each window's rise over the mean window's border (its median), the
+  // largest against the smallest. A light whose level held still is the centre rule's alone.
+  std::array<double, 4 * 33> border{};
+  std::size_t b = 0;
+  for (int i = 0; i < side; ++i) {
+    border[b++] = mean(i);
+    border[b++] = mean((side - 1) * side + i);
+  }
+  for (int j = 1; j < side - 1; ++j) {
+    border[b++] = mean(j * side);
+    border[b++] = mean(j * side + side - 1);
+  }
+  std::nth_element(border.begin(), border.begin() + b / 2, border.begin() + b);
+  const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kRing, 1> rises =
+      x.rowwise().sum().array() - border[b / 2] * static_cast<double>(pixels);
+  if (!(rises.maxCoeff() - rises.minCoeff() >=
+        params_.level_rule_min_change * std::max(rises.maxCoeff(), 1.0))) {
+    return false;
+  }
+  x.rowwise() -= mean;
+  // The noise: the change's principal values beside the two largest (the level, and the shape
+  // of a core that clips) and the smallest (0: the mean is taken out), per pixel and frame.
+  RingMatrix gram(n, n);
+  gram.noalias() = x * x.transpose();
+  const Eigen::SelfAdjointEigenSolver<RingMatrix> eig(gram, Eigen::EigenvaluesOnly);
+  if (eig.info() != Eigen::Success) return false;
+  std::array<double, kRing> rest{};
+  int m = 0;
+  for (int i = 1; i < n - 2; ++i) rest[static_cast<std::size_t>(m++)] = eig.eigenvalues()(i);
+  std::nth_element(rest.begin(), rest.begin() + m / 2, rest.begin() + m);
+  const double noise = rest[static_cast<std::size_t>(m / 2)] / static_cast<double>(pixels);
+  // The mean window's gradients (central differences inside the window), made orthonormal.
+  Row gx = Row::Zero(pixels);
+  Row gy = Row::Zero(pixels);
+  for (int j = 1; j < side - 1; ++j) {
+    for (int i = 1; i < side - 1; ++i) {
+      const int at = j * side + i;
+      gx(at) = 0.5 * (mean(at + 1) - mean(at - 1));
+      gy(at) = 0.5 * (mean(at + side) - mean(at - side));
+    }
+  }
+  const double gx_norm = gx.norm();
+  if (!(gx_norm > 0.0)) return false;  // a flat window: nothing to judge by
+  gx /= gx_norm;
+  gy -= gy.dot(gx) * gx;
+  const double gy_norm = gy.norm();
+  if (!(gy_norm > 0.0)) return false;
+  gy /= gy_norm;
+  // The change along them, against what noise alone gives there (its variance per direction
+  // and frame), with a floor for a noiseless picture.
+  const double along = (x * gx.transpose()).squaredNorm() + (x * gy.transpose()).squaredNorm();
+  return along <= params_.level_rule_ratio * 2.0 * n * (noise + kChangeFloor);
 }
 
 // The patch of a faint light: the (4 h + 1)^2 window around it, where its own change is
@@ -291,7 +424,11 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
   if (params_.steady_for_s <= 0.0) return;
   const Duration forget = fromSeconds(params_.forget_s);
   lights_.erase(std::remove_if(lights_.begin(), lights_.end(),
-                               [&](const Light& l) { return stamp - l.last_seen > forget; }),
+                               [&](const Light& l) {
+                                 if (stamp - l.last_seen <= forget) return false;
+                                 if (l.slot >= 0) free_slots_.push_back(l.slot);
+                                 return true;
+                               }),
                 lights_.end());
   for (Light& l : lights_) l.updated = false;
   for (FaintLight& f : faint_) {
@@ -308,14 +445,19 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
     if (centre) {
       Light* l = nearest(*centre);
       if (l == nullptr) {
-        const Light fresh{*centre, 1, stamp, stamp, true};
+        Light* fresh = nullptr;
         if (lights_.size() < kMaxLights) {
-          lights_.push_back(fresh);
+          lights_.emplace_back();
+          fresh = &lights_.back();
+          fresh->slot = free_slots_.empty() ? -1 : free_slots_.back();
+          if (!free_slots_.empty()) free_slots_.pop_back();
         } else {  // full (never in practice): the light seen longest ago makes room
-          *std::min_element(lights_.begin(), lights_.end(), [](const Light& a, const Light& b) {
-            return a.last_seen < b.last_seen;
-          }) = fresh;
+          fresh = &*std::min_element(
+              lights_.begin(), lights_.end(),
+              [](const Light& a, const Light& b) { return a.last_seen < b.last_seen; });
         }
+        startLight(*fresh, *centre, stamp);
+        keepWindow(image, *fresh, stamp);
       } else if (!l->updated) {
         l->updated = true;
         l->last_seen = stamp;
@@ -325,9 +467,20 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
           l->samples = std::min(l->samples + 1, 64);
           l->mean += (*centre - l->mean) / l->samples;
         } else {
-          *l = Light{*centre, 1, stamp, stamp, true};  // it moved: live again from here
+          // It moved: live again from here. Its windows stay while it is within a pixel of
+          // where they are centred (the level rule judges them), else start afresh.
+          const Eigen::Vector2i anchor = l->anchor;
+          const int kept = l->kept;
+          const int head = l->head;
+          startLight(*l, *centre, stamp);
+          if ((*centre - anchor.cast<double>()).norm() <= 1.0) {
+            l->anchor = anchor;
+            l->kept = kept;
+            l->head = head;
+          }
         }
-        steady = stamp - l->steady_since >= steady_for;
+        keepWindow(image, *l, stamp);
+        steady = stamp - l->steady_since >= steady_for || onlyLevelChanged(*l, stamp);
       } else {
         steady = stamp - l->steady_since >= steady_for;  // a second candidate on one light
       }

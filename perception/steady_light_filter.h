@@ -31,6 +31,22 @@
 // candidate is dropped once it has been followed for steady_for_s without a frame above
 // faint_moved_ratio and with a mean ratio of at most faint_still_ratio; a frame above
 // faint_moved_ratio makes it live again, with that frame's patch kept from then on.
+//
+// A light that changes its level (an LED that pulses on standby, or fades in and out) moves its
+// centroid by a few tenths of a pixel as it does, because which pixels pass the halfway mark
+// changes with the level: enough for the centre rule to call it live for as long as it keeps
+// changing. So a light the centre rule calls live is also judged by its pixels: the
+// (2 h + 1)^2 window at where it was first seen is kept for every frame it is seen in, and once
+// it has been followed for steady_for_s, the windows of the last steady_for_s are compared. A
+// blob that moves by d changes its window by d times its gradient; one that only grows or
+// fades (or clips at white) changes it symmetrically about its centre, which has no part along
+// its gradient. So the windows' change is projected on the mean window's two gradient
+// directions; where that is at most level_rule_ratio times what the image noise gives (the
+// noise from the smaller principal values of the change), only the level changed and the light
+// is steady. A spot that moves, even along one line and by a fifth of a pixel, is not. The rule
+// is for lights whose level changes (by level_rule_min_change of it or more over those
+// windows): one whose level holds is judged by its centre alone, so that a user's spot that
+// rests very still is not dropped more often than before.
 
 #include <Eigen/Core>
 
@@ -62,6 +78,12 @@ struct SteadyLightParams {
   double faint_still_ratio = 1.5;
   /// ...and one frame that changed this much more means it moved.
   double faint_moved_ratio = 2.2;
+  /// A light whose windows changed along its own gradient at most this many times as much as
+  /// noise does is steady, whatever its level did (header comment); 0 turns that rule off.
+  double level_rule_ratio = 4.0;
+  /// ...when its level changed at all: its rise over the background, largest against smallest
+  /// over those windows, by at least this share of the largest.
+  double level_rule_min_change = 0.25;
 };
 
 /// Intensity-weighted centre [px] of the bright blob at `pixel`: in a (2 h + 1)^2 window, the
@@ -79,7 +101,8 @@ class SteadyLightFilter {
  public:
   /// Throws std::invalid_argument for negative steady_for_s, non-positive steady_px, match_px
   /// or forget_s, window_half_px outside 1..16, negative min_contrast, faint_still_ratio
-  /// below 1 or faint_moved_ratio not above faint_still_ratio.
+  /// below 1, faint_moved_ratio not above faint_still_ratio, a negative level_rule_ratio or
+  /// level_rule_min_change outside 0..1.
   explicit SteadyLightFilter(const SteadyLightParams& params = {});
 
   /// Removes from `candidates` (order kept) those at a steady light in `image`, acquired at
@@ -87,11 +110,7 @@ class SteadyLightFilter {
   void filter(const drivers::ColorImage& image, Timestamp stamp,
               std::vector<SpotCandidate>& candidates);
 
-  void reset() {
-    lights_.clear();
-    for (FaintLight& f : faint_) f.active = false;
-    removed_.clear();
-  }
+  void reset();
   /// Candidates removed from the last frame given to filter().
   std::size_t removedLastFrame() const { return removed_.size(); }
   /// Their pixels, in the order the detector gave them.
@@ -105,6 +124,12 @@ class SteadyLightFilter {
     Timestamp steady_since{0};
     Timestamp last_seen{0};
     bool updated = false;  ///< already followed in the current frame
+    /// Its windows (level rule): slot in windows_, the pixel they are centred on (where
+    /// the light was first seen), and how many of the ring's entries are filled, newest at head.
+    int slot = -1;
+    Eigen::Vector2i anchor{0, 0};
+    int kept = 0;
+    int head = 0;
   };
   /// A followed candidate too faint for a centroid; faint_[i] keeps its patch from when it was
   /// first seen (or last moved) at patches_[i * patch size].
@@ -120,6 +145,13 @@ class SteadyLightFilter {
     bool steady = false;  ///< the decision of the current frame
   };
   Light* nearest(const Eigen::Vector2d& centre);
+  /// A new light at `centre`, seen at `stamp`, in the place of `l` (a fresh entry or one
+  /// that makes room): its windows start afresh.
+  void startLight(Light& l, const Eigen::Vector2d& centre, Timestamp stamp);
+  /// Keeps the light's window of this frame; false when it does not lie in the image.
+  bool keepWindow(const drivers::ColorImage& image, Light& l, Timestamp stamp);
+  /// The level rule (header comment) on the windows of the last steady_for_s.
+  bool onlyLevelChanged(const Light& l, Timestamp stamp);
   bool faintSteady(const drivers::ColorImage& image, const Eigen::Vector2d& pixel, Timestamp stamp);
   struct Window {
     int x;
@@ -140,6 +172,11 @@ class SteadyLightFilter {
   std::vector<std::int16_t> patches_;  ///< one patch per slot of faint_
   std::vector<float> change_;          ///< scratch: one window's change
   std::vector<Eigen::Vector2d> removed_;  ///< pixels of the last frame's removed candidates
+  std::size_t window_size_ = 0;           ///< pixels of one light window, (2 h + 1)^2
+  std::vector<std::int16_t> windows_;     ///< per slot: a ring of kRing windows (channel sums)
+  std::vector<Timestamp> window_stamps_;  ///< per slot: the ring's stamps
+  std::vector<int> free_slots_;
+  std::vector<double> scratch_;  ///< the windows being compared, as doubles
 };
 
 }  // namespace laserbt::perception

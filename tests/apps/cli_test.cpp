@@ -661,11 +661,17 @@ TEST(CliRender, DwellClipsTakeClipsNotFrames) {
   EXPECT_NE(r.out.find("--clips"), std::string::npos) << r.out;
   r = laserbt("render --out " + dir.string() + " --set hard --clips 3");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("--clips and --tremor are for --set dwell_clips"), std::string::npos)
-      << r.out;
+  const std::string only_clips = "--clips, --tremor and --changing-leds are for --set dwell_clips";
+  EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
   r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --tremor 0.001");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("--tremor are for --set dwell_clips"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
+  r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --changing-leds 0.5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
+  r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --changing-leds 1.5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--changing-leds"), std::string::npos) << r.out;
   r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --tremor -1");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("--tremor"), std::string::npos) << r.out;

@@ -124,6 +124,30 @@ TEST(DwellTracker, ToleratesShortDropouts) {
   EXPECT_TRUE(dwell.update(seen({0.3, 0.0, 0.0}), clock.now()).stable);
 }
 
+TEST(DwellTracker, ADwellNeverCompletesInADropout) {
+  // Seen for half a second, then gone: the tolerance keeps the dwell, but a dwell the spot was
+  // seen over for half its time is not stable, however long the clock runs within it.
+  ManualClock clock;
+  DwellTracker dwell(DwellParams{.dwell_time_s = 1.0, .max_dropout_s = 0.5});
+  for (int t = 0; t <= 500; t += 50) {
+    clock.set(milliseconds(t));
+    dwell.update(seen({0.3, 0.0, 0.0}), clock.now());
+  }
+  for (int t = 550; t <= 1000; t += 50) {
+    clock.set(milliseconds(t));
+    const DwellState& s = dwell.update(lost(), clock.now());
+    EXPECT_TRUE(s.dwelling) << t;
+    EXPECT_FALSE(s.stable) << t;
+    EXPECT_DOUBLE_EQ(s.progress, 0.5) << t;  // stands still while the spot is gone
+  }
+  // Seen again within the tolerance, at or after the dwell time: stable then.
+  clock.set(milliseconds(1000));
+  EXPECT_TRUE(dwell.update(seen({0.3, 0.0, 0.0}), clock.now()).stable);
+  // Once stable, a tolerated dropout keeps it so.
+  clock.set(milliseconds(1300));
+  EXPECT_TRUE(dwell.update(lost(), clock.now()).stable);
+}
+
 TEST(DwellTracker, LongDropoutEndsTheDwell) {
   ManualClock clock;
   DwellTracker dwell(DwellParams{.dwell_time_s = 1.0, .max_dropout_s = 0.3});
@@ -265,6 +289,24 @@ TEST(KeyDwellTracker, BriefExcursionKeepsTheKeyLongOneRestarts) {
   dwell.update(std::string("z_plus"), clock.now());
   EXPECT_EQ(dwell.currentKey(), "z_plus");
   EXPECT_DOUBLE_EQ(dwell.progress(), 0.0);
+}
+
+TEST(KeyDwellTracker, AKeyNeverCompletesWhileItIsNotSeen) {
+  ManualClock clock;
+  KeyDwellTracker dwell;  // 1 s, tolerates 0.5 s
+  for (int t = 0; t <= 600; t += 100) {
+    clock.set(milliseconds(t));
+    EXPECT_EQ(dwell.update(std::string("open_gripper"), clock.now()), std::nullopt);
+  }
+  // On a neighbour, then on nothing, past the dwell time but within the tolerance: no press.
+  clock.set(milliseconds(800));
+  EXPECT_EQ(dwell.update(std::string("close_gripper"), clock.now()), std::nullopt);
+  clock.set(milliseconds(1050));
+  EXPECT_EQ(dwell.update(std::nullopt, clock.now()), std::nullopt);
+  EXPECT_DOUBLE_EQ(dwell.progress(), 0.6);
+  // Back on it within the tolerance: pressed now.
+  clock.set(milliseconds(1100));
+  EXPECT_EQ(dwell.update(std::string("open_gripper"), clock.now()), "open_gripper");
 }
 
 TEST(KeyDwellTracker, NoKeyForLongEndsTheDwell) {

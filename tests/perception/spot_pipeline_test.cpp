@@ -405,6 +405,79 @@ TEST(SpotPipeline, ATrackThatTurnsOutToBeASteadyLightIsRetracted) {
   EXPECT_EQ(pipeline.latest(milliseconds(2000)).retractions, 2u);
 }
 
+// LEDs that blink or pulse (a charger, a router, a device on standby) that the detector
+// accepts whenever they are lit: none of them holds a dwell, neither a button's (1 s) nor the
+// environment's (3 s), whatever the pattern. `level(k)` is the LED's brightness in frame k
+// (30 Hz), 0 for off; the detector reports it in every frame where it is lit.
+struct LightRun {
+  bool stable_1s = false;
+  bool stable_3s = false;
+  int reported = 0;
+};
+template <typename Level>
+LightRun runChangingLight(Level level, int frames, const SpotPipelineParams& params = {}) {
+  auto detector = std::make_unique<ScriptedDetector>();
+  ScriptedDetector* script = detector.get();
+  SpotPipeline pipeline(std::move(detector), Eigen::Isometry3d::Identity(), params);
+  DwellTracker button(DwellParams{.dwell_time_s = 1.0});
+  DwellTracker environment(DwellParams{.dwell_time_s = 3.0});
+  LightRun run;
+  for (int k = 0; k < frames; ++k) {
+    drivers::ColorImage img = uniformImage(640, 480, 60, 70, 80);
+    // Noise of +-3 levels around the light (the filter looks nowhere else).
+    std::mt19937 noise(900 + k);
+    std::uniform_int_distribution<int> d(-3, 3);
+    for (int y = 120; y < 280; ++y) {
+      for (int x = 240; x < 400; ++x) {
+        for (int ch = 0; ch < 3; ++ch) {
+          auto& v = img.bgr[(static_cast<std::size_t>(y) * 640 + x) * 3 + ch];
+          v = static_cast<std::uint8_t>(v + d(noise));
+        }
+      }
+    }
+    const double a = level(k);
+    script->next.clear();
+    if (a > 0.0) {
+      addGaussian(img, 320.3, 200.6, 1.2, 40 * a, 40 * a, 400 * a);
+      script->next = {{{320.3, 200.6}, 0.9, 1.5}};
+    }
+    const SpotObservation o = pipeline.process(streamFrame(std::move(img), k));
+    run.reported += o.present ? 1 : 0;
+    run.stable_1s = button.update(o, o.stamp).stable || run.stable_1s;
+    run.stable_3s = environment.update(o, o.stamp).stable || run.stable_3s;
+  }
+  return run;
+}
+
+TEST(SpotPipeline, LightsThatBlinkOrPulseHoldNoDwell) {
+  // Blinking: on for `on` frames of every `period`.
+  for (const auto& [on, period] : std::vector<std::pair<int, int>>{
+           {12, 24}, {6, 12}, {20, 60}, {14, 45}, {27, 36}, {40, 90}, {9, 90}}) {
+    const LightRun r = runChangingLight([&](int k) { return k % period < on ? 1.0 : 0.0; }, 300);
+    EXPECT_FALSE(r.stable_1s) << "blink " << on << " of " << period;
+    EXPECT_FALSE(r.stable_3s) << "blink " << on << " of " << period;
+  }
+  // Pulsing: a raised cosine between `floor` and full over `period` frames, down to where it is
+  // too faint for a centroid (and below the detector's reach when the floor is 0).
+  const auto pulse = [](double floor, int period) {
+    return [=](int k) {
+      const double a = floor + (1.0 - floor) * 0.5 * (1.0 - std::cos(2.0 * M_PI * k / period));
+      return a < 0.02 ? 0.0 : a;
+    };
+  };
+  for (const auto& [floor, period] : std::vector<std::pair<double, int>>{
+           {0.0, 45}, {0.0, 90}, {0.05, 150}, {0.2, 60}, {0.3, 120}}) {
+    const LightRun r = runChangingLight(pulse(floor, period), 300);
+    EXPECT_FALSE(r.stable_1s) << "pulse " << floor << " over " << period;
+    EXPECT_FALSE(r.stable_3s) << "pulse " << floor << " over " << period;
+  }
+  // What the brightness rule is for: by its centre alone, a pulsing light is live while its
+  // level changes (the centroid moves by a few tenths of a pixel), long enough for a button.
+  SpotPipelineParams centre_only;
+  centre_only.steady.level_rule_ratio = 0.0;
+  EXPECT_TRUE(runChangingLight(pulse(0.0, 90), 300, centre_only).stable_1s);
+}
+
 // The user's spot can rest still enough for the steady-light filter (a head on a rest), but
 // a pointer comes to where it rests, and a light is there from the start. The same picture
 // from frame 10 on, once reached by a sweep and once lit there from frame 0: only the light

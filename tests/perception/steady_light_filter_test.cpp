@@ -212,10 +212,58 @@ TEST(SteadyLightFilter, RejectsBadParameters) {
   EXPECT_NE(message({.window_half_px = 0}).find("window_half_px in 1..16"), std::string::npos);
   EXPECT_NE(message({.window_half_px = 17}).find("17"), std::string::npos);
   EXPECT_NE(message({.min_contrast = -1.0}).find("min_contrast"), std::string::npos);
-  EXPECT_NE(message({.faint_still_ratio = 0.9}).find("0.9 and 2.2"), std::string::npos);
+  EXPECT_NE(message({.faint_still_ratio = 0.9}).find("0.9, 2.2, 4 and 0.25"), std::string::npos);
   EXPECT_NE(message({.faint_moved_ratio = 1.2}).find("faint_still_ratio <"), std::string::npos);
-  EXPECT_NE(message({.faint_moved_ratio = HUGE_VAL}).find("and inf"), std::string::npos);
+  EXPECT_NE(message({.faint_moved_ratio = HUGE_VAL}).find(", inf, 4 and 0.25"), std::string::npos);
+  EXPECT_NE(message({.level_rule_ratio = -1.0}).find("level_rule_ratio >= 0"), std::string::npos);
+  EXPECT_NE(message({.level_rule_ratio = HUGE_VAL}).find(", inf and 0.25"), std::string::npos);
+  EXPECT_NE(message({.level_rule_min_change = 1.5}).find("level_rule_min_change in 0..1"),
+            std::string::npos);
   EXPECT_NO_THROW(SteadyLightFilter(SteadyLightParams{.steady_for_s = 0.0}));
+}
+
+// A light whose level changes: an LED on standby pulsing over 3 s between a tenth and full.
+// Its centroid moves by a few tenths of a pixel as pixels pass the halfway mark, so by its
+// centre it is live whenever the level changes; its pixels show that only the level did.
+int pulsingLightKept(const SteadyLightParams& params, int frames, double move_px = 0.0) {
+  SteadyLightFilter filter(params);
+  int kept = 0;
+  for (int k = 0; k < frames; ++k) {
+    const double level = 0.1 + 0.9 * 0.5 * (1.0 - std::cos(2.0 * kPi * k / 90.0));
+    // move_px: the same light also moving to and fro along x at 8 Hz (a pointer's tremor).
+    const double x = 320.3 + move_px * std::sin(2.0 * kPi * 8.0 * k / 30.0 + 0.4);
+    drivers::ColorImage img = uniformImage(640, 480, 60, 70, 80);
+    addGaussian(img, x, 200.6, 1.2, 40 * level, 40 * level, 400 * level);
+    addNoise(img, 3, 700 + k);
+    std::vector<SpotCandidate> c{{{std::round(x), 200.6}, 0.9, 1.5}};
+    filter.filter(img, frameStamp(k), c);
+    if (k >= 20) kept += static_cast<int>(c.size());  // after its first steady_for_s
+  }
+  return kept;
+}
+
+TEST(SteadyLightFilter, ALightThatOnlyChangesItsLevelIsDroppedByItsPixels) {
+  // 160 frames after the first 20 (0.66 s): dropped in nearly all of them.
+  EXPECT_LE(pulsingLightKept({}, 180), 16);
+  // By its centre alone it is live for most of the rise and the fall.
+  SteadyLightParams centre_only;
+  centre_only.level_rule_ratio = 0.0;
+  EXPECT_GE(pulsingLightKept(centre_only, 180), 60);
+}
+
+TEST(SteadyLightFilter, ASpotThatMovesAlongOneLineIsNoLightWhateverItsLevelDoes) {
+  // A fifth of a pixel to and fro along x, level steady or pulsing: live in every frame.
+  SteadyLightFilter filter;
+  for (int k = 0; k < 150; ++k) {
+    const double x = 250.4 + 0.2 * std::sin(2.0 * kPi * 8.0 * k / 30.0);
+    drivers::ColorImage img = uniformImage(640, 480, 90, 90, 90);
+    drawLaserSpot(img, x, 300.0);
+    addNoise(img, 2, 800 + k);
+    std::vector<SpotCandidate> c{{{250.0, 300.0}, 0.9, 3.0}};
+    filter.filter(img, frameStamp(k), c);
+    ASSERT_EQ(c.size(), 1u) << "frame " << k;
+  }
+  EXPECT_EQ(pulsingLightKept({}, 180, 0.3), 160);
 }
 
 // A faint static light on a textured surface: its peak rises 15 levels of the channel sum,

@@ -18,6 +18,8 @@ laserbt_sim_world_test(simulated_user_test)
 laserbt_sim_world_test(sim_camera_test)
 laserbt_sim_world_test(sim_world_test)
 laserbt_sim_world_test(dwell_clips_test)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
+target_link_libraries(sim_world_dwell_clips_test PRIVATE opencv_core opencv_imgcodecs)
 
 # Not a test: `sim_world_bench [--rendered]` prints the cost of a 60 s scenario.
 add_executable(sim_world_bench world_bench.cpp)

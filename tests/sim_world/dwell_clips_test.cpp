@@ -1,6 +1,7 @@
 #include "drivers/sim/world/dwell_clips.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -170,6 +171,112 @@ TEST(DwellClips, LaserOffClipsShowNoSpotWhileTheDistractorsStay) {
     EXPECT_EQ(c.at(8), "off");
     EXPECT_EQ(c.at(7), "3");
   }
+}
+
+/// Brightest channel sum in the 5x5 window around `px` of image `name` in `dir`.
+int peakAround(const fs::path& dir, const std::string& name, const Eigen::Vector2d& px) {
+  const cv::Mat img = cv::imread((dir / name).string(), cv::IMREAD_COLOR);
+  EXPECT_FALSE(img.empty()) << name;
+  int best = 0;
+  for (int dy = -2; dy <= 2; ++dy) {
+    for (int dx = -2; dx <= 2; ++dx) {
+      const int x = static_cast<int>(std::lround(px.x())) + dx;
+      const int y = static_cast<int>(std::lround(px.y())) + dy;
+      if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) continue;
+      const cv::Vec3b v = img.at<cv::Vec3b>(y, x);
+      best = std::max(best, v[0] + v[1] + v[2]);
+    }
+  }
+  return best;
+}
+
+TEST(DwellClips, ChangingLedsBlinkOrPulseInTheSameScenes) {
+  const ScratchDir dir;
+  ClipSetOptions o = plainOptions(1, 90);
+  o.conditions->placement = SpotPlacement::kOff;
+  o.conditions->leds = 4;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "steady").frames.ok);
+  o.changing_leds = 1.0;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "changing").frames.ok);
+  // The same scene, camera and labels: only the LEDs' light differs.
+  for (const char* f : {"labels.csv", "clips.csv", "conditions.csv"}) {
+    EXPECT_EQ(readFile(dir.path() / "steady" / f), readFile(dir.path() / "changing" / f)) << f;
+  }
+  const auto steady = rows(dir.path() / "steady" / "leds.csv");
+  const auto changing = rows(dir.path() / "changing" / "leds.csv");
+  ASSERT_EQ(steady.size(), 4u);
+  ASSERT_EQ(changing.size(), 4u);
+  const auto clip = rows(dir.path() / "changing" / "clips.csv").at(0);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(std::stod(clip[9]), std::stod(clip[10]), std::stod(clip[11]));
+  X.linear() = Eigen::Quaterniond(std::stod(clip[12]), std::stod(clip[13]), std::stod(clip[14]),
+                                  std::stod(clip[15]))
+                   .toRotationMatrix();
+  int checked = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto& s = steady[i];
+    const auto& c = changing[i];
+    ASSERT_EQ(s.size(), 9u);
+    ASSERT_EQ(c.size(), 9u);
+    EXPECT_EQ(s[0], "1");
+    EXPECT_EQ(s[4], "steady");
+    for (int f = 1; f <= 3; ++f) EXPECT_EQ(s[f], c[f]) << "LED " << i << " field " << f;
+    ASSERT_TRUE(c[4] == "blink" || c[4] == "pulse") << c[4];
+    const double period = std::stod(c[5]), on_share = std::stod(c[6]), floor = std::stod(c[7]),
+                 phase = std::stod(c[8]);
+    EXPECT_GE(period, c[4] == "blink" ? 0.4 : 1.5);
+    EXPECT_LE(period, c[4] == "blink" ? 3.0 : 5.0);
+    if (c[4] == "blink") {
+      EXPECT_GE(on_share, 0.2);
+      EXPECT_LE(on_share, 0.8);
+    } else {
+      EXPECT_GE(floor, 0.0);
+      EXPECT_LE(floor, 0.3);
+    }
+    // Where the LED is in view, its pixels follow the pattern: the frame where the pattern is
+    // brightest against the one where it is darkest, while the steady set keeps both alike.
+    const Eigen::Vector3d p =
+        X.inverse() * Eigen::Vector3d(std::stod(c[1]), std::stod(c[2]), std::stod(c[3]));
+    const Eigen::Vector2d px(o.intrinsics.fx * p.x() / p.z() + o.intrinsics.cx,
+                             o.intrinsics.fy * p.y() / p.z() + o.intrinsics.cy);
+    if (p.z() <= 0.0 || px.x() < 3 || px.y() < 3 || px.x() > o.intrinsics.width - 4 ||
+        px.y() > o.intrinsics.height - 4) {
+      continue;
+    }
+    const auto level = [&](int j) {
+      const double cycle = j / 30.0 / period + phase;
+      const double f = cycle - std::floor(cycle);
+      return c[4] == "blink" ? (f < on_share ? 1.0 : 0.0)
+                             : floor + (1.0 - floor) * 0.5 * (1.0 - std::cos(2.0 * M_PI * f));
+    };
+    int bright = 0, dark = 0;
+    for (int j = 1; j < 90; ++j) {
+      if (level(j) > level(bright)) bright = j;
+      if (level(j) < level(dark)) dark = j;
+    }
+    if (level(bright) - level(dark) < 0.5) continue;  // a slow pattern that hardly changed
+    const auto name = [](int j) {
+      char b[16];
+      std::snprintf(b, sizeof b, "%06d.png", j + 1);
+      return std::string(b);
+    };
+    const int lit = peakAround(dir.path() / "changing", name(bright), px);
+    const int unlit = peakAround(dir.path() / "changing", name(dark), px);
+    EXPECT_GT(lit, unlit + 60) << "LED " << i << " at " << px.transpose();
+    EXPECT_NEAR(peakAround(dir.path() / "steady", name(bright), px),
+                peakAround(dir.path() / "steady", name(dark), px), 30)
+        << "LED " << i;
+    ++checked;
+  }
+  EXPECT_GE(checked, 1) << "no LED in view changed: draw another seed";
+}
+
+TEST(DwellClips, ChangingLedsMustBeAShare) {
+  ClipSetOptions o = plainOptions(1, 2);
+  o.changing_leds = 1.5;
+  const ScratchDir dir;
+  EXPECT_EQ(errorOf<std::invalid_argument>([&] { writeClipSet(o, dir.path()); }),
+            "writeClipSet: changing_leds must be in [0, 1], got 1.5");
 }
 
 TEST(DwellClips, SameSeedSameClipsOtherSeedOtherClips) {

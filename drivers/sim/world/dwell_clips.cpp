@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/clock.h"
 #include "drivers/sim/random_detail.h"
@@ -44,6 +45,59 @@ std::optional<LaserSpot> spotAt(const Scene& scene, const SimulatedUser& user, d
   return spot;
 }
 
+/// How one LED's light goes over a clip (leds.csv in the header).
+struct LedLight {
+  enum class Kind { kSteady, kBlink, kPulse };
+  std::size_t primitive = 0;
+  Eigen::Vector3d emission{0.0, 0.0, 0.0};  ///< when fully lit
+  Kind kind = Kind::kSteady;
+  double period_s = 0.0;
+  double on_share = 0.0;  ///< kBlink
+  double floor = 0.0;     ///< kPulse
+  double phase = 0.0;
+
+  double level(double t) const {
+    if (kind == Kind::kSteady) return 1.0;
+    const double cycle = t / period_s + phase;
+    const double f = cycle - std::floor(cycle);
+    if (kind == Kind::kBlink) return f < on_share ? 1.0 : 0.0;
+    return floor + (1.0 - floor) * 0.5 * (1.0 - std::cos(2.0 * M_PI * f));
+  }
+  const char* kindName() const {
+    return kind == Kind::kSteady ? "steady" : kind == Kind::kBlink ? "blink" : "pulse";
+  }
+};
+
+/// The scene's LEDs (its self-luminous primitives) and how each one's light goes: a share
+/// `changing` of them blink or pulse. Every LED takes the same number of draws whatever
+/// `changing` is, so two shares give the same patterns to the LEDs that change in both.
+std::vector<LedLight> ledLights(const Scene& scene, double changing, std::mt19937_64& rng) {
+  std::vector<LedLight> out;
+  for (std::size_t i = 0; i < scene.primitives.size(); ++i) {
+    const Material& m = scene.primitives[i].material;
+    if (!(m.emission.maxCoeff() > 0.0)) continue;
+    LedLight led;
+    led.primitive = i;
+    led.emission = m.emission;
+    const bool changes = uniform(rng, 0.0, 1.0) < changing;
+    const bool blinks = uniform(rng, 0.0, 1.0) < 0.5;
+    const double blink_period = uniform(rng, 0.4, 3.0);
+    const double on_share = uniform(rng, 0.2, 0.8);
+    const double pulse_period = uniform(rng, 1.5, 5.0);
+    const double floor = uniform(rng, 0.0, 0.3);
+    const double phase = uniform(rng, 0.0, 1.0);
+    if (changes) {
+      led.kind = blinks ? LedLight::Kind::kBlink : LedLight::Kind::kPulse;
+      led.period_s = blinks ? blink_period : pulse_period;
+      led.on_share = blinks ? on_share : 0.0;
+      led.floor = blinks ? 0.0 : floor;
+      led.phase = phase;
+    }
+    out.push_back(led);
+  }
+  return out;
+}
+
 }  // namespace
 
 ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path& dir) {
@@ -59,6 +113,8 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
   check(o.tremor_amplitude >= 0.0, "tremor_amplitude must be >= 0", o.tremor_amplitude);
   check(o.exposure_s >= 0.0, "exposure_s must be >= 0", o.exposure_s);
   check(o.min_spot_contrast >= 0.0, "min_spot_contrast must be >= 0", o.min_spot_contrast);
+  check(o.changing_leds >= 0.0 && o.changing_leds <= 1.0, "changing_leds must be in [0, 1]",
+        o.changing_leds);
 
   ClipSetResult result;
   LabelledFolderWriter writer(dir, /*write_depth=*/true, o.min_spot_contrast);
@@ -74,6 +130,13 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
   clips << "clip,first_image,frames,fps,spot,arrive_s,target_x,target_y,target_z,camera_x,"
            "camera_y,camera_z,camera_qw,camera_qx,camera_qy,camera_qz,fx,fy,cx,cy\n";
   clips.precision(9);
+  std::ofstream leds(dir / "leds.csv");
+  if (!leds) {
+    result.frames.error = "cannot write " + (dir / "leds.csv").string();
+    return result;
+  }
+  leds << "clip,x,y,z,kind,period_s,on_share,floor,phase\n";
+  leds.precision(9);
   CameraParams camera;
   camera.intrinsics = o.intrinsics;
   CameraRenderer renderer(camera, o.noise);
@@ -88,7 +151,7 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
                             : sampleConditions(DatasetKind::kHard, o.no_spot_fraction, rng);
     // Within a clip the spot streaks only as fast as the head moves (below).
     c.blur_length = 0.0;
-    const ConditionsScene cs = sceneForConditions(c, renderer, rng);
+    ConditionsScene cs = sceneForConditions(c, renderer, rng);
     const bool pointing = cs.spot.has_value();
     if (!pointing) c.placement = SpotPlacement::kOff;
     std::optional<SimulatedUser> user;
@@ -105,11 +168,24 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
       user->turnTo(UserTarget::toward(cs.spot->point), fromSeconds(o.hold_s));
       arrive_s = toSeconds(user->turnEnd());
     }
+    std::seed_seq led_seq{static_cast<std::uint32_t>(o.seed),
+                          static_cast<std::uint32_t>(o.seed >> 32), static_cast<std::uint32_t>(k),
+                          0x4c454453u /* "LEDS" */};
+    std::mt19937_64 led_rng(led_seq);
+    const std::vector<LedLight> lights = ledLights(cs.scene, o.changing_leds, led_rng);
+    for (const LedLight& l : lights) {
+      const Eigen::Vector3d at = cs.scene.primitives[l.primitive].X_BaseShape.translation();
+      leds << k + 1 << ',' << at.x() << ',' << at.y() << ',' << at.z() << ',' << l.kindName() << ','
+           << l.period_s << ',' << l.on_share << ',' << l.floor << ',' << l.phase << '\n';
+    }
     const double exposure = o.exposure_s * std::max(1.0, c.exposure);
     const std::string first = writer.nextName();
     for (int j = 0; j < o.frames_per_clip; ++j) {
       const double t = j / o.fps;
       std::optional<LaserSpot> spot;
+      for (const LedLight& l : lights) {
+        cs.scene.primitives[l.primitive].material.emission = l.level(t) * l.emission;
+      }
       if (user) spot = spotAt(cs.scene, *user, c.spot_power, t, exposure);
       renderer.render(cs.scene, spot, rng, frame);
       if (!writer.write(frame, c)) {
@@ -130,10 +206,15 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
     result.spot_clips += pointing ? 1 : 0;
   }
   clips.flush();
+  leds.flush();
   result.frames = writer.finish();
   if (result.frames.ok && !clips) {
     result.frames.ok = false;
     result.frames.error = "error while writing " + (dir / "clips.csv").string();
+  }
+  if (result.frames.ok && !leds) {
+    result.frames.ok = false;
+    result.frames.error = "error while writing " + (dir / "leds.csv").string();
   }
   return result;
 }

@@ -11,6 +11,13 @@
 // `spot` 1: the user points at target (base_link [m]), arriving at arrive_s after the clip's
 // first frame; 0: the laser is off for the whole clip. The camera pose is the optical frame
 // in base_link (x y z, then a unit quaternion w x y z), the intrinsics those of the images.
+//
+// leds.csv has one row per LED of every clip, steady or not:
+//   clip,x,y,z,kind,period_s,on_share,floor,phase
+// kind steady, blink or pulse; x y z its centre in base_link [m]. A blinking LED is lit while
+// frac(t / period_s + phase) < on_share; a pulsing one fades between floor and full along a
+// raised cosine, brightest where frac(t / period_s + phase) is 0.5 (t from the clip's first
+// frame [s]; the other fields are 0 where they do not apply).
 
 #include <cstdint>
 #include <filesystem>
@@ -36,6 +43,12 @@ struct ClipSetOptions {
   /// Exposure time at camera gain 1 [s]; at gain g it is g times longer (dim rooms). The spot
   /// is drawn as the streak it makes during the exposure.
   double exposure_s = 0.01;
+  /// Share of the LEDs that are not steady, 0..1 (drawn LED by LED): half of those blink (on
+  /// for 20 to 80 % of a period of 0.4 to 3 s, as a charger or a router does), half pulse (fade
+  /// out to 0 to 30 % and back over 1.5 to 5 s, as a device on standby does). 0 (the default)
+  /// keeps every LED steady. These draws come from a random stream of their own, so a set
+  /// made with another share has the same scenes, users and targets.
+  double changing_leds = 0.0;
   /// Every clip uses these conditions instead of sampling the hard mix (scene layout, camera
   /// jitter and target are still drawn); for tests.
   std::optional<SceneConditions> conditions;
