@@ -1,7 +1,7 @@
 // `laserbt render --out DIR --frames N --seed S [--set easy|hard|no_spot_mix] [--json]`:
 // writes a labelled image folder (DESIGN.md format) from the simulated camera.
 // `laserbt render --out DIR --set dwell_clips --clips N [--clip-frames F] [--tremor RAD]
-//  [--changing-leds F] --seed S`:
+//  [--changing-leds F] [--moving-objects N] --seed S`:
 // clips of a user resting the spot on a target in the hard conditions
 // (drivers/sim/world/dwell_clips.h).
 
@@ -37,6 +37,8 @@ struct RenderArgs {
   int clip_frames = drivers::sim::world::ClipSetOptions{}.frames_per_clip;
   double tremor = drivers::sim::world::ClipSetOptions{}.tremor_amplitude;
   double changing_leds = drivers::sim::world::ClipSetOptions{}.changing_leds;
+  int moving_objects = drivers::sim::world::ClipSetOptions{}.moving_objects;
+  bool moving_objects_given = false;
   bool frames_given = false;
   bool tremor_given = false;
   bool changing_leds_given = false;
@@ -55,6 +57,7 @@ int runRenderClips(const RenderArgs& args) {
   options.no_spot_fraction = args.no_spot_fraction;
   options.tremor_amplitude = args.tremor;
   options.changing_leds = args.changing_leds;
+  options.moving_objects = args.moving_objects;
   if (args.no_depth) {
     std::cerr << "laserbt render: dwell clips always carry depth (the spot pipeline needs it)\n";
     return 2;
@@ -156,9 +159,11 @@ int runRender(const RenderArgs& args) {
     return 2;
   }
   if (args.set == "dwell_clips") return runRenderClips(args);
-  if (args.clips >= 0 || args.tremor_given || args.changing_leds_given) {
+  if (args.clips >= 0 || args.tremor_given || args.changing_leds_given ||
+      args.moving_objects_given) {
     std::cerr
-        << "laserbt render: --clips, --tremor and --changing-leds are for --set dwell_clips\n";
+        << "laserbt render: --clips, --tremor, --changing-leds and --moving-objects are for --set "
+           "dwell_clips\n";
     return 2;
   }
   drivers::sim::DatasetOptions options;
@@ -237,6 +242,10 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
                   "dwell_clips: share of the LEDs that blink or pulse (0..1; leds.csv says which)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  cmd->add_option("--moving-objects", args->moving_objects,
+                  "dwell_clips: objects that move across the table in every clip (moving.csv)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--no-depth", args->no_depth, "Do not write the depth/ folder");
   cmd->add_flag("--json", args->json, "End with one JSON object on the last line");
   cmd->add_flag("--bench", args->bench,
@@ -245,6 +254,7 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
     args->frames_given = cmd->count("--frames") > 0;
     args->tremor_given = cmd->count("--tremor") > 0;
     args->changing_leds_given = cmd->count("--changing-leds") > 0;
+    args->moving_objects_given = cmd->count("--moving-objects") > 0;
     result.exit_code = runRender(*args);
   });
 }

@@ -661,7 +661,8 @@ TEST(CliRender, DwellClipsTakeClipsNotFrames) {
   EXPECT_NE(r.out.find("--clips"), std::string::npos) << r.out;
   r = laserbt("render --out " + dir.string() + " --set hard --clips 3");
   EXPECT_EQ(r.exit_code, 2);
-  const std::string only_clips = "--clips, --tremor and --changing-leds are for --set dwell_clips";
+  const std::string only_clips =
+      "--clips, --tremor, --changing-leds and --moving-objects are for --set dwell_clips";
   EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
   r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --tremor 0.001");
   EXPECT_EQ(r.exit_code, 2);
@@ -669,6 +670,12 @@ TEST(CliRender, DwellClipsTakeClipsNotFrames) {
   r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --changing-leds 0.5");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
+  r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --moving-objects 1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
+  r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --moving-objects -1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--moving-objects"), std::string::npos) << r.out;
   r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --changing-leds 1.5");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("--changing-leds"), std::string::npos) << r.out;

@@ -271,12 +271,81 @@ TEST(DwellClips, ChangingLedsBlinkOrPulseInTheSameScenes) {
   EXPECT_GE(checked, 1) << "no LED in view changed: draw another seed";
 }
 
+/// Centre [px] of where two images of a folder pair differ by more than 30 levels (channel
+/// sum), and how many pixels that is.
+std::pair<Eigen::Vector2d, int> differenceCentre(const fs::path& a, const fs::path& b) {
+  const cv::Mat x = cv::imread(a.string(), cv::IMREAD_COLOR);
+  const cv::Mat y = cv::imread(b.string(), cv::IMREAD_COLOR);
+  EXPECT_FALSE(x.empty() || y.empty()) << a << " " << b;
+  Eigen::Vector2d sum(0.0, 0.0);
+  int n = 0;
+  for (int r = 0; r < x.rows; ++r) {
+    for (int c = 0; c < x.cols; ++c) {
+      const cv::Vec3b p = x.at<cv::Vec3b>(r, c);
+      const cv::Vec3b q = y.at<cv::Vec3b>(r, c);
+      const int d = std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]);
+      if (d > 30) {
+        sum += Eigen::Vector2d(c, r);
+        ++n;
+      }
+    }
+  }
+  return {n > 0 ? Eigen::Vector2d(sum / n) : sum, n};
+}
+
+TEST(DwellClips, MovingObjectsCrossTheTableAndStop) {
+  const ScratchDir dir;
+  ClipSetOptions o = plainOptions(1, 90);
+  o.conditions->placement = SpotPlacement::kOff;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "still").frames.ok);
+  o.moving_objects = 1;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "moving").frames.ok);
+  for (const char* f : {"labels.csv", "clips.csv", "conditions.csv", "leds.csv"}) {
+    EXPECT_EQ(readFile(dir.path() / "still" / f), readFile(dir.path() / "moving" / f)) << f;
+  }
+  EXPECT_TRUE(rows(dir.path() / "still" / "moving.csv").empty());
+  const auto movers = rows(dir.path() / "moving" / "moving.csv");
+  ASSERT_EQ(movers.size(), 1u);
+  const auto& m = movers[0];
+  ASSERT_EQ(m.size(), 8u);
+  EXPECT_EQ(m[0], "1");
+  EXPECT_TRUE(m[1] == "red_ball" || m[1] == "red_box" || m[1] == "glossy_can" || m[1] == "hand")
+      << m[1];
+  const double speed = std::hypot(std::stod(m[5]), std::stod(m[6]));
+  EXPECT_GE(speed, 0.05);
+  EXPECT_LE(speed, 0.3);
+  const double stop_s = std::stod(m[7]);
+  EXPECT_GE(stop_s, 0.5);
+  EXPECT_LE(stop_s, 4.5);
+  // Where the two sets differ is the object (the frames are otherwise the same, noise and all):
+  // it moves while it moves, and stays put once stopped.
+  const auto at = [&](int j) {
+    char b[16];
+    std::snprintf(b, sizeof b, "%06d.png", j + 1);
+    return differenceCentre(dir.path() / "still" / b, dir.path() / "moving" / b);
+  };
+  const auto [first, first_n] = at(0);
+  const auto [half, half_n] = at(14);  // 0.47 s: moved 2.3 cm or more, some 6 px here
+  ASSERT_GT(first_n, 20) << "the object is not in view";
+  ASSERT_GT(half_n, 20);
+  EXPECT_GT((half - first).norm(), 4.0);
+  ASSERT_LT(stop_s, 2.6) << "this seed's object moves to the end: the test wants one that stops";
+  const auto [late, late_n] = at(80);
+  const auto [later, later_n] = at(89);
+  ASSERT_GT(late_n, 20);
+  EXPECT_LT((later - late).norm(), 0.5);
+}
+
 TEST(DwellClips, ChangingLedsMustBeAShare) {
   ClipSetOptions o = plainOptions(1, 2);
   o.changing_leds = 1.5;
   const ScratchDir dir;
   EXPECT_EQ(errorOf<std::invalid_argument>([&] { writeClipSet(o, dir.path()); }),
             "writeClipSet: changing_leds must be in [0, 1], got 1.5");
+  o.changing_leds = 0.0;
+  o.moving_objects = -1;
+  EXPECT_EQ(errorOf<std::invalid_argument>([&] { writeClipSet(o, dir.path()); }),
+            "writeClipSet: moving_objects must be >= 0, got -1");
 }
 
 TEST(DwellClips, SameSeedSameClipsOtherSeedOtherClips) {

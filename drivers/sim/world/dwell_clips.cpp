@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/clock.h"
@@ -98,6 +99,83 @@ std::vector<LedLight> ledLights(const Scene& scene, double changing, std::mt1993
   return out;
 }
 
+/// An object that moves across the table (moving.csv in the header).
+struct Mover {
+  std::size_t primitive = 0;
+  const char* kind = "";
+  Eigen::Vector3d start{0.0, 0.0, 0.0};
+  Eigen::Vector2d velocity{0.0, 0.0};
+  double stop_s = 0.0;
+
+  Eigen::Vector3d at(double t) const {
+    const double s = std::min(t, stop_s);
+    return start + Eigen::Vector3d(velocity.x() * s, velocity.y() * s, 0.0);
+  }
+};
+
+/// Adds `count` moving objects to `scene`; every one takes the same draws.
+std::vector<Mover> addMovers(Scene& scene, int count, std::mt19937_64& rng) {
+  std::vector<Mover> out;
+  for (int i = 0; i < count; ++i) {
+    const int kind = static_cast<int>(uniform(rng, 0.0, 4.0));
+    const double size = uniform(rng, 0.0, 1.0);
+    const double x = uniform(rng, 0.1, 0.7);
+    const double y = uniform(rng, -0.45, 0.45);
+    const double heading = uniform(rng, 0.0, 2.0 * M_PI);
+    const double speed = uniform(rng, 0.05, 0.3);
+    const double hue = uniform(rng, 0.0, 1.0);
+    Mover m;
+    m.velocity = speed * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+    m.stop_s = uniform(rng, 0.5, 4.5);
+    Primitive p;
+    switch (kind) {
+      case 0: {
+        const double r = 0.02 + 0.02 * size;
+        Material red = Material::glossy({0.75, 0.04 + 0.06 * hue, 0.03});
+        p = Primitive::sphere({x, y, r}, r, red);
+        m.kind = "red_ball";
+        break;
+      }
+      case 1: {
+        const double side = 0.04 + 0.04 * size;
+        Material red = Material::plain({0.6 + 0.3 * hue, 0.05, 0.04});
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, 0.5 * side);
+        X.linear() = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        p = Primitive::box(X, {side, side, side}, red);
+        m.kind = "red_box";
+        break;
+      }
+      case 2: {
+        const double r = 0.03 + 0.01 * size;
+        const double h = 0.1 + 0.05 * size;
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, 0.5 * h);
+        p = Primitive::cylinder(X, r, h, Material::glossy({0.2 + 0.6 * hue, 0.3, 0.8 - 0.6 * hue}));
+        m.kind = "glossy_can";
+        break;
+      }
+      default: {
+        // A forearm and hand lying along the direction it moves, a little above the table.
+        const double r = 0.03 + 0.015 * size;
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.translation() = Eigen::Vector3d(x, y, r + 0.01);
+        X.linear() = (Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) *
+                      Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitY()))
+                         .toRotationMatrix();
+        p = Primitive::capsule(X, r, 0.12 + 0.08 * size, Material::plain({0.72, 0.5, 0.4}));
+        m.kind = "hand";
+        break;
+      }
+    }
+    m.start = p.X_BaseShape.translation();
+    m.primitive = scene.primitives.size();
+    scene.add(p);
+    out.push_back(m);
+  }
+  return out;
+}
+
 }  // namespace
 
 ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path& dir) {
@@ -115,6 +193,7 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
   check(o.min_spot_contrast >= 0.0, "min_spot_contrast must be >= 0", o.min_spot_contrast);
   check(o.changing_leds >= 0.0 && o.changing_leds <= 1.0, "changing_leds must be in [0, 1]",
         o.changing_leds);
+  check(o.moving_objects >= 0, "moving_objects must be >= 0", o.moving_objects);
 
   ClipSetResult result;
   LabelledFolderWriter writer(dir, /*write_depth=*/true, o.min_spot_contrast);
@@ -137,6 +216,13 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
   }
   leds << "clip,x,y,z,kind,period_s,on_share,floor,phase\n";
   leds.precision(9);
+  std::ofstream moving(dir / "moving.csv");
+  if (!moving) {
+    result.frames.error = "cannot write " + (dir / "moving.csv").string();
+    return result;
+  }
+  moving << "clip,kind,x0,y0,z,vx,vy,stop_s\n";
+  moving.precision(9);
   CameraParams camera;
   camera.intrinsics = o.intrinsics;
   CameraRenderer renderer(camera, o.noise);
@@ -178,6 +264,16 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
       leds << k + 1 << ',' << at.x() << ',' << at.y() << ',' << at.z() << ',' << l.kindName() << ','
            << l.period_s << ',' << l.on_share << ',' << l.floor << ',' << l.phase << '\n';
     }
+    std::seed_seq move_seq{static_cast<std::uint32_t>(o.seed),
+                           static_cast<std::uint32_t>(o.seed >> 32), static_cast<std::uint32_t>(k),
+                           0x4d4f5645u /* "MOVE" */};
+    std::mt19937_64 move_rng(move_seq);
+    const std::vector<Mover> movers = addMovers(cs.scene, o.moving_objects, move_rng);
+    for (const Mover& m : movers) {
+      moving << k + 1 << ',' << m.kind << ',' << m.start.x() << ',' << m.start.y() << ','
+             << m.start.z() << ',' << m.velocity.x() << ',' << m.velocity.y() << ',' << m.stop_s
+             << '\n';
+    }
     const double exposure = o.exposure_s * std::max(1.0, c.exposure);
     const std::string first = writer.nextName();
     for (int j = 0; j < o.frames_per_clip; ++j) {
@@ -185,6 +281,9 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
       std::optional<LaserSpot> spot;
       for (const LedLight& l : lights) {
         cs.scene.primitives[l.primitive].material.emission = l.level(t) * l.emission;
+      }
+      for (const Mover& m : movers) {
+        cs.scene.primitives[m.primitive].X_BaseShape.translation() = m.at(t);
       }
       if (user) spot = spotAt(cs.scene, *user, c.spot_power, t, exposure);
       renderer.render(cs.scene, spot, rng, frame);
@@ -207,14 +306,19 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
   }
   clips.flush();
   leds.flush();
+  moving.flush();
   result.frames = writer.finish();
   if (result.frames.ok && !clips) {
     result.frames.ok = false;
     result.frames.error = "error while writing " + (dir / "clips.csv").string();
   }
-  if (result.frames.ok && !leds) {
-    result.frames.ok = false;
-    result.frames.error = "error while writing " + (dir / "leds.csv").string();
+  const std::pair<std::ofstream*, const char*> files[] = {{&leds, "leds.csv"},
+                                                          {&moving, "moving.csv"}};
+  for (const auto& [file, name] : files) {
+    if (result.frames.ok && !*file) {
+      result.frames.ok = false;
+      result.frames.error = "error while writing " + (dir / name).string();
+    }
   }
   return result;
 }

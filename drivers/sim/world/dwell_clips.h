@@ -18,6 +18,11 @@
 // frac(t / period_s + phase) < on_share; a pulsing one fades between floor and full along a
 // raised cosine, brightest where frac(t / period_s + phase) is 0.5 (t from the clip's first
 // frame [s]; the other fields are 0 where they do not apply).
+//
+// moving.csv has one row per moving object (ClipSetOptions::moving_objects):
+//   clip,kind,x0,y0,z,vx,vy,stop_s
+// kind red_ball, red_box, glossy_can or hand; it starts at (x0, y0, z) and moves at (vx, vy)
+// [m/s] until stop_s after the clip's first frame, then stays there.
 
 #include <cstdint>
 #include <filesystem>
@@ -49,6 +54,11 @@ struct ClipSetOptions {
   /// keeps every LED steady. These draws come from a random stream of their own, so a set
   /// made with another share has the same scenes, users and targets.
   double changing_leds = 0.0;
+  /// Objects that move across the table in every clip, >= 0: a glossy red ball, a red box, a
+  /// glossy can, a caregiver's hand and forearm, each at 0.05 to 0.3 m/s in a straight line
+  /// until it stops, 0.5 to 4.5 s into the clip (so some move to the end). From a random
+  /// stream of their own, as changing_leds; 0 (the default) moves nothing.
+  int moving_objects = 0;
   /// Every clip uses these conditions instead of sampling the hard mix (scene layout, camera
   /// jitter and target are still drawn); for tests.
   std::optional<SceneConditions> conditions;
