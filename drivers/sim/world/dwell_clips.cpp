@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <sstream>
@@ -44,6 +45,14 @@ std::optional<LaserSpot> spotAt(const Scene& scene, const SimulatedUser& user, d
     spot->blur = after->point - before->point;
   }
   return spot;
+}
+
+/// Clip k's random stream `tag` of a set made with `seed`: the scene and user ("CLIP"), and
+/// streams of their own for what options add to it, so that those leave the rest alone.
+std::mt19937_64 clipStream(std::uint64_t seed, int k, std::uint32_t tag) {
+  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                    static_cast<std::uint32_t>(k), tag};
+  return std::mt19937_64(seq);
 }
 
 /// How one LED's light goes over a clip (leds.csv in the header).
@@ -201,37 +210,31 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
     result.frames = writer.result();
     return result;
   }
-  std::ofstream clips(dir / "clips.csv");
-  if (!clips) {
-    result.frames.error = "cannot write " + (dir / "clips.csv").string();
-    return result;
+  // The set's own CSV files, each opened with its header; one that cannot be made is the error.
+  std::ofstream clips, leds, moving;
+  const std::pair<std::ofstream*, const char*> files[] = {
+      {&clips, "clips.csv"}, {&leds, "leds.csv"}, {&moving, "moving.csv"}};
+  const char* const headers[] = {
+      "clip,first_image,frames,fps,spot,arrive_s,target_x,target_y,target_z,camera_x,camera_y,"
+      "camera_z,camera_qw,camera_qx,camera_qy,camera_qz,fx,fy,cx,cy\n",
+      "clip,x,y,z,kind,period_s,on_share,floor,phase\n", "clip,kind,x0,y0,z,vx,vy,stop_s\n"};
+  for (std::size_t i = 0; i < std::size(files); ++i) {
+    const auto& [file, name] = files[i];
+    file->open(dir / name);
+    if (!*file) {
+      result.frames.error = "cannot write " + (dir / name).string();
+      return result;
+    }
+    *file << headers[i];
+    file->precision(9);
   }
-  clips << "clip,first_image,frames,fps,spot,arrive_s,target_x,target_y,target_z,camera_x,"
-           "camera_y,camera_z,camera_qw,camera_qx,camera_qy,camera_qz,fx,fy,cx,cy\n";
-  clips.precision(9);
-  std::ofstream leds(dir / "leds.csv");
-  if (!leds) {
-    result.frames.error = "cannot write " + (dir / "leds.csv").string();
-    return result;
-  }
-  leds << "clip,x,y,z,kind,period_s,on_share,floor,phase\n";
-  leds.precision(9);
-  std::ofstream moving(dir / "moving.csv");
-  if (!moving) {
-    result.frames.error = "cannot write " + (dir / "moving.csv").string();
-    return result;
-  }
-  moving << "clip,kind,x0,y0,z,vx,vy,stop_s\n";
-  moving.precision(9);
   CameraParams camera;
   camera.intrinsics = o.intrinsics;
   CameraRenderer renderer(camera, o.noise);
   renderer.setMeasureSpotContrast(true);  // the labels need it
   RenderedFrame frame;
   for (int k = 0; k < o.clips; ++k) {
-    std::seed_seq seq{static_cast<std::uint32_t>(o.seed), static_cast<std::uint32_t>(o.seed >> 32),
-                      static_cast<std::uint32_t>(k), 0x434c4950u /* "CLIP" */};
-    std::mt19937_64 rng(seq);
+    std::mt19937_64 rng = clipStream(o.seed, k, 0x434c4950u /* "CLIP" */);
     SceneConditions c = o.conditions
                             ? *o.conditions
                             : sampleConditions(DatasetKind::kHard, o.no_spot_fraction, rng);
@@ -254,20 +257,14 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
       user->turnTo(UserTarget::toward(cs.spot->point), fromSeconds(o.hold_s));
       arrive_s = toSeconds(user->turnEnd());
     }
-    std::seed_seq led_seq{static_cast<std::uint32_t>(o.seed),
-                          static_cast<std::uint32_t>(o.seed >> 32), static_cast<std::uint32_t>(k),
-                          0x4c454453u /* "LEDS" */};
-    std::mt19937_64 led_rng(led_seq);
+    std::mt19937_64 led_rng = clipStream(o.seed, k, 0x4c454453u /* "LEDS" */);
     const std::vector<LedLight> lights = ledLights(cs.scene, o.changing_leds, led_rng);
     for (const LedLight& l : lights) {
       const Eigen::Vector3d at = cs.scene.primitives[l.primitive].X_BaseShape.translation();
       leds << k + 1 << ',' << at.x() << ',' << at.y() << ',' << at.z() << ',' << l.kindName() << ','
            << l.period_s << ',' << l.on_share << ',' << l.floor << ',' << l.phase << '\n';
     }
-    std::seed_seq move_seq{static_cast<std::uint32_t>(o.seed),
-                           static_cast<std::uint32_t>(o.seed >> 32), static_cast<std::uint32_t>(k),
-                           0x4d4f5645u /* "MOVE" */};
-    std::mt19937_64 move_rng(move_seq);
+    std::mt19937_64 move_rng = clipStream(o.seed, k, 0x4d4f5645u /* "MOVE" */);
     const std::vector<Mover> movers = addMovers(cs.scene, o.moving_objects, move_rng);
     for (const Mover& m : movers) {
       moving << k + 1 << ',' << m.kind << ',' << m.start.x() << ',' << m.start.y() << ','
@@ -304,16 +301,8 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
     ++result.clips;
     result.spot_clips += pointing ? 1 : 0;
   }
-  clips.flush();
-  leds.flush();
-  moving.flush();
+  for (const auto& [file, name] : files) file->flush();
   result.frames = writer.finish();
-  if (result.frames.ok && !clips) {
-    result.frames.ok = false;
-    result.frames.error = "error while writing " + (dir / "clips.csv").string();
-  }
-  const std::pair<std::ofstream*, const char*> files[] = {{&leds, "leds.csv"},
-                                                          {&moving, "moving.csv"}};
   for (const auto& [file, name] : files) {
     if (result.frames.ok && !*file) {
       result.frames.ok = false;
