@@ -46,6 +46,24 @@ std::optional<Eigen::Vector2i> imagePixel(const drivers::ColorImage& image,
   return Eigen::Vector2i(px, py);
 }
 
+// The median of the border of a window `width` x `height` (each at least 3, at most 33), whose
+// value at (x, y) from its top left is at(x, y).
+template <typename At>
+double borderMedian(int width, int height, At at) {
+  std::array<double, 4 * 33> border{};
+  std::size_t n = 0;
+  for (int x = 0; x < width; ++x) {
+    border[n++] = at(x, 0);
+    border[n++] = at(x, height - 1);
+  }
+  for (int y = 1; y < height - 1; ++y) {
+    border[n++] = at(0, y);
+    border[n++] = at(width - 1, y);
+  }
+  std::nth_element(border.begin(), border.begin() + n / 2, border.begin() + n);
+  return border[n / 2];
+}
+
 // The centroid in the window centred at (kx, ky), or nothing (see blobCentre).
 std::optional<Eigen::Vector2d> windowCentroid(const drivers::ColorImage& image, int kx, int ky,
                                               int window_half_px, double min_contrast) {
@@ -56,22 +74,12 @@ std::optional<Eigen::Vector2d> windowCentroid(const drivers::ColorImage& image, 
   if (x1 - x0 < 2 || y1 - y0 < 2) return std::nullopt;
 
   // Background: the median of the window's border (at most 4 * 32 pixels).
-  std::array<int, 4 * 33> border{};
-  std::size_t n = 0;
+  const double background = borderMedian(
+      x1 - x0 + 1, y1 - y0 + 1, [&](int x, int y) { return brightness(image, x0 + x, y0 + y); });
   int peak = 0;
-  for (int x = x0; x <= x1; ++x) {
-    border[n++] = brightness(image, x, y0);
-    border[n++] = brightness(image, x, y1);
-  }
-  for (int y = y0 + 1; y < y1; ++y) {
-    border[n++] = brightness(image, x0, y);
-    border[n++] = brightness(image, x1, y);
-  }
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) peak = std::max(peak, brightness(image, x, y));
   }
-  std::nth_element(border.begin(), border.begin() + n / 2, border.begin() + n);
-  const double background = border[n / 2];
   if (peak - background < min_contrast) return std::nullopt;
 
   const double threshold = background + 0.5 * (peak - background);
@@ -162,8 +170,8 @@ SteadyLightFilter::SteadyLightFilter(const SteadyLightParams& params) : params_(
   windows_.resize(kMaxLights * kRing * window_size_);
   window_stamps_.resize(kMaxLights * kRing);
   free_slots_.reserve(kMaxLights);
-  for (int i = static_cast<int>(kMaxLights) - 1; i >= 0; --i) free_slots_.push_back(i);
   scratch_.resize(kRing * window_size_);
+  reset();  // every window slot free
 }
 
 void SteadyLightFilter::reset() {
@@ -178,17 +186,23 @@ void SteadyLightFilter::startLight(Light& l, const Eigen::Vector2d& centre, Time
   const int slot = l.slot;
   l = Light{centre, 1, stamp, stamp, true};
   l.slot = slot;
-  l.anchor = Eigen::Vector2i(static_cast<int>(std::lround(centre.x())),
-                             static_cast<int>(std::lround(centre.y())));
+  restartWindows(l, centre);
 }
 
-bool SteadyLightFilter::keepWindow(const drivers::ColorImage& image, Light& l, Timestamp stamp) {
+void SteadyLightFilter::restartWindows(Light& l, const Eigen::Vector2d& centre) {
+  l.anchor = Eigen::Vector2i(static_cast<int>(std::lround(centre.x())),
+                             static_cast<int>(std::lround(centre.y())));
+  l.kept = 0;
+  l.head = 0;
+}
+
+void SteadyLightFilter::keepWindow(const drivers::ColorImage& image, Light& l, Timestamp stamp) {
   const int h = params_.window_half_px;
   const int x0 = l.anchor.x() - h;
   const int y0 = l.anchor.y() - h;
   if (l.slot < 0 || x0 < 0 || y0 < 0 || x0 + 2 * h >= image.width || y0 + 2 * h >= image.height) {
     l.kept = 0;
-    return false;
+    return;
   }
   l.head = (l.head + 1) % kRing;
   l.kept = std::min(l.kept + 1, kRing);
@@ -201,7 +215,6 @@ bool SteadyLightFilter::keepWindow(const drivers::ColorImage& image, Light& l, T
       *out++ = static_cast<std::int16_t>(brightness(image, x, y));
     }
   }
-  return true;
 }
 
 bool SteadyLightFilter::onlyLevelChanged(const Light& l, Timestamp stamp) {
@@ -230,19 +243,10 @@ bool SteadyLightFilter::onlyLevelChanged(const Light& l, Timestamp stamp) {
   const Row mean = x.colwise().mean();
   // Did the level change? Each window's rise over the mean window's border (its median), the
   // largest against the smallest. A light whose level held still is the centre rule's alone.
-  std::array<double, 4 * 33> border{};
-  std::size_t b = 0;
-  for (int i = 0; i < side; ++i) {
-    border[b++] = mean(i);
-    border[b++] = mean((side - 1) * side + i);
-  }
-  for (int j = 1; j < side - 1; ++j) {
-    border[b++] = mean(j * side);
-    border[b++] = mean(j * side + side - 1);
-  }
-  std::nth_element(border.begin(), border.begin() + b / 2, border.begin() + b);
+  const double background =
+      borderMedian(side, side, [&](int i, int j) { return mean(j * side + i); });
   const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kRing, 1> rises =
-      x.rowwise().sum().array() - border[b / 2] * static_cast<double>(pixels);
+      x.rowwise().sum().array() - background * static_cast<double>(pixels);
   if (!(rises.maxCoeff() - rises.minCoeff() >=
         params_.level_rule_min_change * std::max(rises.maxCoeff(), 1.0))) {
     return false;
@@ -468,16 +472,11 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
           l->mean += (*centre - l->mean) / l->samples;
         } else {
           // It moved: live again from here. Its windows stay while it is within a pixel of
-          // where they are centred (the level rule judges them), else start afresh.
-          const Eigen::Vector2i anchor = l->anchor;
-          const int kept = l->kept;
-          const int head = l->head;
-          startLight(*l, *centre, stamp);
-          if ((*centre - anchor.cast<double>()).norm() <= 1.0) {
-            l->anchor = anchor;
-            l->kept = kept;
-            l->head = head;
-          }
+          // where they are centred (the level rule judges them), else start afresh there.
+          l->mean = *centre;
+          l->samples = 1;
+          l->steady_since = stamp;
+          if ((*centre - l->anchor.cast<double>()).norm() > 1.0) restartWindows(*l, *centre);
         }
         keepWindow(image, *l, stamp);
         steady = stamp - l->steady_since >= steady_for || onlyLevelChanged(*l, stamp);

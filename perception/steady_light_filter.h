@@ -148,8 +148,11 @@ class SteadyLightFilter {
   /// A new light at `centre`, seen at `stamp`, in the place of `l` (a fresh entry or one
   /// that makes room): its windows start afresh.
   void startLight(Light& l, const Eigen::Vector2d& centre, Timestamp stamp);
-  /// Keeps the light's window of this frame; false when it does not lie in the image.
-  bool keepWindow(const drivers::ColorImage& image, Light& l, Timestamp stamp);
+  /// Empties the light's ring of windows and centres the next ones at `centre`.
+  static void restartWindows(Light& l, const Eigen::Vector2d& centre);
+  /// Keeps the light's window of this frame; where it does not lie in the image, empties the
+  /// ring instead.
+  void keepWindow(const drivers::ColorImage& image, Light& l, Timestamp stamp);
   /// The level rule (header comment) on the windows of the last steady_for_s.
   bool onlyLevelChanged(const Light& l, Timestamp stamp);
   bool faintSteady(const drivers::ColorImage& image, const Eigen::Vector2d& pixel, Timestamp stamp);
