@@ -479,9 +479,10 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
           if ((*centre - l->anchor.cast<double>()).norm() > 1.0) restartWindows(*l, *centre);
         }
         keepWindow(image, *l, stamp);
-        steady = stamp - l->steady_since >= steady_for || onlyLevelChanged(*l, stamp);
+        l->steady = stamp - l->steady_since >= steady_for || onlyLevelChanged(*l, stamp);
+        steady = l->steady;
       } else {
-        steady = stamp - l->steady_since >= steady_for;  // a second candidate on one light
+        steady = l->steady;  // a second candidate on one light: the light's decision
       }
     } else {
       steady = faintSteady(image, it->pixel, stamp);

@@ -124,6 +124,7 @@ class SteadyLightFilter {
     Timestamp steady_since{0};
     Timestamp last_seen{0};
     bool updated = false;  ///< already followed in the current frame
+    bool steady = false;   ///< the decision of the current frame, once updated
     /// Its windows (level rule): slot in windows_, the pixel they are centred on (where
     /// the light was first seen), and how many of the ring's entries are filled, newest at head.
     int slot = -1;

@@ -225,7 +225,8 @@ TEST(SteadyLightFilter, RejectsBadParameters) {
 // A light whose level changes: an LED on standby pulsing over 3 s between a tenth and full.
 // Its centroid moves by a few tenths of a pixel as pixels pass the halfway mark, so by its
 // centre it is live whenever the level changes; its pixels show that only the level did.
-int pulsingLightKept(const SteadyLightParams& params, int frames, double move_px = 0.0) {
+int pulsingLightKept(const SteadyLightParams& params, int frames, double move_px = 0.0,
+                     bool twice = false) {
   SteadyLightFilter filter(params);
   int kept = 0;
   for (int k = 0; k < frames; ++k) {
@@ -236,6 +237,8 @@ int pulsingLightKept(const SteadyLightParams& params, int frames, double move_px
     addGaussian(img, x, 200.6, 1.2, 40 * level, 40 * level, 400 * level);
     addNoise(img, 3, 700 + k);
     std::vector<SpotCandidate> c{{{std::round(x), 200.6}, 0.9, 1.5}};
+    // twice: the detector puts a second candidate on the same light, a pixel off.
+    if (twice) c.push_back({{std::round(x) + 1.0, 200.6}, 0.6, 1.5});
     filter.filter(img, frameStamp(k), c);
     if (k >= 20) kept += static_cast<int>(c.size());  // after its first steady_for_s
   }
@@ -245,6 +248,8 @@ int pulsingLightKept(const SteadyLightParams& params, int frames, double move_px
 TEST(SteadyLightFilter, ALightThatOnlyChangesItsLevelIsDroppedByItsPixels) {
   // 160 frames after the first 20 (0.66 s): dropped in nearly all of them.
   EXPECT_LE(pulsingLightKept({}, 180), 16);
+  // A second candidate on the same light goes with it.
+  EXPECT_LE(pulsingLightKept({}, 180, 0.0, true), 32);
   // By its centre alone it is live for most of the rise and the fall.
   SteadyLightParams centre_only;
   centre_only.level_rule_ratio = 0.0;
