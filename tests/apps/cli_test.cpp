@@ -656,35 +656,25 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
 
 TEST(CliRender, DwellClipsTakeClipsNotFrames) {
   const auto dir = tempDir("dwell_clips_args");
-  RunResult r = laserbt("render --out " + dir.string() + " --set dwell_clips --frames 10");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("--clips"), std::string::npos) << r.out;
-  r = laserbt("render --out " + dir.string() + " --set hard --clips 3");
-  EXPECT_EQ(r.exit_code, 2);
   const std::string only_clips =
       "--clips, --tremor, --changing-leds and --moving-objects are for --set dwell_clips";
-  EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
-  r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --tremor 0.001");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
-  r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --changing-leds 0.5");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
-  r = laserbt("render --out " + dir.string() + " --set hard --frames 2 --moving-objects 1");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find(only_clips), std::string::npos) << r.out;
-  r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --moving-objects -1");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("--moving-objects"), std::string::npos) << r.out;
-  r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --changing-leds 1.5");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("--changing-leds"), std::string::npos) << r.out;
-  r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --tremor -1");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("--tremor"), std::string::npos) << r.out;
-  r = laserbt("render --out " + dir.string() + " --set dwell_clips --clips 1 --clip-frames 1");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find("frames_per_clip must be >= 2"), std::string::npos) << r.out;
+  // Each refused with exit code 2 and a message that names what is wrong.
+  const std::pair<const char*, std::string> refused[] = {
+      {"--set dwell_clips --frames 10", "--clips"},
+      {"--set hard --clips 3", only_clips},
+      {"--set hard --frames 2 --tremor 0.001", only_clips},
+      {"--set hard --frames 2 --changing-leds 0.5", only_clips},
+      {"--set hard --frames 2 --moving-objects 1", only_clips},
+      {"--set dwell_clips --clips 1 --moving-objects -1", "--moving-objects"},
+      {"--set dwell_clips --clips 1 --changing-leds 1.5", "--changing-leds"},
+      {"--set dwell_clips --clips 1 --tremor -1", "--tremor"},
+      {"--set dwell_clips --clips 1 --clip-frames 1", "frames_per_clip must be >= 2"},
+  };
+  for (const auto& [args, message] : refused) {
+    const RunResult r = laserbt("render --out " + dir.string() + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_NE(r.out.find(message), std::string::npos) << args << ": " << r.out;
+  }
   EXPECT_FALSE(std::filesystem::exists(dir / "clips.csv"));
 }
 
