@@ -1,7 +1,7 @@
 // `laserbt render --out DIR --frames N --seed S [--set easy|hard|no_spot_mix] [--json]`:
 // writes a labelled image folder (DESIGN.md format) from the simulated camera.
 // `laserbt render --out DIR --set dwell_clips --clips N [--clip-frames F] [--tremor RAD]
-//  [--changing-leds F] [--moving-objects N] --seed S`:
+//  [--changing-leds F] [--moving-objects N] [--flicker F] [--light-changes F] --seed S`:
 // clips of a user resting the spot on a target in the hard conditions
 // (drivers/sim/world/dwell_clips.h).
 
@@ -39,6 +39,9 @@ struct RenderArgs {
   double changing_leds = drivers::sim::world::ClipSetOptions{}.changing_leds;
   int moving_objects = drivers::sim::world::ClipSetOptions{}.moving_objects;
   bool moving_objects_given = false;
+  double flicker = drivers::sim::world::ClipSetOptions{}.flicker;
+  double light_changes = drivers::sim::world::ClipSetOptions{}.light_changes;
+  bool light_given = false;  // --flicker or --light-changes
   bool frames_given = false;
   bool tremor_given = false;
   bool changing_leds_given = false;
@@ -58,6 +61,8 @@ int runRenderClips(const RenderArgs& args) {
   options.tremor_amplitude = args.tremor;
   options.changing_leds = args.changing_leds;
   options.moving_objects = args.moving_objects;
+  options.flicker = args.flicker;
+  options.light_changes = args.light_changes;
   if (args.no_depth) {
     std::cerr << "laserbt render: dwell clips always carry depth (the spot pipeline needs it)\n";
     return 2;
@@ -160,10 +165,9 @@ int runRender(const RenderArgs& args) {
   }
   if (args.set == "dwell_clips") return runRenderClips(args);
   if (args.clips >= 0 || args.tremor_given || args.changing_leds_given ||
-      args.moving_objects_given) {
-    std::cerr
-        << "laserbt render: --clips, --tremor, --changing-leds and --moving-objects are for --set "
-           "dwell_clips\n";
+      args.moving_objects_given || args.light_given) {
+    std::cerr << "laserbt render: --clips, --tremor, --changing-leds, --moving-objects, --flicker "
+                 "and --light-changes are for --set dwell_clips\n";
     return 2;
   }
   drivers::sim::DatasetOptions options;
@@ -246,6 +250,16 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
                   "dwell_clips: objects that move across the table in every clip (moving.csv)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--flicker", args->flicker,
+                  "dwell_clips: share of the clips lit by lamps that flicker (rolling-shutter "
+                  "bands; lights.csv)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--light-changes", args->light_changes,
+                  "dwell_clips: share of the clips whose room light changes once, auto exposure "
+                  "following (lights.csv)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_flag("--no-depth", args->no_depth, "Do not write the depth/ folder");
   cmd->add_flag("--json", args->json, "End with one JSON object on the last line");
   cmd->add_flag("--bench", args->bench,
@@ -255,6 +269,7 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
     args->tremor_given = cmd->count("--tremor") > 0;
     args->changing_leds_given = cmd->count("--changing-leds") > 0;
     args->moving_objects_given = cmd->count("--moving-objects") > 0;
+    args->light_given = cmd->count("--flicker") + cmd->count("--light-changes") > 0;
     result.exit_code = runRender(*args);
   });
 }

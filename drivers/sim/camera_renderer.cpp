@@ -416,12 +416,14 @@ struct CameraRenderer::Impl {
   void shade(const Scene& scene) {
     const Lighting& light = scene.lighting;
     const Eigen::Vector3d key_C = X_CameraBase * light.key_position;
+    const bool rows = !light.row_gain.empty();
     for (int y = 0; y < height(); ++y) {
+      const double row = rows ? light.row_gain[static_cast<std::size_t>(y)] : 1.0;
       for (int x = 0; x < width(); ++x) {
         const std::size_t idx = static_cast<std::size_t>(y) * width() + x;
         float* out = &radiance[3 * idx];
         if (ids[idx] < 0) {
-          out[0] = out[1] = out[2] = kBackground;
+          out[0] = out[1] = out[2] = static_cast<float>(row * kBackground);
           continue;
         }
         const Material& m = *prepared[static_cast<std::size_t>(ids[idx])].material;
@@ -437,6 +439,7 @@ struct CameraRenderer::Impl {
             c += light.key * (m.specular * std::pow(rv, m.shininess));
           }
         }
+        if (rows) c *= row;
         c += m.emission;
         out[0] = static_cast<float>(c.x());
         out[1] = static_cast<float>(c.y());
@@ -870,6 +873,16 @@ RenderedFrame CameraRenderer::render(const Scene& scene, const std::optional<Las
 void CameraRenderer::render(const Scene& scene, const std::optional<LaserSpot>& spot,
                             std::mt19937_64& rng, RenderedFrame& out) {
   Impl& im = *impl_;
+  const std::vector<double>& rows = scene.lighting.row_gain;
+  if (!rows.empty() &&
+      (rows.size() != static_cast<std::size_t>(im.height()) ||
+       !std::all_of(rows.begin(), rows.end(), [](double g) { return g >= 0.0; }))) {
+    std::ostringstream msg;
+    msg << "CameraRenderer: Lighting::row_gain needs one gain >= 0 per image row (" << im.height()
+        << "), got " << rows.size() << " entries";
+    if (rows.size() == static_cast<std::size_t>(im.height())) msg << ", one of them negative or NaN";
+    throw std::invalid_argument(msg.str());
+  }
   // Fixed draw order from the caller's generator: colour stream, depth stream, then holes.
   FastRng color_rng(rng());
   FastRng depth_rng(rng());

@@ -111,7 +111,8 @@ class CameraRenderer {
   void setMeasureSpotContrast(bool on);
 
   /// Renders one frame. `spot` = nullopt: laser off. Draws from `rng` (noise and holes).
-  /// Throws std::invalid_argument when a Pattern::kImage material names a missing image.
+  /// Throws std::invalid_argument when a Pattern::kImage material names a missing image, or
+  /// when Lighting::row_gain is neither empty nor one gain >= 0 per image row.
   RenderedFrame render(const Scene& scene, const std::optional<LaserSpot>& spot,
                        std::mt19937_64& rng);
   /// Same, into `out`: its image buffers and the renderer's are reused, so after the first

@@ -102,6 +102,11 @@ struct Lighting {
   /// Camera gain applied to all light before tone mapping (auto exposure in a dim room ~2).
   /// The colour noise grows with sqrt(exposure).
   double exposure = 1.0;
+  /// Rolling-shutter flicker: row y of the image sees the room's light (ambient, key, the
+  /// background) times row_gain[y], as rows exposed at different times under a lamp that
+  /// flickers do. Emission (LEDs) and the laser are not scaled. Empty: 1 for every row; else
+  /// one entry per image row, each >= 0.
+  std::vector<double> row_gain;
 };
 
 /// The world: primitives, the images they use, and the lights.

@@ -657,7 +657,8 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
 TEST(CliRender, DwellClipsTakeClipsNotFrames) {
   const auto dir = tempDir("dwell_clips_args");
   const std::string only_clips =
-      "--clips, --tremor, --changing-leds and --moving-objects are for --set dwell_clips";
+      "--clips, --tremor, --changing-leds, --moving-objects, --flicker and --light-changes are "
+      "for --set dwell_clips";
   // Each refused with exit code 2 and a message that names what is wrong.
   const std::pair<const char*, std::string> refused[] = {
       {"--set dwell_clips --frames 10", "--clips"},
@@ -665,6 +666,10 @@ TEST(CliRender, DwellClipsTakeClipsNotFrames) {
       {"--set hard --frames 2 --tremor 0.001", only_clips},
       {"--set hard --frames 2 --changing-leds 0.5", only_clips},
       {"--set hard --frames 2 --moving-objects 1", only_clips},
+      {"--set easy --frames 2 --flicker 0.5", only_clips},
+      {"--set hard --frames 2 --light-changes 1", only_clips},
+      {"--set dwell_clips --clips 1 --flicker 2", "--flicker"},
+      {"--set dwell_clips --clips 1 --light-changes -0.1", "--light-changes"},
       {"--set dwell_clips --clips 1 --moving-objects -1", "--moving-objects"},
       {"--set dwell_clips --clips 1 --changing-leds 1.5", "--changing-leds"},
       {"--set dwell_clips --clips 1 --tremor -1", "--tremor"},

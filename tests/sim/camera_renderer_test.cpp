@@ -444,6 +444,89 @@ TEST(CameraRenderer, MissingImageTextureThrows) {
   }
 }
 
+// A lamp that flickers under a rolling shutter: the rows given half the gain look exactly as
+// the scene does under half the room's light, the LED and the laser in them included (neither
+// is room light); the other rows look as under the full light.
+TEST(CameraRenderer, RowGainScalesTheRoomsLightButNotLedsOrTheLaser) {
+  Scene full = plainPlane(3.0, 3.0, Material::glossy({0.6, 0.5, 0.4}));
+  full.add(Primitive::sphere({-0.1, 0.1, 0.004}, 0.004, Material::led({2.0, 0.1, 0.1})));
+  full.add(Primitive::sphere({0.1, -0.1, 0.004}, 0.004, Material::led({0.1, 2.0, 0.1})));
+  Scene half = full;
+  half.lighting.ambient *= 0.5;
+  half.lighting.key *= 0.5;
+  SensorNoise quiet;
+  quiet.enabled = false;
+  CameraRenderer renderer(downward(0.9), quiet);
+  const int H = renderer.params().intrinsics.height;
+  const int W = renderer.params().intrinsics.width;
+  Scene banded = full;
+  banded.lighting.row_gain.assign(static_cast<std::size_t>(H), 1.0);
+  for (int y = 0; y < H / 2; ++y) banded.lighting.row_gain[static_cast<std::size_t>(y)] = 0.5;
+  const LaserSpot spot = spotAt({0.05, 0.08, 0.0});  // in the upper half (image y = -base y)
+  std::mt19937_64 r1(5), r2(5), r3(5);
+  const RenderedFrame a = renderer.render(banded, spot, r1);
+  const RenderedFrame f = renderer.render(full, spot, r2);
+  const RenderedFrame h = renderer.render(half, spot, r3);
+  ASSERT_TRUE(a.spot.visible);
+  ASSERT_LT(a.spot.y, H / 2 - 10);
+  // Rows 1 away from the boundary still mix the two through the optics' blur.
+  int upper_diff = 0, lower_diff = 0, upper_vs_full = 0;
+  for (int y = 0; y < H; ++y) {
+    if (std::abs(y - H / 2) <= 1) continue;
+    for (int x = 0; x < W; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t i = 3 * (static_cast<std::size_t>(y) * W + x) + c;
+        const int d_half = std::abs(a.frame.color.bgr[i] - h.frame.color.bgr[i]);
+        const int d_full = std::abs(a.frame.color.bgr[i] - f.frame.color.bgr[i]);
+        if (y < H / 2) {
+          upper_diff = std::max(upper_diff, d_half);
+          upper_vs_full = std::max(upper_vs_full, d_full);
+        } else {
+          lower_diff = std::max(lower_diff, d_full);
+        }
+      }
+    }
+  }
+  EXPECT_LE(upper_diff, 1);  // float rounding of (a + b) / 2 against a / 2 + b / 2
+  EXPECT_LE(lower_diff, 1);
+  EXPECT_GT(upper_vs_full, 30);
+  // The laser's core is as bright as without the band: it is not room light.
+  const std::uint8_t* core = bgrAt(a, static_cast<int>(std::lround(a.spot.x)),
+                                   static_cast<int>(std::lround(a.spot.y)));
+  EXPECT_EQ(core[2], 255);
+  // Depth does not see the light at all.
+  EXPECT_EQ(a.frame.depth.mm, f.frame.depth.mm);
+  // An empty row_gain is a gain of 1 everywhere.
+  Scene ones = full;
+  ones.lighting.row_gain.assign(static_cast<std::size_t>(H), 1.0);
+  std::mt19937_64 r5(5);
+  EXPECT_EQ(renderer.render(ones, spot, r5).frame.color.bgr, f.frame.color.bgr);
+}
+
+TEST(CameraRenderer, RowGainOfTheWrongSizeOrNegativeIsRefused) {
+  CameraRenderer renderer(downward(1.0));
+  Scene scene = plainPlane(1.0, 1.0);
+  std::mt19937_64 rng(1);
+  scene.lighting.row_gain.assign(10, 1.0);
+  try {
+    renderer.render(scene, std::nullopt, rng);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("one gain >= 0 per image row (480), got 10 entries"),
+              std::string::npos)
+        << e.what();
+  }
+  scene.lighting.row_gain.assign(480, 1.0);
+  scene.lighting.row_gain[7] = -0.1;
+  try {
+    renderer.render(scene, std::nullopt, rng);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("one of them negative or NaN"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(CameraRenderer, ReferenceCameraSeesWorkspaceAndKeyboard) {
   CameraRenderer renderer(CameraParams{});
   for (const Eigen::Vector3d& p :

@@ -336,7 +336,148 @@ TEST(DwellClips, MovingObjectsCrossTheTableAndStop) {
   EXPECT_LT((later - late).norm(), 0.5);
 }
 
-TEST(DwellClips, ChangingLedsMustBeAShare) {
+/// Mean level (channel sum) of every row of image `j` (0-based) of `dir`.
+std::vector<double> rowMeans(const fs::path& dir, int j) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%06d.png", j + 1);
+  const cv::Mat img = cv::imread((dir / b).string(), cv::IMREAD_COLOR);
+  EXPECT_FALSE(img.empty()) << dir / b;
+  std::vector<double> out(static_cast<std::size_t>(img.rows), 0.0);
+  for (int r = 0; r < img.rows; ++r) {
+    for (int c = 0; c < img.cols; ++c) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(r, c);
+      out[static_cast<std::size_t>(r)] += (p[0] + p[1] + p[2]) / static_cast<double>(img.cols);
+    }
+  }
+  return out;
+}
+
+double correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  const double n = static_cast<double>(a.size());
+  double ma = 0.0, mb = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i] / n, mb += b[i] / n;
+  double ab = 0.0, aa = 0.0, bb = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ab += (a[i] - ma) * (b[i] - mb);
+    aa += (a[i] - ma) * (a[i] - ma);
+    bb += (b[i] - mb) * (b[i] - mb);
+  }
+  return ab / std::sqrt(aa * bb);
+}
+
+TEST(DwellClips, FlickeringLampsBandTheRowsAsLightsCsvSays) {
+  const ScratchDir dir;
+  ClipSetOptions o = plainOptions(1, 12);
+  o.conditions->placement = SpotPlacement::kOff;
+  // Not a whole number of flicker periods at 50 or 60 Hz mains (10 ms would hide 100 Hz).
+  o.exposure_s = 0.012;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "steady").frames.ok);
+  o.flicker = 1.0;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "flicker").frames.ok);
+  for (const char* f : {"labels.csv", "clips.csv", "conditions.csv", "leds.csv"}) {
+    EXPECT_EQ(readFile(dir.path() / "steady" / f), readFile(dir.path() / "flicker" / f)) << f;
+  }
+  const auto steady = rows(dir.path() / "steady" / "lights.csv");
+  ASSERT_EQ(steady.size(), 1u);
+  for (std::size_t i = 1; i < steady[0].size(); ++i) {
+    EXPECT_EQ(std::stod(steady[0][i]), i == 6 || i == 7 ? 1.0 : 0.0) << "field " << i;
+  }
+  const auto light = rows(dir.path() / "flicker" / "lights.csv");
+  ASSERT_EQ(light.size(), 1u);
+  ASSERT_EQ(light[0].size(), 11u);
+  const double mains = std::stod(light[0][1]), depth = std::stod(light[0][2]),
+               readout = std::stod(light[0][3]), phase = std::stod(light[0][4]);
+  EXPECT_TRUE(mains == 50.0 || mains == 60.0) << mains;
+  EXPECT_GE(depth, 0.2);
+  EXPECT_LE(depth, 1.0);
+  EXPECT_GE(readout, 0.02);
+  EXPECT_LE(readout, 0.033);
+  EXPECT_EQ(std::stod(light[0][5]), 0.0);  // no change of light asked for
+  // Each row is darker or brighter than in the steady set as the lamps' light over its
+  // exposure says (the mean over 12 ms of 1 + depth cos(2 pi 2 mains t)).
+  const int H = o.intrinsics.height;
+  const double f = 2.0 * mains, E = 0.012;
+  for (int j : {0, 1, 7}) {
+    std::vector<double> expected(static_cast<std::size_t>(H)), seen(static_cast<std::size_t>(H));
+    const std::vector<double> a = rowMeans(dir.path() / "flicker", j);
+    const std::vector<double> b = rowMeans(dir.path() / "steady", j);
+    double largest = 0.0;
+    for (int y = 0; y < H; ++y) {
+      const double t0 = j / 30.0 + phase + y * readout / H;
+      const auto i = static_cast<std::size_t>(y);
+      expected[i] = (std::sin(2.0 * M_PI * f * (t0 + E)) - std::sin(2.0 * M_PI * f * t0));
+      seen[i] = a[i] - b[i];
+      largest = std::max(largest, std::abs(seen[i]));
+    }
+    EXPECT_GT(correlation(expected, seen), 0.95) << "frame " << j;
+    EXPECT_GT(largest, 5.0) << "frame " << j;  // levels, summed over the three channels
+  }
+}
+
+TEST(DwellClips, TheRoomLightChangesAndAutoExposureFollows) {
+  const ScratchDir dir;
+  ClipSetOptions o = plainOptions(1, 120);
+  o.seed = 19;  // key and ambient up by 1.59 at 1.09 s
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "steady").frames.ok);
+  o.light_changes = 1.0;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "changes").frames.ok);
+  EXPECT_EQ(readFile(dir.path() / "steady" / "clips.csv"),
+            readFile(dir.path() / "changes" / "clips.csv"));
+  const auto light = rows(dir.path() / "changes" / "lights.csv");
+  ASSERT_EQ(light.size(), 1u);
+  ASSERT_EQ(light[0].size(), 11u);
+  EXPECT_EQ(std::stod(light[0][1]), 0.0);  // no flicker asked for
+  const double change_s = std::stod(light[0][5]), key = std::stod(light[0][6]),
+               ambient = std::stod(light[0][7]);
+  const int delay = std::stoi(light[0][8]), step = std::stoi(light[0][9]);
+  const double rate = std::stod(light[0][10]);
+  EXPECT_GE(change_s, 0.5);
+  ASSERT_LE(change_s, 2.0) << "this seed changes the light late: the test wants time after it";
+  EXPECT_TRUE((key >= 1.5 && key <= 2.5) || (key >= 0.4 && key <= 1.0 / 1.5)) << key;
+  EXPECT_TRUE(ambient == 1.0 || ambient == key) << ambient;
+  EXPECT_GE(delay, 1);
+  EXPECT_LE(delay, 3);
+  EXPECT_GE(step, 2);
+  EXPECT_LE(step, 4);
+  EXPECT_GE(rate, 0.3);
+  EXPECT_LE(rate, 0.6);
+  // conditions.csv: the lights change at change_s; the gain stays until `delay` frames later,
+  // then moves in steps every `step` frames toward the gain of the old brightness.
+  const auto before = rows(dir.path() / "steady" / "conditions.csv");
+  const auto after = rows(dir.path() / "changes" / "conditions.csv");
+  ASSERT_EQ(before.size(), 120u);
+  ASSERT_EQ(after.size(), 120u);
+  const double a0 = std::stod(before[0][2]), k0 = std::stod(before[0][3]),
+               g0 = std::stod(before[0][4]);
+  const double target = g0 * (a0 + k0) / (a0 * ambient + k0 * key);
+  const int changed = static_cast<int>(std::ceil(change_s * 30.0 - 1e-9));
+  double gain = g0;
+  for (int j = 0; j < 120; ++j) {
+    const auto& c = after[static_cast<std::size_t>(j)];
+    const bool lit = j >= changed;
+    EXPECT_NEAR(std::stod(c[2]), lit ? a0 * ambient : a0, 1e-6) << j;
+    EXPECT_NEAR(std::stod(c[3]), lit ? k0 * key : k0, 1e-6) << j;
+    const int since = j - changed - delay;
+    if (lit && since >= 0 && since % step == 0) gain *= std::pow(target / gain, rate);
+    EXPECT_NEAR(std::stod(c[4]), gain, 1e-5 * gain) << j;
+  }
+  EXPECT_LT(std::abs(std::log(gain / target)), 0.5 * std::abs(std::log(g0 / target)));
+  // The image: the whole frame jumps with the light, then auto exposure brings it back.
+  const auto mean = [&](const char* set, int j) {
+    double m = 0.0;
+    for (double r : rowMeans(dir.path() / set, j)) m += r;
+    return m;
+  };
+  const double start = mean("changes", changed - 1);
+  EXPECT_NEAR(start, mean("steady", changed - 1), 1e-9);
+  const double jumped = mean("changes", changed);
+  const double settled = mean("changes", 119);
+  EXPECT_GT(std::abs(jumped - start), 0.1 * start);
+  EXPECT_LT(std::abs(settled - start), 0.5 * std::abs(jumped - start));
+  EXPECT_GT((jumped - start) * (key - 1.0), 0.0);  // brighter when the key light went up
+}
+
+TEST(DwellClips, SharesMustBeSharesAndCountsNotNegative) {
   ClipSetOptions o = plainOptions(1, 2);
   o.changing_leds = 1.5;
   const ScratchDir dir;
@@ -346,6 +487,14 @@ TEST(DwellClips, ChangingLedsMustBeAShare) {
   o.moving_objects = -1;
   EXPECT_EQ(errorOf<std::invalid_argument>([&] { writeClipSet(o, dir.path()); }),
             "writeClipSet: moving_objects must be >= 0, got -1");
+  o.moving_objects = 0;
+  o.flicker = -0.5;
+  EXPECT_EQ(errorOf<std::invalid_argument>([&] { writeClipSet(o, dir.path()); }),
+            "writeClipSet: flicker must be in [0, 1], got -0.5");
+  o.flicker = 0.0;
+  o.light_changes = 2.0;
+  EXPECT_EQ(errorOf<std::invalid_argument>([&] { writeClipSet(o, dir.path()); }),
+            "writeClipSet: light_changes must be in [0, 1], got 2");
 }
 
 TEST(DwellClips, SameSeedSameClipsOtherSeedOtherClips) {

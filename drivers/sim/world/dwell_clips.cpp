@@ -185,6 +185,69 @@ std::vector<Mover> addMovers(Scene& scene, int count, std::mt19937_64& rng) {
   return out;
 }
 
+/// How a clip's room light goes (lights.csv in the header).
+struct RoomLight {
+  double mains_hz = 0.0;  ///< 0: the lamps do not flicker
+  double depth = 0.0;
+  double readout_s = 0.0;
+  double phase_s = 0.0;
+  double change_s = 0.0;  ///< 0: the light does not change
+  double key_factor = 1.0;
+  double ambient_factor = 1.0;
+  int ae_delay_frames = 0;
+  int ae_step_frames = 0;
+  double ae_rate = 0.0;
+
+  /// Draws the clip's light; every clip takes the same draws whatever the shares are.
+  static RoomLight draw(double flicker, double changes, std::mt19937_64& rng) {
+    RoomLight r;
+    const bool flickers = uniform(rng, 0.0, 1.0) < flicker;
+    const double mains = uniform(rng, 0.0, 1.0) < 0.5 ? 50.0 : 60.0;
+    const double depth = uniform(rng, 0.2, 1.0);
+    const double readout = uniform(rng, 0.02, 0.033);
+    const double phase = uniform(rng, 0.0, 1.0 / (2.0 * mains));
+    const bool changes_now = uniform(rng, 0.0, 1.0) < changes;
+    const double at = uniform(rng, 0.5, 4.0);
+    const double factor = uniform(rng, 1.5, 2.5);
+    const bool brighter = uniform(rng, 0.0, 1.0) < 0.5;
+    const bool key_only = uniform(rng, 0.0, 1.0) < 0.5;
+    const int delay = static_cast<int>(uniform(rng, 1.0, 4.0));
+    const int step = static_cast<int>(uniform(rng, 2.0, 5.0));
+    const double rate = uniform(rng, 0.3, 0.6);
+    if (flickers) {
+      r.mains_hz = mains;
+      r.depth = depth;
+      r.readout_s = readout;
+      r.phase_s = phase;
+    }
+    if (changes_now) {
+      r.change_s = at;
+      r.key_factor = brighter ? factor : 1.0 / factor;
+      r.ambient_factor = key_only ? 1.0 : r.key_factor;
+      r.ae_delay_frames = delay;
+      r.ae_step_frames = step;
+      r.ae_rate = rate;
+    }
+    return r;
+  }
+
+  /// The gain of each row of a frame taken at t with exposure time `exposure` (empty when the
+  /// lamps are steady): the mean of the lamps' light over each row's exposure.
+  void rowGains(double t, double exposure, int rows, std::vector<double>& out) const {
+    out.clear();
+    if (mains_hz <= 0.0) return;
+    const double f = 2.0 * mains_hz;
+    const double x = M_PI * f * exposure;
+    const double smear = x > 1e-9 ? std::sin(x) / x : 1.0;
+    out.resize(static_cast<std::size_t>(rows));
+    for (int y = 0; y < rows; ++y) {
+      const double start = t + phase_s + y * readout_s / rows;
+      out[static_cast<std::size_t>(y)] =
+          1.0 + depth * smear * std::cos(2.0 * M_PI * f * (start + 0.5 * exposure));
+    }
+  }
+};
+
 }  // namespace
 
 ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path& dir) {
@@ -203,6 +266,9 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
   check(o.changing_leds >= 0.0 && o.changing_leds <= 1.0, "changing_leds must be in [0, 1]",
         o.changing_leds);
   check(o.moving_objects >= 0, "moving_objects must be >= 0", o.moving_objects);
+  check(o.flicker >= 0.0 && o.flicker <= 1.0, "flicker must be in [0, 1]", o.flicker);
+  check(o.light_changes >= 0.0 && o.light_changes <= 1.0, "light_changes must be in [0, 1]",
+        o.light_changes);
 
   ClipSetResult result;
   LabelledFolderWriter writer(dir, /*write_depth=*/true, o.min_spot_contrast);
@@ -211,13 +277,17 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
     return result;
   }
   // The set's own CSV files, each opened with its header; one that cannot be made is the error.
-  std::ofstream clips, leds, moving;
-  const std::pair<std::ofstream*, const char*> files[] = {
-      {&clips, "clips.csv"}, {&leds, "leds.csv"}, {&moving, "moving.csv"}};
+  std::ofstream clips, leds, moving, room;
+  const std::pair<std::ofstream*, const char*> files[] = {{&clips, "clips.csv"},
+                                                          {&leds, "leds.csv"},
+                                                          {&moving, "moving.csv"},
+                                                          {&room, "lights.csv"}};
   const char* const headers[] = {
       "clip,first_image,frames,fps,spot,arrive_s,target_x,target_y,target_z,camera_x,camera_y,"
       "camera_z,camera_qw,camera_qx,camera_qy,camera_qz,fx,fy,cx,cy\n",
-      "clip,x,y,z,kind,period_s,on_share,floor,phase\n", "clip,kind,x0,y0,z,vx,vy,stop_s\n"};
+      "clip,x,y,z,kind,period_s,on_share,floor,phase\n", "clip,kind,x0,y0,z,vx,vy,stop_s\n",
+      "clip,mains_hz,flicker_depth,readout_s,flicker_phase_s,change_s,key_factor,ambient_factor,"
+      "ae_delay_frames,ae_step_frames,ae_rate\n"};
   for (std::size_t i = 0; i < std::size(files); ++i) {
     const auto& [file, name] = files[i];
     file->open(dir / name);
@@ -271,10 +341,40 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
              << m.start.z() << ',' << m.velocity.x() << ',' << m.velocity.y() << ',' << m.stop_s
              << '\n';
     }
-    const double exposure = o.exposure_s * std::max(1.0, c.exposure);
+    std::mt19937_64 light_rng = clipStream(o.seed, k, 0x4c495445u /* "LITE" */);
+    const RoomLight light = RoomLight::draw(o.flicker, o.light_changes, light_rng);
+    room << k + 1 << ',' << light.mains_hz << ',' << light.depth << ',' << light.readout_s << ','
+         << light.phase_s << ',' << light.change_s << ',' << light.key_factor << ','
+         << light.ambient_factor << ',' << light.ae_delay_frames << ',' << light.ae_step_frames
+         << ',' << light.ae_rate << '\n';
+    const Lighting lit = cs.scene.lighting;
+    const double ambient0 = c.ambient;
+    const double key0 = c.key;
+    // The gain that keeps the brightness of the clip's start once the light has changed.
+    const double ae_target =
+        std::clamp(c.exposure * (ambient0 + key0) /
+                       (ambient0 * light.ambient_factor + key0 * light.key_factor),
+                   0.3, 3.0);
+    int changed_at = -1;  // the first frame under the changed light
     const std::string first = writer.nextName();
     for (int j = 0; j < o.frames_per_clip; ++j) {
       const double t = j / o.fps;
+      if (light.change_s > 0.0 && t >= light.change_s) {
+        if (changed_at < 0) {
+          changed_at = j;
+          cs.scene.lighting.ambient = lit.ambient * light.ambient_factor;
+          cs.scene.lighting.key = lit.key * light.key_factor;
+          c.ambient = ambient0 * light.ambient_factor;
+          c.key = key0 * light.key_factor;
+        }
+        const int since = j - changed_at - light.ae_delay_frames;
+        if (since >= 0 && since % light.ae_step_frames == 0) {
+          c.exposure *= std::pow(ae_target / c.exposure, light.ae_rate);
+          cs.scene.lighting.exposure = c.exposure;
+        }
+      }
+      const double exposure = o.exposure_s * std::max(1.0, c.exposure);
+      light.rowGains(t, exposure, o.intrinsics.height, cs.scene.lighting.row_gain);
       std::optional<LaserSpot> spot;
       for (const LedLight& l : lights) {
         cs.scene.primitives[l.primitive].material.emission = l.level(t) * l.emission;

@@ -23,6 +23,17 @@
 //   clip,kind,x0,y0,z,vx,vy,stop_s
 // kind red_ball, red_box, glossy_can or hand; it starts at (x0, y0, z) and moves at (vx, vy)
 // [m/s] until stop_s after the clip's first frame, then stays there.
+//
+// lights.csv has one row per clip, how its room light goes (ClipSetOptions::flicker and
+// light_changes; 0 where a clip has none):
+//   clip,mains_hz,flicker_depth,readout_s,flicker_phase_s,change_s,key_factor,ambient_factor,
+//   ae_delay_frames,ae_step_frames,ae_rate
+// The lamps' light is 1 + flicker_depth * cos(2 pi (2 mains_hz) (t + flicker_phase_s)); row y
+// of a frame taken at t is exposed from t + y * readout_s / rows on, for the frame's exposure
+// time. At change_s the key light is multiplied by key_factor and the ambient by
+// ambient_factor; the camera gain then moves toward the gain that gives the old brightness,
+// first ae_delay_frames frames later and again every ae_step_frames frames, each step going
+// ae_rate of the way (in log gain). conditions.csv gives every frame's ambient, key and gain.
 
 #include <cstdint>
 #include <filesystem>
@@ -59,6 +70,21 @@ struct ClipSetOptions {
   /// until it stops, 0.5 to 4.5 s into the clip (so some move to the end). From a random
   /// stream of their own, as changing_leds; 0 (the default) moves nothing.
   int moving_objects = 0;
+  /// Share of the clips lit by lamps that flicker at twice the mains frequency (50 or 60 Hz,
+  /// drawn per clip) by 20 to 100 % of their light, as cheap LED lamps and old tubes do, 0..1.
+  /// The rolling shutter exposes the rows one after the other over 20 to 33 ms and each row
+  /// sums the light of its exposure time, so the flicker shows as horizontal bands that move
+  /// from frame to frame (and vanishes when the exposure time is a whole number of flicker
+  /// periods). LEDs and the laser do not flicker. From a random stream of their own, as
+  /// changing_leds; 0 (the default): steady lamps.
+  double flicker = 0.0;
+  /// Share of the clips in which the room's light changes once, 0.5 to 4 s in, 0..1: a lamp
+  /// switched on or off (the key light alone) or the daylight changing (key and ambient), by a
+  /// factor of 1.5 to 2.5 up or down. The camera's auto exposure follows 1 to 3 frames later,
+  /// a step every 2 to 4 frames, each going 30 to 60 % of the way, the gain kept within 0.3..3
+  /// (so a dim room that gets dimmer stays darker). Same stream as flicker; 0 (the default):
+  /// the light stays.
+  double light_changes = 0.0;
   /// Every clip uses these conditions instead of sampling the hard mix (scene layout, camera
   /// jitter and target are still drawn); for tests.
   std::optional<SceneConditions> conditions;
