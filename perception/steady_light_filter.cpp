@@ -99,6 +99,25 @@ std::optional<Eigen::Vector2d> windowCentroid(const drivers::ColorImage& image, 
   return Eigen::Vector2d(sx / sw, sy / sw);
 }
 
+// The centroid of the window that starts centred at (kx, ky) and is re-centred on its
+// centroid until it stays put (at most 4 times), so that where the search started (the
+// brightest pixel of a plateau, a second bright pixel) does not matter for a blob that fits in
+// the window.
+std::optional<Eigen::Vector2d> settledCentroid(const drivers::ColorImage& image, int kx, int ky,
+                                               int window_half_px, double min_contrast) {
+  std::optional<Eigen::Vector2d> c;
+  for (int i = 0; i < 4; ++i) {
+    c = windowCentroid(image, kx, ky, window_half_px, min_contrast);
+    if (!c) return std::nullopt;
+    const int nx = static_cast<int>(std::lround(c->x()));
+    const int ny = static_cast<int>(std::lround(c->y()));
+    if (nx == kx && ny == ky) break;
+    kx = nx;
+    ky = ny;
+  }
+  return c;
+}
+
 }  // namespace
 
 std::optional<Eigen::Vector2d> blobCentre(const drivers::ColorImage& image,
@@ -125,19 +144,7 @@ std::optional<Eigen::Vector2d> blobCentre(const drivers::ColorImage& image,
       }
     }
   }
-  // Re-centre the window on the centroid until it stays put, so that where the search
-  // started (the brightest pixel of a plateau, a second bright pixel) does not matter.
-  std::optional<Eigen::Vector2d> c;
-  for (int i = 0; i < 4; ++i) {
-    c = windowCentroid(image, kx, ky, window_half_px, min_contrast);
-    if (!c) return std::nullopt;
-    const int nx = static_cast<int>(std::lround(c->x()));
-    const int ny = static_cast<int>(std::lround(c->y()));
-    if (nx == kx && ny == ky) break;
-    kx = nx;
-    ky = ny;
-  }
-  return c;
+  return settledCentroid(image, kx, ky, window_half_px, min_contrast);
 }
 
 SteadyLightFilter::SteadyLightFilter(const SteadyLightParams& params) : params_(params) {
@@ -409,9 +416,10 @@ bool SteadyLightFilter::faintSteady(const drivers::ColorImage& image, const Eige
   return best->steady;
 }
 
-SteadyLightFilter::Light* SteadyLightFilter::nearest(const Eigen::Vector2d& centre) {
+SteadyLightFilter::Light* SteadyLightFilter::nearest(const Eigen::Vector2d& centre,
+                                                     double within_px) {
   Light* best = nullptr;
-  double best_d2 = params_.match_px * params_.match_px;
+  double best_d2 = within_px * within_px;
   for (Light& l : lights_) {
     const double d2 = (l.mean - centre).squaredNorm();
     if (d2 <= best_d2) {
@@ -420,6 +428,20 @@ SteadyLightFilter::Light* SteadyLightFilter::nearest(const Eigen::Vector2d& cent
     }
   }
   return best;
+}
+
+Eigen::Vector2d SteadyLightFilter::measuredAsFollowed(const drivers::ColorImage& image,
+                                                      const Eigen::Vector2d& centre) {
+  const Light* l = nearest(centre, 2.0 * params_.match_px);
+  if (l == nullptr) return centre;
+  const std::optional<Eigen::Vector2d> again = settledCentroid(
+      image, static_cast<int>(std::lround(l->mean.x())), static_cast<int>(std::lround(l->mean.y())),
+      params_.window_half_px, params_.min_contrast);
+  if (!again || (*again - l->mean).norm() > params_.match_px ||
+      (*again - centre).norm() > params_.match_px) {
+    return centre;
+  }
+  return *again;
 }
 
 void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp,
@@ -443,11 +465,12 @@ void SteadyLightFilter::filter(const drivers::ColorImage& image, Timestamp stamp
   const Duration steady_for = fromSeconds(params_.steady_for_s);
   auto keep = candidates.begin();
   for (auto it = candidates.begin(); it != candidates.end(); ++it) {
-    const std::optional<Eigen::Vector2d> centre =
+    std::optional<Eigen::Vector2d> centre =
         blobCentre(image, it->pixel, params_.window_half_px, params_.min_contrast);
+    if (centre) centre = measuredAsFollowed(image, *centre);
     bool steady = false;
     if (centre) {
-      Light* l = nearest(*centre);
+      Light* l = nearest(*centre, params_.match_px);
       if (l == nullptr) {
         Light* fresh = nullptr;
         if (lights_.size() < kMaxLights) {

@@ -145,7 +145,17 @@ class SteadyLightFilter {
     bool updated = false;
     bool steady = false;  ///< the decision of the current frame
   };
-  Light* nearest(const Eigen::Vector2d& centre);
+  /// The followed light whose mean is nearest to `centre`, within `within_px`.
+  Light* nearest(const Eigen::Vector2d& centre, double within_px);
+  /// The centre of a candidate near a followed light, measured again with the window started
+  /// at that light's centre: for what is no single blob (an edge the window walks along, a
+  /// plateau or texture with several resting places), the start decides the centroid, and
+  /// the brightest pixel near the candidate, which noise and the detector's pixel move, would
+  /// make it jump by pixels between frames of a still picture. `centre` itself where no light
+  /// is within 2 match_px, or where the measure from there lands more than match_px from it
+  /// or from the light (a spot beside the light is not taken for it).
+  Eigen::Vector2d measuredAsFollowed(const drivers::ColorImage& image,
+                                     const Eigen::Vector2d& centre);
   /// A new light at `centre`, seen at `stamp`, in the place of `l` (a fresh entry or one
   /// that makes room): its windows start afresh.
   void startLight(Light& l, const Eigen::Vector2d& centre, Timestamp stamp);

@@ -61,6 +61,82 @@ TEST(BlobCentre, NothingOutsideTheImageOnAFlatImageOrAMalformedOne) {
   EXPECT_FALSE(blobCentre(img, {30.0, 20.0}, 4, 24.0).has_value());
 }
 
+// A lit edge that grows brighter along its length (a tile's bevel, an object's rim): no blob,
+// and a window on it walks uphill step by step.
+drivers::ColorImage ridgeImage(std::uint32_t noise_seed) {
+  drivers::ColorImage img = uniformImage(640, 480, 60, 60, 60);
+  for (int x = 120; x <= 280; ++x) {
+    const double rise = 40.0 + 0.5 * (x - 120);  // per channel, 40 .. 120 levels
+    for (int y = 146; y <= 156; ++y) {
+      const double k = std::exp(-(y - 151.0) * (y - 151.0) / (2.0 * 1.2 * 1.2));
+      std::uint8_t* p = &img.bgr[(static_cast<std::size_t>(y) * img.width + x) * 3];
+      for (int c = 0; c < 3; ++c) p[c] = static_cast<std::uint8_t>(60.0 + rise * k);
+    }
+  }
+  if (noise_seed != 0) addNoise(img, 2, noise_seed);
+  return img;
+}
+
+TEST(BlobCentre, OnARidgeTheCentreIsWhereTheSearchStarted) {
+  // No blob: the window walks uphill along the edge, and stops where its 4 steps end.
+  const drivers::ColorImage ridge = ridgeImage(0);
+  const auto a = blobCentre(ridge, {229.0, 151.0}, 4, 24.0);
+  const auto b = blobCentre(ridge, {231.0, 151.0}, 4, 24.0);
+  ASSERT_TRUE(a && b);
+  EXPECT_GT(std::abs(a->x() - b->x()), 1.0);
+}
+
+// The ridge's centre is where the window's steps end, and noise and the detector's pixel move
+// where they start: before, its "centre" jumped by a pixel and more between frames of a still
+// picture, the filter called it live in every frame, and such a candidate on tiles held a false
+// 1 s dwell on the laser-off clip 8121/32 (`classical`). Measured from where the followed
+// light's window was, it stays put.
+TEST(SteadyLightFilter, ACandidateOnARidgeIsDroppedThoughItsCentreDependsOnTheStart) {
+  SteadyLightFilter filter;  // 0.5 s
+  std::mt19937 jitter(5);
+  std::uniform_int_distribution<int> px(-1, 1);
+  int kept = 0, kept_late = 0;
+  for (int k = 0; k < 60; ++k) {
+    const drivers::ColorImage img = ridgeImage(200 + k);
+    std::vector<SpotCandidate> c{{{230.0 + px(jitter), 151.0 + px(jitter)}, 0.8, 2.0}};
+    filter.filter(img, frameStamp(k), c);
+    kept += static_cast<int>(c.size());
+    if (k >= 20) kept_late += static_cast<int>(c.size());
+  }
+  EXPECT_LE(kept, 17);  // about the first 0.5 s
+  EXPECT_EQ(kept_late, 0);
+}
+
+// A followed light's centre is measured from where its window was; a spot that comes to rest
+// beside it (5 px away: both in one window) is still measured as itself, and stays live.
+TEST(SteadyLightFilter, ASpotBesideAFollowedLightIsNotTakenForIt) {
+  SteadyLightFilter filter;
+  std::mt19937 tremor(9);
+  std::uniform_real_distribution<double> d(-0.8, 0.8);
+  int spot_kept = 0, led_kept_late = 0;
+  for (int k = 0; k < 90; ++k) {
+    drivers::ColorImage img = uniformImage(640, 480, 60, 70, 80);
+    addGaussian(img, 300.4, 200.6, 0.9, 60, 60, 500);  // the LED, there all along
+    std::vector<SpotCandidate> c{{{300.4, 200.6}, 0.9, 1.5}};
+    const bool spot = k >= 30;
+    const Eigen::Vector2d at(305.2 + d(tremor), 200.3 + d(tremor));
+    if (spot) {
+      addGaussian(img, at.x(), at.y(), 1.0, 200, 200, 400);
+      c.push_back({at, 0.95, 2.0});
+    }
+    addNoise(img, 2, 300 + k);
+    filter.filter(img, frameStamp(k), c);
+    for (const SpotCandidate& s : c) {
+      if (spot && (s.pixel - at).norm() < 1e-9) ++spot_kept;
+      if (k >= 30 && (s.pixel - Eigen::Vector2d(300.4, 200.6)).norm() < 1e-9) ++led_kept_late;
+    }
+  }
+  EXPECT_EQ(spot_kept, 60);
+  // The LED itself: 5 px is inside its window, so the trembling spot moves its centroid too,
+  // and it is live while the spot is there (as before: nothing a single window can separate).
+  EXPECT_GT(led_kept_late, 0);
+}
+
 TEST(SteadyLightFilter, ASteadyLightIsDroppedOnceSteadyForTheSetTime) {
   SteadyLightFilter filter;  // 0.1 px for 0.5 s
   std::mt19937 jitter(7);
