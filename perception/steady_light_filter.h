@@ -11,7 +11,9 @@
 // (an intensity-weighted centroid, steadier than any detector's pixel) and followed from frame
 // to frame; a candidate whose centre has stayed within `steady_px` of its running mean for
 // `steady_for_s` is dropped before the gate sees it. The first excursion beyond `steady_px`
-// makes it live again, from that frame on.
+// makes it live again, from that frame on. Where the window starts decides the centroid of
+// what is no single blob (an edge the window walks along, a texture with several resting
+// places), so a candidate near a followed light is measured from that light's centre.
 //
 // With the defaults (0.1 px for 0.5 s) a steady light is reported for at most about half a
 // second after it appears, half the 1 s button dwell. On the rendered dwell clips the centre of
