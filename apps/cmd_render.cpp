@@ -1,5 +1,6 @@
-// `laserbt render --out DIR --frames N --seed S [--set easy|hard|no_spot_mix] [--json]`:
-// writes a labelled image folder (DESIGN.md format) from the simulated camera.
+// `laserbt render --out DIR --frames N --seed S [--set easy|hard|no_spot_mix] [--flicker F]
+//  [--light-changes F] [--json]`: writes a labelled image folder (DESIGN.md format) from the
+// simulated camera (drivers/sim/dataset.h; lights.csv for the hard sets).
 // `laserbt render --out DIR --set dwell_clips --clips N [--clip-frames F] [--tremor RAD]
 //  [--changing-leds F] [--moving-objects N] [--flicker F] [--light-changes F] --seed S`:
 // clips of a user resting the spot on a target in the hard conditions
@@ -165,9 +166,14 @@ int runRender(const RenderArgs& args) {
   }
   if (args.set == "dwell_clips") return runRenderClips(args);
   if (args.clips >= 0 || args.tremor_given || args.changing_leds_given ||
-      args.moving_objects_given || args.light_given) {
-    std::cerr << "laserbt render: --clips, --tremor, --changing-leds, --moving-objects, --flicker "
-                 "and --light-changes are for --set dwell_clips\n";
+      args.moving_objects_given) {
+    std::cerr << "laserbt render: --clips, --tremor, --changing-leds and --moving-objects are for "
+                 "--set dwell_clips\n";
+    return 2;
+  }
+  if (args.light_given && args.set == "easy") {
+    std::cerr << "laserbt render: --flicker and --light-changes are for the hard, no_spot_mix and "
+                 "dwell_clips sets\n";
     return 2;
   }
   drivers::sim::DatasetOptions options;
@@ -181,6 +187,8 @@ int runRender(const RenderArgs& args) {
   options.seed = args.seed;
   options.write_depth = !args.no_depth;
   options.hard_no_spot_fraction = args.no_spot_fraction;
+  options.flicker = args.flicker;
+  options.light_changes = args.light_changes;
   if (args.frames < 0 || args.no_spot_fraction < 0.0 || args.no_spot_fraction > 1.0) {
     std::cerr << "laserbt render: --frames must be >= 0 (got " << args.frames
               << ") and --no-spot-fraction in [0, 1] (got " << args.no_spot_fraction << ")\n";
@@ -252,12 +260,13 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
       ->capture_default_str();
   cmd->add_option("--flicker", args->flicker,
                   "dwell_clips: share of the clips lit by lamps that flicker (rolling-shutter "
-                  "bands; lights.csv)")
+                  "bands; lights.csv); hard, no_spot_mix: share of the frames")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--light-changes", args->light_changes,
                   "dwell_clips: share of the clips whose room light changes once, auto exposure "
-                  "following (lights.csv)")
+                  "following (lights.csv); hard, no_spot_mix: share of the frames taken before "
+                  "auto exposure caught up (gain off by 1/2.5..2.5)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_flag("--no-depth", args->no_depth, "Do not write the depth/ folder");

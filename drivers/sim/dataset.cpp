@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -145,6 +146,7 @@ Layout buildScene(const SceneConditions& c, std::mt19937_64& rng) {
   options.keyboard = false;
   Layout layout;
   layout.scene = makeReferenceScene(options);
+  layout.scene.lighting.row_gain = c.row_gain;
   // The keyboard print is the same in every frame: render it once.
   static const TextureImage keyboard_image = makeKeyboardImage(options.keyboard_print);
   const int image = layout.scene.addImage(keyboard_image);
@@ -593,6 +595,64 @@ const DatasetResult& LabelledFolderWriter::finish() {
   return result_;
 }
 
+void flickerRowGains(double mains_hz, double depth, double readout_s, double phase_s, double t,
+                     double exposure_s, int rows, std::vector<double>& out) {
+  out.clear();
+  if (mains_hz <= 0.0) return;
+  const double f = 2.0 * mains_hz;
+  const double x = M_PI * f * exposure_s;
+  const double smear = x > 1e-9 ? std::sin(x) / x : 1.0;
+  out.resize(static_cast<std::size_t>(rows));
+  for (int y = 0; y < rows; ++y) {
+    const double start = t + phase_s + y * readout_s / rows;
+    out[static_cast<std::size_t>(y)] =
+        1.0 + depth * smear * std::cos(2.0 * M_PI * f * (start + 0.5 * exposure_s));
+  }
+}
+
+namespace {
+
+/// A frame's room light beyond its SceneConditions (DatasetOptions::flicker, light_changes;
+/// one row of lights.csv). Every frame takes the same draws whatever the shares are.
+struct FrameLight {
+  double mains_hz = 0.0;  ///< 0: steady lamps
+  double depth = 0.0;
+  double readout_s = 0.0;
+  double phase_s = 0.0;
+  double exposure_factor = 1.0;
+
+  static FrameLight draw(double flicker, double light_changes, std::mt19937_64& rng) {
+    FrameLight l;
+    const bool flickers = uniform(rng, 0.0, 1.0) < flicker;
+    const double mains = uniform(rng, 0.0, 1.0) < 0.5 ? 50.0 : 60.0;
+    const double depth = uniform(rng, 0.2, 1.0);
+    const double readout = uniform(rng, 0.02, 0.033);
+    const double phase = uniform(rng, 0.0, 1.0 / (2.0 * mains));
+    const bool off = uniform(rng, 0.0, 1.0) < light_changes;
+    const double factor = std::exp(uniform(rng, -std::log(2.5), std::log(2.5)));
+    if (flickers) {
+      l.mains_hz = mains;
+      l.depth = depth;
+      l.readout_s = readout;
+      l.phase_s = phase;
+    }
+    if (off) l.exposure_factor = factor;
+    return l;
+  }
+
+  /// Applies the light to `c` (its exposure, its row gains) for an image of `rows` rows.
+  void apply(SceneConditions& c, int rows) const {
+    if (exposure_factor != 1.0) c.exposure = std::clamp(c.exposure * exposure_factor, 0.3, 3.0);
+    flickerRowGains(mains_hz, depth, readout_s, phase_s, 0.0,
+                    kFlickerExposureS * std::max(1.0, c.exposure), rows, c.row_gain);
+  }
+
+  /// Exposure time at camera gain 1 [s], as the dwell clips' (world::ClipSetOptions).
+  static constexpr double kFlickerExposureS = 0.01;
+};
+
+}  // namespace
+
 DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem::path& dir) {
   if (options.frames < 0) {
     throw std::invalid_argument("writeDataset: frames must be >= 0, got " +
@@ -606,8 +666,27 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
     throw std::invalid_argument("writeDataset: hard_no_spot_fraction must be in [0, 1], got " +
                                 std::to_string(options.hard_no_spot_fraction));
   }
+  const bool hard = options.kind != DatasetKind::kEasy;
+  const auto share = [](double v) { return v >= 0.0 && v <= 1.0; };
+  if (!share(options.flicker) || !share(options.light_changes) ||
+      (!hard && (options.flicker > 0.0 || options.light_changes > 0.0))) {
+    std::ostringstream msg;
+    msg << "writeDataset: flicker and light_changes must be in [0, 1] and 0 for the easy set, got "
+        << options.flicker << " and " << options.light_changes;
+    throw std::invalid_argument(msg.str());
+  }
   LabelledFolderWriter writer(dir, options.write_depth, options.min_spot_contrast);
   if (!writer.ok()) return writer.result();
+  std::ofstream lights;
+  if (hard) {
+    lights.open(dir / "lights.csv");
+    if (!lights) {
+      DatasetResult failed = writer.result();
+      failed.error = "cannot write " + (dir / "lights.csv").string();
+      return failed;
+    }
+    lights << "image,mains_hz,flicker_depth,readout_s,flicker_phase_s,exposure_factor\n";
+  }
   CameraParams camera;
   camera.intrinsics = options.intrinsics;
   CameraRenderer renderer(camera, options.noise);
@@ -618,8 +697,28 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
                       static_cast<std::uint32_t>(options.seed >> 32), static_cast<std::uint32_t>(i),
                       static_cast<std::uint32_t>(options.kind)};
     std::mt19937_64 rng(seq);
-    const SceneConditions c = sampleConditions(options.kind, options.hard_no_spot_fraction, rng);
+    SceneConditions c = sampleConditions(options.kind, options.hard_no_spot_fraction, rng);
+    if (hard) {
+      // A stream of its own, so the scenes are the same whatever the shares are.
+      std::seed_seq light_seq{static_cast<std::uint32_t>(options.seed),
+                              static_cast<std::uint32_t>(options.seed >> 32),
+                              static_cast<std::uint32_t>(i),
+                              static_cast<std::uint32_t>(options.kind), 0x4c495445u /* "LITE" */};
+      std::mt19937_64 light_rng(light_seq);
+      const FrameLight light = FrameLight::draw(options.flicker, options.light_changes, light_rng);
+      light.apply(c, options.intrinsics.height);
+      lights << writer.nextName() << ',' << light.mains_hz << ',' << light.depth << ','
+             << light.readout_s << ',' << light.phase_s << ',' << light.exposure_factor << '\n';
+    }
     if (!writer.write(renderConditions(c, renderer, rng), c)) return writer.result();
+  }
+  if (hard) {
+    lights.flush();
+    if (!lights) {
+      DatasetResult failed = writer.result();
+      failed.error = "error while writing " + (dir / "lights.csv").string();
+      return failed;
+    }
   }
   return writer.finish();
 }

@@ -54,6 +54,9 @@ struct SceneConditions {
   double spot_power = 1.0;   ///< LaserSpot::power
   double blur_length = 0.0;  ///< motion-blur streak length [m] on the surface (0: none)
   /// Camera pose jitter around the reference pole: position [m] and aim point [m].
+  /// Lighting::row_gain: one gain per image row on the room's light, as lamps that flicker
+  /// give under a rolling shutter (flickerRowGains); empty: steady lamps.
+  std::vector<double> row_gain;
   double camera_position_jitter = 0.05;
   double camera_target_jitter = 0.05;
 };
@@ -74,7 +77,25 @@ struct DatasetOptions {
   /// any detector, and counting it as one would make recall measure the renderer, not the
   /// detector. 8 levels is over 3 noise sigmas at the highest gain of the hard sets.
   double min_spot_contrast = 8.0;
+  /// hard and no_spot_mix: share of the frames lit by lamps that flicker at twice the mains
+  /// frequency (50 or 60 Hz), by 20 to 100 % of their light, under a rolling shutter that
+  /// reads the rows out over 20 to 33 ms (flickerRowGains), at a random instant, with an
+  /// exposure time of 10 ms times the camera gain when that is above 1: the dwell clips' lamps
+  /// (world::ClipSetOptions::flicker) in a single frame. 0..1.
+  double flicker = 0.0;
+  /// hard and no_spot_mix: share of the frames taken while auto exposure has not yet caught up
+  /// with a change of the room's light: the camera gain is off from its settled value by a
+  /// factor of 1/2.5 to 2.5 (log-uniform; kept within 0.3..3), so white paper clips or the image
+  /// is dark. 0..1.
+  double light_changes = 0.0;
 };
+
+/// The gain of each of `rows` image rows (out, resized) under lamps whose light is
+/// 1 + depth * cos(2 pi (2 mains_hz) (t + phase_s)), for a frame whose first row starts its
+/// exposure of `exposure_s` at t [s] and whose rows start readout_s / rows apart (a rolling
+/// shutter): the mean light over each row's exposure. Empty when mains_hz <= 0.
+void flickerRowGains(double mains_hz, double depth, double readout_s, double phase_s, double t,
+                     double exposure_s, int rows, std::vector<double>& out);
 
 /// Draws the conditions of a frame of `kind` from `rng`.
 SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction, std::mt19937_64& rng);

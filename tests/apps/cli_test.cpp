@@ -657,8 +657,9 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
 TEST(CliRender, DwellClipsTakeClipsNotFrames) {
   const auto dir = tempDir("dwell_clips_args");
   const std::string only_clips =
-      "--clips, --tremor, --changing-leds, --moving-objects, --flicker and --light-changes are "
-      "for --set dwell_clips";
+      "--clips, --tremor, --changing-leds and --moving-objects are for --set dwell_clips";
+  const std::string not_easy =
+      "--flicker and --light-changes are for the hard, no_spot_mix and dwell_clips sets";
   // Each refused with exit code 2 and a message that names what is wrong.
   const std::pair<const char*, std::string> refused[] = {
       {"--set dwell_clips --frames 10", "--clips"},
@@ -666,8 +667,10 @@ TEST(CliRender, DwellClipsTakeClipsNotFrames) {
       {"--set hard --frames 2 --tremor 0.001", only_clips},
       {"--set hard --frames 2 --changing-leds 0.5", only_clips},
       {"--set hard --frames 2 --moving-objects 1", only_clips},
-      {"--set easy --frames 2 --flicker 0.5", only_clips},
-      {"--set hard --frames 2 --light-changes 1", only_clips},
+      {"--set easy --frames 2 --flicker 0.5", not_easy},
+      {"--set easy --frames 2 --light-changes 1", not_easy},
+      {"--set hard --frames 2 --flicker 1.5", "--flicker"},
+      {"--set no_spot_mix --frames 2 --light-changes -1", "--light-changes"},
       {"--set dwell_clips --clips 1 --flicker 2", "--flicker"},
       {"--set dwell_clips --clips 1 --light-changes -0.1", "--light-changes"},
       {"--set dwell_clips --clips 1 --moving-objects -1", "--moving-objects"},

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -244,6 +246,116 @@ TEST(Dataset, RejectsNegativeFramesAndBadFraction) {
   o.frames = 1;
   o.hard_no_spot_fraction = 1.5;
   EXPECT_THROW(writeDataset(o, freshDir("frac")), std::invalid_argument);
+}
+
+// Rows of a CSV file after its header, split into fields.
+std::vector<std::vector<std::string>> csvRows(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, line)) rows.push_back(csvFields(line));
+  return rows;
+}
+
+TEST(Dataset, FlickerAndLightChangesKeepTheScenesAndSayWhatTheyDid) {
+  const fs::path steady = freshDir("lights_steady");
+  const fs::path changed = freshDir("lights_changed");
+  DatasetOptions o = smallOptions(DatasetKind::kHard, 12, 31);
+  o.write_depth = false;
+  ASSERT_TRUE(writeDataset(o, steady).ok);
+  o.flicker = 1.0;
+  o.light_changes = 1.0;
+  ASSERT_TRUE(writeDataset(o, changed).ok);
+  const auto lights0 = csvRows(steady / "lights.csv");
+  const auto lights1 = csvRows(changed / "lights.csv");
+  const auto cond0 = csvRows(steady / "conditions.csv");
+  const auto cond1 = csvRows(changed / "conditions.csv");
+  ASSERT_EQ(lights0.size(), 12u);
+  ASSERT_EQ(lights1.size(), 12u);
+  ASSERT_EQ(cond0.size(), 12u);
+  ASSERT_EQ(cond1.size(), 12u);
+  for (std::size_t i = 0; i < 12; ++i) {
+    ASSERT_EQ(lights0[i].size(), 6u);
+    ASSERT_EQ(lights1[i].size(), 6u);
+    EXPECT_EQ(lights0[i][0], cond0[i][0]);
+    // Shares of 0: steady lamps, the settled gain.
+    EXPECT_EQ(std::stod(lights0[i][1]), 0.0);
+    EXPECT_EQ(std::stod(lights0[i][5]), 1.0);
+    // Shares of 1: every frame flickers and has its gain off.
+    const double mains = std::stod(lights1[i][1]);
+    EXPECT_TRUE(mains == 50.0 || mains == 60.0) << mains;
+    EXPECT_GE(std::stod(lights1[i][2]), 0.2);
+    EXPECT_LE(std::stod(lights1[i][2]), 1.0);
+    EXPECT_GE(std::stod(lights1[i][3]), 0.02);
+    EXPECT_LE(std::stod(lights1[i][3]), 0.033);
+    const double factor = std::stod(lights1[i][5]);
+    EXPECT_GE(factor, 1.0 / 2.5 - 1e-6);
+    EXPECT_LE(factor, 2.5 + 1e-6);
+    // The same scene (surface, lights, distractors, placement, spot power, blur)...
+    for (const std::size_t column : {1u, 2u, 3u, 5u, 6u, 7u, 8u, 9u, 10u}) {
+      EXPECT_EQ(cond0[i][column], cond1[i][column]) << "frame " << i << " column " << column;
+    }
+    // ... taken with the gain off by the factor.
+    const double gain0 = std::stod(cond0[i][4]);
+    EXPECT_NEAR(std::stod(cond1[i][4]), std::clamp(gain0 * factor, 0.3, 3.0), 1e-4 * gain0)
+        << "frame " << i;
+  }
+  // The easy set has no such frames; shares are shares.
+  DatasetOptions easy = smallOptions(DatasetKind::kEasy, 1, 1);
+  easy.flicker = 0.5;
+  EXPECT_THROW(writeDataset(easy, freshDir("lights_easy")), std::invalid_argument);
+  o.flicker = 1.5;
+  EXPECT_THROW(writeDataset(o, freshDir("lights_share")), std::invalid_argument);
+  o.flicker = 0.0;
+  o.light_changes = -0.5;
+  EXPECT_THROW(writeDataset(o, freshDir("lights_share")), std::invalid_argument);
+}
+
+TEST(Dataset, FlickeringLampsBandTheRowsAsLightsCsvSays) {
+  const fs::path steady = freshDir("flicker_steady");
+  const fs::path banded = freshDir("flicker_banded");
+  DatasetOptions o = smallOptions(DatasetKind::kHard, 16, 41);
+  o.write_depth = false;
+  ASSERT_TRUE(writeDataset(o, steady).ok);
+  o.flicker = 1.0;
+  ASSERT_TRUE(writeDataset(o, banded).ok);
+  const auto lights = csvRows(banded / "lights.csv");
+  const auto cond = csvRows(banded / "conditions.csv");
+  ASSERT_EQ(lights.size(), 16u);
+  int checked = 0;
+  for (std::size_t i = 0; i < lights.size(); ++i) {
+    const double gain = std::stod(cond[i][4]);
+    std::vector<double> rows;
+    flickerRowGains(std::stod(lights[i][1]), std::stod(lights[i][2]), std::stod(lights[i][3]),
+                    std::stod(lights[i][4]), 0.0, 0.01 * std::max(1.0, gain), 240, rows);
+    ASSERT_EQ(rows.size(), 240u);
+    const auto [lo, hi] = std::minmax_element(rows.begin(), rows.end());
+    const cv::Mat a = cv::imread((steady / lights[i][0]).string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat b = cv::imread((banded / lights[i][0]).string(), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(a.empty());
+    ASSERT_FALSE(b.empty());
+    if (*hi - *lo < 1e-9) {
+      // An exposure of a whole number of flicker periods (10 ms at 50 Hz mains) sees no bands.
+      EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << lights[i][0];
+      continue;
+    }
+    if (*hi - *lo < 0.1) continue;  // bands this weak drown in the image noise
+    // Each row's brightness over the steady frame's follows the row's gain.
+    std::vector<double> ratio(240), want(240);
+    for (int y = 0; y < 240; ++y) {
+      ratio[static_cast<std::size_t>(y)] =
+          (cv::mean(b.row(y))[0] + 1.0) / (cv::mean(a.row(y))[0] + 1.0);
+      want[static_cast<std::size_t>(y)] = rows[static_cast<std::size_t>(y)];
+    }
+    cv::Mat r(ratio), w(want);
+    cv::Mat rc = r - cv::mean(r)[0], wc = w - cv::mean(w)[0];
+    const double correlation = rc.dot(wc) / std::sqrt(rc.dot(rc) * wc.dot(wc));
+    EXPECT_GT(correlation, 0.9) << lights[i][0] << ": gain " << gain << ", bands " << *lo
+                                << ".." << *hi;
+    ++checked;
+  }
+  EXPECT_GE(checked, 2) << "no frame with strong bands: pick another seed";
 }
 
 TEST(Dataset, UnwritableDirectoryIsReportedNotThrown) {

@@ -234,17 +234,7 @@ struct RoomLight {
   /// The gain of each row of a frame taken at t with exposure time `exposure` (empty when the
   /// lamps are steady): the mean of the lamps' light over each row's exposure.
   void rowGains(double t, double exposure, int rows, std::vector<double>& out) const {
-    out.clear();
-    if (mains_hz <= 0.0) return;
-    const double f = 2.0 * mains_hz;
-    const double x = M_PI * f * exposure;
-    const double smear = x > 1e-9 ? std::sin(x) / x : 1.0;
-    out.resize(static_cast<std::size_t>(rows));
-    for (int y = 0; y < rows; ++y) {
-      const double start = t + phase_s + y * readout_s / rows;
-      out[static_cast<std::size_t>(y)] =
-          1.0 + depth * smear * std::cos(2.0 * M_PI * f * (start + 0.5 * exposure));
-    }
+    flickerRowGains(mains_hz, depth, readout_s, phase_s, t, exposure, rows, out);
   }
 };
 
