@@ -160,12 +160,46 @@ def augment(x, t, gen):
     return (x * gain).clamp(0.0, 1.0), t
 
 
+def state_from_onnx(path, widths):
+    """The state_dict of a crop network this tool exported to `path` (read back through OpenCV
+    DNN), checked: the network rebuilt from it agrees with OpenCV's on random crops."""
+    onnx = cv2.dnn.readNetFromONNX(path)
+    blobs = {"Convolution": [], "InnerProduct": []}
+    for name in onnx.getLayerNames():
+        layer = onnx.getLayer(onnx.getLayerId(name))
+        if layer.type in blobs:
+            blobs[layer.type].append([b.copy() for b in layer.blobs])
+    layers = blobs["Convolution"] + blobs["InnerProduct"]
+    net = SpotCropNet(tuple(widths))
+    state = net.state_dict()
+    keys = ["features.0", "features.3", "features.6", "head.1", "head.3"]
+    if len(layers) != len(keys) or any(len(b) != 2 for b in layers):
+        sys.exit(f"{path}: not a crop network of this tool (layers {[len(b) for b in layers]})")
+    for key, (w, b) in zip(keys, layers):
+        if w.size != state[key + ".weight"].numel() or b.size != state[key + ".bias"].numel():
+            sys.exit(f"{path}: {key} has {w.shape} weights, not {tuple(state[key + '.weight'].shape)}"
+                     f" (--widths {' '.join(map(str, widths))} --crop {CROP}?)")
+        state[key + ".weight"] = torch.from_numpy(w.reshape(state[key + ".weight"].shape))
+        state[key + ".bias"] = torch.from_numpy(b.reshape(-1))
+    net.load_state_dict(state)
+    net.eval()
+    x = np.random.default_rng(0).random((4, 3, CROP, CROP), dtype=np.float32)
+    onnx.setInput(x)
+    with torch.no_grad():
+        diff = float(np.abs(onnx.forward() - net(torch.from_numpy(x)).numpy()).max())
+    if diff > 1e-4:
+        sys.exit(f"{path}: the rebuilt network differs from OpenCV's by {diff}")
+    return net.state_dict()
+
+
 def train(crops, targets, args):
     gen = torch.Generator().manual_seed(args.seed)
     torch.manual_seed(args.seed)
     net = SpotCropNet(tuple(args.widths))
     if args.init:
         net.load_state_dict(torch.load(args.init))
+    elif args.init_onnx:
+        net.load_state_dict(state_from_onnx(args.init_onnx, args.widths))
     n = len(crops)
     perm = torch.randperm(n, generator=gen)
     n_val = n // 10
@@ -352,6 +386,9 @@ def main():
     ap.add_argument("--state", help="also save the PyTorch state_dict here")
     ap.add_argument("--init", help="start from this saved state_dict (--state of an earlier run) "
                     "instead of random weights")
+    ap.add_argument("--init-onnx", metavar="ONNX",
+                    help="start from the weights of a crop network this tool exported (e.g. the "
+                    "checked-in model, to go on training it on more frames)")
     ap.add_argument("--lr", type=float, default=3e-3, help="Adam learning rate at the start")
     ap.add_argument("--widths", type=int, nargs=4, default=[8, 16, 24, 32],
                     metavar=("C1", "C2", "C3", "FC"),

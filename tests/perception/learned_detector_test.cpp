@@ -655,7 +655,7 @@ TEST(LookAround, TheFirstNetworkIsAveragedOverTheRefinedPixelAndItsNeighbours) {
   const auto sigmoid = [](double l) { return 1.0 / (1.0 + std::exp(-l)); };
   int looked = 0, at_edge = 0, kept = 0, merged = 0;
   std::vector<SpotCandidate> c1, c2;
-  for (int i = 0; i < 10; ++i) {
+  for (int i = 0; i < 12; ++i) {
     SCOPED_TRACE(i);
     const drivers::ColorImage image = hardImage(renderer, rng, i % 2 == 1 ? 0.0 : -1.0);
     ASSERT_EQ(first->detect(image, c1), DetectStatus::kOk);
