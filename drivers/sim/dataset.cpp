@@ -610,32 +610,29 @@ void flickerRowGains(double mains_hz, double depth, double readout_s, double pha
   }
 }
 
+LampFlicker drawLampFlicker(double share, std::mt19937_64& rng) {
+  const bool flickers = uniform(rng, 0.0, 1.0) < share;
+  const double mains = uniform(rng, 0.0, 1.0) < 0.5 ? 50.0 : 60.0;
+  const double depth = uniform(rng, 0.2, 1.0);
+  const double readout = uniform(rng, 0.02, 0.033);
+  const double phase = uniform(rng, 0.0, 1.0 / (2.0 * mains));
+  if (!flickers) return {};
+  return {mains, depth, readout, phase};
+}
+
 namespace {
 
 /// A frame's room light beyond its SceneConditions (DatasetOptions::flicker, light_changes;
 /// one row of lights.csv). Every frame takes the same draws whatever the shares are.
 struct FrameLight {
-  double mains_hz = 0.0;  ///< 0: steady lamps
-  double depth = 0.0;
-  double readout_s = 0.0;
-  double phase_s = 0.0;
+  LampFlicker lamps;
   double exposure_factor = 1.0;
 
   static FrameLight draw(double flicker, double light_changes, std::mt19937_64& rng) {
     FrameLight l;
-    const bool flickers = uniform(rng, 0.0, 1.0) < flicker;
-    const double mains = uniform(rng, 0.0, 1.0) < 0.5 ? 50.0 : 60.0;
-    const double depth = uniform(rng, 0.2, 1.0);
-    const double readout = uniform(rng, 0.02, 0.033);
-    const double phase = uniform(rng, 0.0, 1.0 / (2.0 * mains));
+    l.lamps = drawLampFlicker(flicker, rng);
     const bool off = uniform(rng, 0.0, 1.0) < light_changes;
     const double factor = std::exp(uniform(rng, -std::log(2.5), std::log(2.5)));
-    if (flickers) {
-      l.mains_hz = mains;
-      l.depth = depth;
-      l.readout_s = readout;
-      l.phase_s = phase;
-    }
     if (off) l.exposure_factor = factor;
     return l;
   }
@@ -643,7 +640,7 @@ struct FrameLight {
   /// Applies the light to `c` (its exposure, its row gains) for an image of `rows` rows.
   void apply(SceneConditions& c, int rows) const {
     if (exposure_factor != 1.0) c.exposure = std::clamp(c.exposure * exposure_factor, 0.3, 3.0);
-    flickerRowGains(mains_hz, depth, readout_s, phase_s, 0.0,
+    flickerRowGains(lamps.mains_hz, lamps.depth, lamps.readout_s, lamps.phase_s, 0.0,
                     kFlickerExposureS * std::max(1.0, c.exposure), rows, c.row_gain);
   }
 
@@ -707,8 +704,9 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
       std::mt19937_64 light_rng(light_seq);
       const FrameLight light = FrameLight::draw(options.flicker, options.light_changes, light_rng);
       light.apply(c, options.intrinsics.height);
-      lights << writer.nextName() << ',' << light.mains_hz << ',' << light.depth << ','
-             << light.readout_s << ',' << light.phase_s << ',' << light.exposure_factor << '\n';
+      lights << writer.nextName() << ',' << light.lamps.mains_hz << ',' << light.lamps.depth
+             << ',' << light.lamps.readout_s << ',' << light.lamps.phase_s << ','
+             << light.exposure_factor << '\n';
     }
     if (!writer.write(renderConditions(c, renderer, rng), c)) return writer.result();
   }

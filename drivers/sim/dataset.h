@@ -8,6 +8,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/scene.h"
@@ -96,6 +97,19 @@ struct DatasetOptions {
 /// shutter): the mean light over each row's exposure. Empty when mains_hz <= 0.
 void flickerRowGains(double mains_hz, double depth, double readout_s, double phase_s, double t,
                      double exposure_s, int rows, std::vector<double>& out);
+
+/// Lamps that flicker: the parameters of flickerRowGains. mains_hz 0: steady lamps.
+struct LampFlicker {
+  double mains_hz = 0.0;
+  double depth = 0.0;
+  double readout_s = 0.0;
+  double phase_s = 0.0;
+};
+
+/// With probability `share`, lamps that flicker at 50 or 60 Hz mains (even odds), depth 0.2 to
+/// 1, a readout of 20 to 33 ms and a phase within one flicker period; else steady lamps. Takes
+/// the same five draws from `rng` either way.
+LampFlicker drawLampFlicker(double share, std::mt19937_64& rng);
 
 /// Draws the conditions of a frame of `kind` from `rng`.
 SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction, std::mt19937_64& rng);

@@ -201,11 +201,7 @@ struct RoomLight {
   /// Draws the clip's light; every clip takes the same draws whatever the shares are.
   static RoomLight draw(double flicker, double changes, std::mt19937_64& rng) {
     RoomLight r;
-    const bool flickers = uniform(rng, 0.0, 1.0) < flicker;
-    const double mains = uniform(rng, 0.0, 1.0) < 0.5 ? 50.0 : 60.0;
-    const double depth = uniform(rng, 0.2, 1.0);
-    const double readout = uniform(rng, 0.02, 0.033);
-    const double phase = uniform(rng, 0.0, 1.0 / (2.0 * mains));
+    const LampFlicker lamps = drawLampFlicker(flicker, rng);
     const bool changes_now = uniform(rng, 0.0, 1.0) < changes;
     const double at = uniform(rng, 0.5, 4.0);
     const double factor = uniform(rng, 1.5, 2.5);
@@ -214,12 +210,10 @@ struct RoomLight {
     const int delay = static_cast<int>(uniform(rng, 1.0, 4.0));
     const int step = static_cast<int>(uniform(rng, 2.0, 5.0));
     const double rate = uniform(rng, 0.3, 0.6);
-    if (flickers) {
-      r.mains_hz = mains;
-      r.depth = depth;
-      r.readout_s = readout;
-      r.phase_s = phase;
-    }
+    r.mains_hz = lamps.mains_hz;
+    r.depth = lamps.depth;
+    r.readout_s = lamps.readout_s;
+    r.phase_s = lamps.phase_s;
     if (changes_now) {
       r.change_s = at;
       r.key_factor = brighter ? factor : 1.0 / factor;
