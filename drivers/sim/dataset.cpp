@@ -595,18 +595,18 @@ const DatasetResult& LabelledFolderWriter::finish() {
   return result_;
 }
 
-void flickerRowGains(double mains_hz, double depth, double readout_s, double phase_s, double t,
-                     double exposure_s, int rows, std::vector<double>& out) {
+void flickerRowGains(const LampFlicker& lamps, double t, double exposure_s, int rows,
+                     std::vector<double>& out) {
   out.clear();
-  if (mains_hz <= 0.0) return;
-  const double f = 2.0 * mains_hz;
+  if (lamps.mains_hz <= 0.0) return;
+  const double f = 2.0 * lamps.mains_hz;
   const double x = M_PI * f * exposure_s;
   const double smear = x > 1e-9 ? std::sin(x) / x : 1.0;
   out.resize(static_cast<std::size_t>(rows));
   for (int y = 0; y < rows; ++y) {
-    const double start = t + phase_s + y * readout_s / rows;
+    const double start = t + lamps.phase_s + y * lamps.readout_s / rows;
     out[static_cast<std::size_t>(y)] =
-        1.0 + depth * smear * std::cos(2.0 * M_PI * f * (start + 0.5 * exposure_s));
+        1.0 + lamps.depth * smear * std::cos(2.0 * M_PI * f * (start + 0.5 * exposure_s));
   }
 }
 
@@ -640,8 +640,7 @@ struct FrameLight {
   /// Applies the light to `c` (its exposure, its row gains) for an image of `rows` rows.
   void apply(SceneConditions& c, int rows) const {
     if (exposure_factor != 1.0) c.exposure = std::clamp(c.exposure * exposure_factor, 0.3, 3.0);
-    flickerRowGains(lamps.mains_hz, lamps.depth, lamps.readout_s, lamps.phase_s, 0.0,
-                    kFlickerExposureS * std::max(1.0, c.exposure), rows, c.row_gain);
+    flickerRowGains(lamps, 0.0, kFlickerExposureS * std::max(1.0, c.exposure), rows, c.row_gain);
   }
 
   /// Exposure time at camera gain 1 [s], as the dwell clips' (world::ClipSetOptions).

@@ -91,20 +91,20 @@ struct DatasetOptions {
   double light_changes = 0.0;
 };
 
-/// The gain of each of `rows` image rows (out, resized) under lamps whose light is
-/// 1 + depth * cos(2 pi (2 mains_hz) (t + phase_s)), for a frame whose first row starts its
-/// exposure of `exposure_s` at t [s] and whose rows start readout_s / rows apart (a rolling
-/// shutter): the mean light over each row's exposure. Empty when mains_hz <= 0.
-void flickerRowGains(double mains_hz, double depth, double readout_s, double phase_s, double t,
-                     double exposure_s, int rows, std::vector<double>& out);
-
-/// Lamps that flicker: the parameters of flickerRowGains. mains_hz 0: steady lamps.
+/// Lamps that flicker: their light is 1 + depth * cos(2 pi (2 mains_hz) (t + phase_s)), seen
+/// by a rolling shutter whose rows start readout_s / rows apart. mains_hz 0: steady lamps.
 struct LampFlicker {
   double mains_hz = 0.0;
   double depth = 0.0;
   double readout_s = 0.0;
   double phase_s = 0.0;
 };
+
+/// The gain of each of `rows` image rows (out, resized) under `lamps`, for a frame whose first
+/// row starts its exposure of `exposure_s` at t [s]: the mean light over each row's exposure.
+/// Empty for steady lamps.
+void flickerRowGains(const LampFlicker& lamps, double t, double exposure_s, int rows,
+                     std::vector<double>& out);
 
 /// With probability `share`, lamps that flicker at 50 or 60 Hz mains (even odds), depth 0.2 to
 /// 1, a readout of 20 to 33 ms and a phase within one flicker period; else steady lamps. Takes

@@ -327,8 +327,9 @@ TEST(Dataset, FlickeringLampsBandTheRowsAsLightsCsvSays) {
   for (std::size_t i = 0; i < lights.size(); ++i) {
     const double gain = std::stod(cond[i][4]);
     std::vector<double> rows;
-    flickerRowGains(std::stod(lights[i][1]), std::stod(lights[i][2]), std::stod(lights[i][3]),
-                    std::stod(lights[i][4]), 0.0, 0.01 * std::max(1.0, gain), 240, rows);
+    const LampFlicker lamps{std::stod(lights[i][1]), std::stod(lights[i][2]),
+                            std::stod(lights[i][3]), std::stod(lights[i][4])};
+    flickerRowGains(lamps, 0.0, 0.01 * std::max(1.0, gain), 240, rows);
     ASSERT_EQ(rows.size(), 240u);
     const auto [lo, hi] = std::minmax_element(rows.begin(), rows.end());
     const cv::Mat a = cv::imread((steady / lights[i][0]).string(), cv::IMREAD_GRAYSCALE);

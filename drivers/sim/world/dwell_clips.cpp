@@ -187,10 +187,7 @@ std::vector<Mover> addMovers(Scene& scene, int count, std::mt19937_64& rng) {
 
 /// How a clip's room light goes (lights.csv in the header).
 struct RoomLight {
-  double mains_hz = 0.0;  ///< 0: the lamps do not flicker
-  double depth = 0.0;
-  double readout_s = 0.0;
-  double phase_s = 0.0;
+  LampFlicker lamps;      ///< mains_hz 0: the lamps do not flicker
   double change_s = 0.0;  ///< 0: the light does not change
   double key_factor = 1.0;
   double ambient_factor = 1.0;
@@ -201,7 +198,7 @@ struct RoomLight {
   /// Draws the clip's light; every clip takes the same draws whatever the shares are.
   static RoomLight draw(double flicker, double changes, std::mt19937_64& rng) {
     RoomLight r;
-    const LampFlicker lamps = drawLampFlicker(flicker, rng);
+    r.lamps = drawLampFlicker(flicker, rng);
     const bool changes_now = uniform(rng, 0.0, 1.0) < changes;
     const double at = uniform(rng, 0.5, 4.0);
     const double factor = uniform(rng, 1.5, 2.5);
@@ -210,10 +207,6 @@ struct RoomLight {
     const int delay = static_cast<int>(uniform(rng, 1.0, 4.0));
     const int step = static_cast<int>(uniform(rng, 2.0, 5.0));
     const double rate = uniform(rng, 0.3, 0.6);
-    r.mains_hz = lamps.mains_hz;
-    r.depth = lamps.depth;
-    r.readout_s = lamps.readout_s;
-    r.phase_s = lamps.phase_s;
     if (changes_now) {
       r.change_s = at;
       r.key_factor = brighter ? factor : 1.0 / factor;
@@ -223,12 +216,6 @@ struct RoomLight {
       r.ae_rate = rate;
     }
     return r;
-  }
-
-  /// The gain of each row of a frame taken at t with exposure time `exposure` (empty when the
-  /// lamps are steady): the mean of the lamps' light over each row's exposure.
-  void rowGains(double t, double exposure, int rows, std::vector<double>& out) const {
-    flickerRowGains(mains_hz, depth, readout_s, phase_s, t, exposure, rows, out);
   }
 };
 
@@ -327,10 +314,10 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
     }
     std::mt19937_64 light_rng = clipStream(o.seed, k, 0x4c495445u /* "LITE" */);
     const RoomLight light = RoomLight::draw(o.flicker, o.light_changes, light_rng);
-    room << k + 1 << ',' << light.mains_hz << ',' << light.depth << ',' << light.readout_s << ','
-         << light.phase_s << ',' << light.change_s << ',' << light.key_factor << ','
-         << light.ambient_factor << ',' << light.ae_delay_frames << ',' << light.ae_step_frames
-         << ',' << light.ae_rate << '\n';
+    room << k + 1 << ',' << light.lamps.mains_hz << ',' << light.lamps.depth << ','
+         << light.lamps.readout_s << ',' << light.lamps.phase_s << ',' << light.change_s << ','
+         << light.key_factor << ',' << light.ambient_factor << ',' << light.ae_delay_frames << ','
+         << light.ae_step_frames << ',' << light.ae_rate << '\n';
     const Lighting lit = cs.scene.lighting;
     const double ambient0 = c.ambient;
     const double key0 = c.key;
@@ -358,7 +345,7 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
         }
       }
       const double exposure = o.exposure_s * std::max(1.0, c.exposure);
-      light.rowGains(t, exposure, o.intrinsics.height, cs.scene.lighting.row_gain);
+      flickerRowGains(light.lamps, t, exposure, o.intrinsics.height, cs.scene.lighting.row_gain);
       std::optional<LaserSpot> spot;
       for (const LedLight& l : lights) {
         cs.scene.primitives[l.primitive].material.emission = l.level(t) * l.emission;
