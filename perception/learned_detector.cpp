@@ -33,6 +33,7 @@ constexpr int kMaxCropProbe = 64;
 constexpr int kCropProbeStep = 8;
 // LearnedDetectorParams::look_radius_px: at 3 a verified crop costs 13 more crops.
 constexpr int kMaxLookRadiusPx = 3;
+constexpr int kMaxClippedCores = 4;  // crops per frame at clipped cores, at most
 
 // Silences OpenCV's log while it lives (restores the level it found).
 class SilentOpenCvLog {
@@ -230,6 +231,8 @@ class LearnedDetector final : public SpotDetector {
       if (p_.look_radius_px > 0 && p_.look_weight != defaults.look_weight)
         named += ",look_weight=" + number(p_.look_weight);
     }
+    if (p_.clipped_cores != defaults.clipped_cores)
+      named += ",cores=" + std::to_string(p_.clipped_cores);
     if (!p_.own_forward) named += ",forward=opencv";
     return p_.motion_proposals > 0 ? named + "+motion" : named;
   }
@@ -290,6 +293,15 @@ class LearnedDetector final : public SpotDetector {
     if (p.proposals < 0 || p.max_candidates < 1) {
       bad("proposals must be >= 0 and max_candidates >= 1, got " + std::to_string(p.proposals) +
           " and " + std::to_string(p.max_candidates));
+    }
+    if (p.clipped_cores < 0 || p.clipped_cores > kMaxClippedCores) {
+      bad("clipped_cores must be 0 to " + std::to_string(kMaxClippedCores) + ", got " +
+          std::to_string(p.clipped_cores));
+    }
+    try {
+      checkClippedCoreParams(p.cores);
+    } catch (const std::invalid_argument& e) {
+      bad(e.what());
     }
     if (p.motion_proposals < 0 || !(p.motion_lift_snr >= 0.0) ||
         !(p.motion_lift_floor >= 0.0 && p.motion_lift_floor <= 1.0)) {
@@ -420,9 +432,24 @@ class LearnedDetector final : public SpotDetector {
   }
 
   // The proposer already keeps its proposals apart (suppress_radius_px).
+  // The clipped cores (LearnedDetectorParams::clipped_cores) come from the same maps.
   void proposeSpots(const drivers::ColorImage& image) {
     proposer_.propose(image, p_.proposals, proposals_);
     for (const auto& q : proposals_) centres_.push_back({q[0], q[1], -1.0, true});
+    if (p_.clipped_cores <= 0) return;
+    proposer_.clippedCores(p_.cores, p_.clipped_cores + static_cast<int>(proposals_.size()),
+                           cores_);
+    const int r = 2 * p_.suppress_radius_px;
+    int added = 0;
+    for (const auto& q : cores_) {
+      if (added >= p_.clipped_cores) break;
+      const bool near = std::any_of(proposals_.begin(), proposals_.end(), [&](const auto& t) {
+        return std::abs(q[0] - t[0]) <= r && std::abs(q[1] - t[1]) <= r;
+      });
+      if (near) continue;
+      centres_.push_back({q[0], q[1], -1.0, true});
+      ++added;
+    }
   }
 
   // Crops at `centres` -> out: one row (logit, dx, dy) per centre.
@@ -611,7 +638,7 @@ class LearnedDetector final : public SpotDetector {
   std::vector<Centre> centres_, second_, around_;
   std::vector<int> second_rows_;
   SpotProposer proposer_;
-  std::vector<std::array<int, 2>> proposals_;
+  std::vector<std::array<int, 2>> proposals_, cores_;
   std::unique_ptr<MotionCue> motion_;
   std::vector<MotionPeak> motion_peaks_;
   cv::Mat blob_, out_, second_out_, around_out_;
@@ -838,7 +865,8 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
     return std::invalid_argument("spot detector '" + name + "': option '" + entry + "' " + why +
                                  "; options are verifier=PATH, verifier=none, "
                                  "verifier_weight=W (0 to 1), look_radius=R (0 to 3), "
-                                 "look_weight=W (0 to 1) and forward=own|opencv");
+                                 "look_weight=W (0 to 1), cores=N (0 to " +
+                                 std::to_string(kMaxClippedCores) + ") and forward=own|opencv");
   };
   // A weight: a number from 0 to 1, the whole of the value.
   const auto weight = [&](const std::string& entry, const std::string& value) {
@@ -865,6 +893,12 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
         throw bad(entry, "is not a whole number from 0 to " + std::to_string(kMaxLookRadiusPx));
       }
       p.look_radius_px = static_cast<int>(*r);
+    } else if (key == "cores") {
+      const std::optional<double> n = wholeNumber(value);
+      if (!n || !(*n >= 0.0 && *n <= kMaxClippedCores) || *n != std::floor(*n)) {
+        throw bad(entry, "is not a whole number from 0 to " + std::to_string(kMaxClippedCores));
+      }
+      p.clipped_cores = static_cast<int>(*n);
     } else if (key == "look_weight") {
       p.look_weight = weight(entry, value);
     } else if (key == "verifier_weight") {

@@ -21,6 +21,7 @@
 
 #include "perception/motion_cue.h"
 #include "perception/spot_detector.h"
+#include "perception/spot_proposals.h"
 
 namespace laserbt::perception {
 
@@ -47,6 +48,12 @@ struct LearnedDetectorParams {
   /// perception/spot_proposals.h); the `proposals` best are cropped.
   int min_peak = 6;
   int proposals = 16;
+  /// Also crop the `clipped_cores` largest clipped cores (spot_proposals.h, ClippedCoreParams)
+  /// not within 2 suppress_radius_px of a ranked proposal, judged like one: a spot on paper
+  /// just below clipping whose core clips in all three channels makes no top-hat peak
+  /// (perception/models/README.md, "Clipped cores"). 0 turns it off ("cores=0").
+  int clipped_cores = 2;
+  ClippedCoreParams cores{};
   int suppress_radius_px = 3;    ///< proposals closer than this (half res, Chebyshev) merge [px]
   double min_confidence = 0.3;   ///< candidates below this are dropped, 0..1
   double merge_radius_px = 3.0;  ///< refined candidates closer than this merge [px]
@@ -114,7 +121,7 @@ LearnedDetectorParams combinedDetectorParams(
 /// Applies the options of a learned detector's name, the part after its first ',':
 /// "KEY=VALUE[,KEY=VALUE]..." with verifier=PATH (another verifier), verifier=none (no
 /// verifier), verifier_weight=W (0..1), look_radius=R (0..3, look_radius_px), look_weight=W
-/// (0..1) and forward=own|opencv (own_forward). `name` is the
+/// (0..1), cores=N (0..4, clipped_cores) and forward=own|opencv (own_forward). `name` is the
 /// whole detector name, for messages.
 /// Throws std::invalid_argument naming the name, the entry and the valid options.
 void applyLearnedDetectorOptions(const std::string& options, const std::string& name,

@@ -45,6 +45,98 @@ struct SpotProposer::Impl {
   };
   std::vector<Candidate> candidates;
   int last_count = 0;
+  bool maps_valid = false;  // the maps are those of the last propose() call
+
+  // Clipped cores (SpotProposer::clippedCores). The mask is sparse in most frames (a glint, an
+  // LED's core), so the patches are found by a flood fill from its set pixels rather than a
+  // labelling of the whole map; `core_mask` is cleared as the fill visits it.
+  struct Core {
+    int area = 0, order = 0, x = 0, y = 0;  // order: row-major order of the first pixel
+  };
+  cv::Mat core_min, core_mask;
+  std::vector<int> core_pixels, ring_pixels;  // row-major half-res indices
+  std::vector<std::uint8_t> in_core, in_ring;  // per half-res pixel, all 0 between patches
+  std::vector<Core> cores;
+
+  void findCores(const ClippedCoreParams& cp) {
+    cores.clear();
+    const int w = core_mask.cols, h = core_mask.rows;
+    const auto pixels = static_cast<std::size_t>(w) * h;
+    if (in_core.size() != pixels) in_core.assign(pixels, 0);  // both stay 0 between patches
+    if (in_ring.size() != pixels) in_ring.assign(pixels, 0);
+    std::uint8_t* mask = core_mask.ptr<std::uint8_t>(0);  // continuous (created by compare)
+    int order = 0;
+    for (int start = 0; start < w * h; ++start) {
+      if (start + 8 <= w * h) {  // 8 unset pixels at a time
+        std::uint64_t word;
+        std::memcpy(&word, mask + start, 8);
+        if (word == 0) {
+          start += 7;
+          continue;
+        }
+      }
+      if (!mask[start]) continue;
+      // 8-connected patch from `start`; each pixel is cleared from the mask when reached.
+      core_pixels.clear();
+      core_pixels.push_back(start);
+      mask[start] = 0;
+      int x0 = w, y0 = h, x1 = -1, y1 = -1;
+      long sum_x = 0, sum_y = 0;
+      for (std::size_t k = 0; k < core_pixels.size(); ++k) {
+        const int x = core_pixels[k] % w, y = core_pixels[k] / w;
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        sum_x += x, sum_y += y;
+        for (int ny = std::max(0, y - 1); ny <= std::min(h - 1, y + 1); ++ny) {
+          for (int nx = std::max(0, x - 1); nx <= std::min(w - 1, x + 1); ++nx) {
+            const int i = ny * w + nx;
+            if (!mask[i]) continue;
+            mask[i] = 0;
+            core_pixels.push_back(i);
+          }
+        }
+      }
+      const int area = static_cast<int>(core_pixels.size());
+      const int bw = x1 - x0 + 1, bh = y1 - y0 + 1;
+      ++order;
+      if (area < cp.min_area_px || area > cp.max_area_px) continue;
+      if (area < cp.min_fill * bw * bh) continue;
+      if (!brightRing(cp, w, h)) continue;
+      // Half-res pixel x covers full-res 2 x and 2 x + 1: its centre is 2 x + 0.5.
+      const double cx = static_cast<double>(sum_x) / area, cy = static_cast<double>(sum_y) / area;
+      cores.push_back({area, order, std::clamp(static_cast<int>(std::lround(2.0 * cx + 0.5)), 0, 2 * w - 1),
+                       std::clamp(static_cast<int>(std::lround(2.0 * cy + 0.5)), 0, 2 * h - 1)});
+    }
+    std::sort(cores.begin(), cores.end(), [](const Core& a, const Core& b) {
+      return a.area > b.area || (a.area == b.area && a.order < b.order);
+    });
+  }
+
+  // The ring of the patch in core_pixels (the pixels up to 2 away, Chebyshev, outside it, in
+  // the map) has min(B, G, R) >= ring_level in at least min_ring_share of its pixels.
+  bool brightRing(const ClippedCoreParams& cp, int w, int h) {
+    for (const int i : core_pixels) in_core[static_cast<std::size_t>(i)] = 1;
+    ring_pixels.clear();
+    for (const int i : core_pixels) {
+      const int x = i % w, y = i / w;
+      for (int ny = std::max(0, y - 2); ny <= std::min(h - 1, y + 2); ++ny) {
+        for (int nx = std::max(0, x - 2); nx <= std::min(w - 1, x + 2); ++nx) {
+          const auto k = static_cast<std::size_t>(ny * w + nx);
+          if (in_core[k] || in_ring[k]) continue;
+          in_ring[k] = 1;
+          ring_pixels.push_back(static_cast<int>(k));
+        }
+      }
+    }
+    const std::uint8_t* low = core_min.ptr<std::uint8_t>(0);
+    int bright = 0;
+    for (const int k : ring_pixels) {
+      bright += low[k] >= cp.ring_level ? 1 : 0;
+      in_ring[static_cast<std::size_t>(k)] = 0;
+    }
+    for (const int i : core_pixels) in_core[static_cast<std::size_t>(i)] = 0;
+    const auto ring = static_cast<double>(ring_pixels.size());
+    return !ring_pixels.empty() && bright >= cp.min_ring_share * ring;
+  }
 
   static constexpr int kMaxWidth = 256;  // widest layer accepted (a ranker is small)
   using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -306,14 +398,48 @@ SpotProposer::SpotProposer(ProposalRankerModel model, const SpotProposalParams& 
 
 SpotProposer::~SpotProposer() = default;
 
+void checkClippedCoreParams(const ClippedCoreParams& params) {
+  const auto level = [](int v) { return v >= 0 && v <= 255; };
+  const auto share = [](double v) { return v >= 0.0 && v <= 1.0; };
+  if (!level(params.min_level) || !level(params.ring_level) || params.min_area_px < 1 ||
+      params.max_area_px < params.min_area_px || !share(params.min_fill) ||
+      !share(params.min_ring_share)) {
+    throw std::invalid_argument(
+        "clipped cores: min_level and ring_level must be in 0..255, 1 <= min_area_px <= "
+        "max_area_px, min_fill and min_ring_share in 0..1; got " +
+        std::to_string(params.min_level) + ", " + std::to_string(params.ring_level) + ", " +
+        std::to_string(params.min_area_px) + ", " + std::to_string(params.max_area_px) + ", " +
+        std::to_string(params.min_fill) + ", " + std::to_string(params.min_ring_share));
+  }
+}
+
+void SpotProposer::clippedCores(const ClippedCoreParams& params, int count,
+                                std::vector<std::array<int, 2>>& out) {
+  out.clear();
+  checkClippedCoreParams(params);
+  Impl& m = *impl_;
+  if (count <= 0 || !m.maps_valid) return;
+  cv::min(m.channels[0], m.channels[1], m.core_min);
+  cv::min(m.core_min, m.channels[2], m.core_min);
+  cv::compare(m.core_min, params.min_level, m.core_mask, cv::CMP_GE);
+  if (cv::countNonZero(m.core_mask) < params.min_area_px) return;  // most frames
+  m.findCores(params);
+  for (const Impl::Core& c : m.cores) {
+    if (static_cast<int>(out.size()) >= count) break;
+    out.push_back({c.x, c.y});
+  }
+}
+
 int SpotProposer::lastCandidateCount() const { return impl_->last_count; }
 
 void SpotProposer::propose(const drivers::ColorImage& image, int count,
                            std::vector<std::array<int, 2>>& out) {
   out.clear();
   impl_->last_count = 0;
+  impl_->maps_valid = false;
   if (count <= 0 || !image.wellFormed() || image.width < 2 || image.height < 2) return;
   impl_->computeMaps(image);
+  impl_->maps_valid = true;
   impl_->scoreCandidates();
   auto& cands = impl_->candidates;
   impl_->last_count = static_cast<int>(cands.size());

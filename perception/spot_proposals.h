@@ -39,6 +39,27 @@ struct SpotProposalParams {
   int suppress_radius_px = 3;    ///< half-res Chebyshev distance between proposals [px]
 };
 
+/// Clipped cores: a spot on bright paper in bright light can clip all three channels over a
+/// disk wider than the top-hat window, on paper that is itself just below clipping. Its core is
+/// flat, so it makes no top-hat peak and no proposal; but among paper that clips in one or two
+/// channels it is the compact patch that clips in all three (perception/models/README.md,
+/// "Clipped cores"). A core is a connected patch (8-neighbours) of half-resolution pixels whose
+/// B, G and R (2x2 averages) are all at least `min_level`, of `min_area_px` to `max_area_px`
+/// pixels filling at least `min_fill` of its bounding box, and whose ring (the half-resolution
+/// pixels up to 2 away, outside it) is bright: min(B, G, R) at least `ring_level` in at least
+/// `min_ring_share` of it. Where the surroundings are darker the top-hats see the core anyway.
+struct ClippedCoreParams {
+  int min_level = 253;          ///< [0..255]
+  int min_area_px = 3;          ///< half-resolution pixels, >= 1
+  int max_area_px = 150;        ///< >= min_area_px; larger clipped patches are paper or objects
+  double min_fill = 0.35;       ///< area / bounding-box area, 0..1 (not a line or an outline)
+  int ring_level = 225;         ///< [0..255]
+  double min_ring_share = 0.9;  ///< 0..1
+};
+
+/// Throws std::invalid_argument naming the fields when a ClippedCoreParams is outside its ranges.
+void checkClippedCoreParams(const ClippedCoreParams& params);
+
 /// Scores candidates and returns the best ones. One instance per thread (it keeps buffers).
 class SpotProposer {
  public:
@@ -52,6 +73,13 @@ class SpotProposer {
   /// best score first (ties in row-major order), each more than suppress_radius_px half-res
   /// pixels (Chebyshev) from those before. `image` must be well formed and at least 2x2.
   void propose(const drivers::ColorImage& image, int count, std::vector<std::array<int, 2>>& out);
+
+  /// Up to `count` full-resolution centres (the centroid, rounded) of the clipped cores of the
+  /// image of the last propose() call that found its maps (count > 0, image well formed and at
+  /// least 2x2; otherwise none), largest first (ties in row-major order of their first pixel).
+  /// Throws std::invalid_argument for parameters outside their ranges.
+  void clippedCores(const ClippedCoreParams& params, int count,
+                    std::vector<std::array<int, 2>>& out);
 
   /// Candidates of the last propose() call (before ranking and suppression).
   int lastCandidateCount() const;

@@ -1,9 +1,9 @@
 # Tests of laserbt::perception. Rendered-frame tests use the simulated camera (laserbt::sim).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc aruco dnn)
 
-# The suites of the hand-vectorised code; tools/test.sh also runs them under AddressSanitizer +
-# UBSan (label simd).
-set(LASERBT_SIMD_SUITES crop_cnn_test half_res_maps_test)
+# The suites of the hand-vectorised code (and of the proposals' vectorised peak test and
+# flood fill); tools/test.sh also runs them under AddressSanitizer + UBSan (label simd).
+set(LASERBT_SIMD_SUITES crop_cnn_test half_res_maps_test spot_proposals_test)
 
 function(laserbt_perception_test test_name)
   add_executable(perception_${test_name} ${test_name}.cpp)
@@ -41,7 +41,8 @@ if(TARGET laserbt::sim)
   laserbt_perception_test(spot_pipeline_test laserbt::sim ${OpenCV_LIBS})
   laserbt_perception_test(steady_light_filter_test laserbt::sim laserbt::sim_world)
   find_package(nlohmann_json REQUIRED)
-  laserbt_perception_test(spot_proposals_test laserbt::sim nlohmann_json::nlohmann_json)
+  laserbt_perception_test(spot_proposals_test laserbt::sim nlohmann_json::nlohmann_json
+    ${OpenCV_LIBS})
   target_compile_definitions(perception_spot_proposals_test PRIVATE
     LASERBT_PERCEPTION_MODELS_DIR="${PROJECT_SOURCE_DIR}/perception/models")
   # The checked-in ONNX models (perception/models/) are the test's data.

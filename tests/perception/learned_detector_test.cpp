@@ -728,6 +728,75 @@ TEST(LookAround, RadiusAndWeightAreChecked) {
             "and 1.5");
 }
 
+// Clipped cores (LearnedDetectorParams::clipped_cores): white paper in bright light, the
+// camera's gain set as the hard sets' auto exposure sets it (white paper just below clipping),
+// and a spot on the paper whose core clips in all three channels. In these two frames (seeds
+// found by rendering such scenes; about one in three is like them) no ranked proposal comes
+// near the spot, so without the cores nothing is reported there; with them, the crop at the
+// core finds it.
+TEST(ClippedCores, ASpotThatClipsOnBrightPaperIsFound) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  auto with = makeSpotDetector("combined");
+  auto without = makeSpotDetector("combined,cores=0");
+  for (const int seed : {5, 21}) {
+    SCOPED_TRACE(seed);
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+    SceneConditions c;
+    c.surface = Surface::kWhite;
+    c.ambient = 0.6;
+    c.key = 0.9;
+    c.exposure = 1.0 / (0.85 * (c.ambient + c.key));
+    c.placement = SpotPlacement::kTable;
+    c.spot_power = 0.8;
+    const RenderedFrame f = renderConditions(c, renderer, rng);
+    ASSERT_TRUE(f.spot.visible);
+    const Eigen::Vector2d spot(f.spot.x, f.spot.y);
+    const auto nearSpot = [&](const std::vector<SpotCandidate>& candidates) {
+      double best = 0.0;
+      for (const SpotCandidate& k : candidates) {
+        if ((k.pixel - spot).norm() <= 3.0) best = std::max(best, k.confidence);
+      }
+      return best;
+    };
+    std::vector<SpotCandidate> a, b;
+    ASSERT_EQ(with->detect(f.frame.color, a), DetectStatus::kOk);
+    ASSERT_EQ(without->detect(f.frame.color, b), DetectStatus::kOk);
+    EXPECT_EQ(nearSpot(b), 0.0);
+    ASSERT_FALSE(a.empty());
+    EXPECT_GE(a[0].confidence, 0.55);
+    EXPECT_LE((a[0].pixel - spot).norm(), 2.0) << a[0].pixel.transpose();
+    // The core is there, and the ranked proposals are not.
+    SpotProposer proposer(defaultProposalRankerModel(), {});
+    std::vector<std::array<int, 2>> proposals, cores;
+    proposer.propose(f.frame.color, 8, proposals);
+    for (const auto& q : proposals) EXPECT_GT(std::hypot(q[0] - spot.x(), q[1] - spot.y()), 6.0);
+    proposer.clippedCores({}, 4, cores);
+    EXPECT_TRUE(std::any_of(cores.begin(), cores.end(), [&](const auto& q) {
+      return std::hypot(q[0] - spot.x(), q[1] - spot.y()) <= 2.0;
+    }));
+  }
+}
+
+TEST(ClippedCores, CountNameAndParametersAreChecked) {
+  EXPECT_EQ(LearnedDetectorParams{}.clipped_cores, 2);
+  EXPECT_EQ(combinedDetectorParams().clipped_cores, 2);
+  EXPECT_EQ(makeSpotDetector("combined,cores=2")->name(), "combined");
+  EXPECT_EQ(makeSpotDetector("combined,cores=0")->name(), "combined,cores=0");
+  EXPECT_EQ(makeSpotDetector(makeSpotDetector("learned,cores=4")->name())->name(),
+            "learned,cores=4");
+  LearnedDetectorParams p = combinedDetectorParams();
+  p.clipped_cores = 5;
+  EXPECT_EQ(errorOf([&] { makeLearnedDetector(p); }),
+            "learned detector: clipped_cores must be 0 to 4, got 5");
+  p.clipped_cores = 2;
+  p.cores.max_area_px = 2;
+  EXPECT_EQ(errorOf([&] { makeLearnedDetector(p); }),
+            "learned detector: clipped cores: min_level and ring_level must be in 0..255, 1 <= "
+            "min_area_px <= max_area_px, min_fill and min_ring_share in 0..1; got 253, 225, 3, "
+            "2, 0.350000, 0.900000");
+}
+
 TEST(Verifier, NamesAndOptions) {
   EXPECT_EQ(makeSpotDetector("combined")->name(), "combined");
   EXPECT_EQ(makeSpotDetector("learned,verifier=" + kCrop32)->name(), "learned");
@@ -766,7 +835,8 @@ TEST(Verifier, NamesAndOptions) {
             "combined,forward=opencv");
   const std::string options =
       "; options are verifier=PATH, verifier=none, verifier_weight=W (0 to 1), "
-      "look_radius=R (0 to 3), look_weight=W (0 to 1) and forward=own|opencv";
+      "look_radius=R (0 to 3), look_weight=W (0 to 1), cores=N (0 to 4) and "
+      "forward=own|opencv";
   EXPECT_EQ(
       errorOf([] { makeSpotDetector("combined,forward=gpu"); }),
       "spot detector 'combined,forward=gpu': option 'forward=gpu' is not own or opencv" + options);
@@ -793,6 +863,10 @@ TEST(Verifier, NamesAndOptions) {
   EXPECT_EQ(
       errorOf([] { makeSpotDetector("combined,look_weight=-1"); }),
       "spot detector 'combined,look_weight=-1': option 'look_weight=-1' is not 0 to 1" + options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,cores=5"); }),
+            "spot detector 'combined,cores=5': option 'cores=5' is not a whole number from 0 "
+            "to 4" +
+                options);
   EXPECT_EQ(errorOf([] { makeSpotDetector("combined,verifier=/no/such.onnx"); }),
             "learned detector, verifier: model file '/no/such.onnx' does not exist");
   EXPECT_THAT(errorOf([] { makeSpotDetector("classical,verifier=none"); }),

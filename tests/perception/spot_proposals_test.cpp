@@ -2,12 +2,14 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/dataset.h"
@@ -191,6 +193,181 @@ TEST(SpotProposer, ProposalsAreCountedSeparatedAndOnHalfResolutionCentres) {
     proposer.propose(img, 20, again);
     EXPECT_EQ(again, out);
   }
+}
+
+// A disc of radius r [px] at (cx, cy), every channel at 255 (a clipped core).
+void clippedDisc(drivers::ColorImage& img, double cx, double cy, double r) {
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      if (std::hypot(x - cx, y - cy) > r) continue;
+      std::uint8_t* p = &img.bgr[(static_cast<std::size_t>(y) * img.width + x) * 3];
+      p[0] = p[1] = p[2] = 255;
+    }
+  }
+}
+
+// Paper just below clipping in bright light: red at the white level, green and blue below it
+// (a warm room), with noise; what a clipped core of a spot lies on.
+drivers::ColorImage brightPaper() {
+  auto img = uniformImage(640, 480, 236, 244, 252);
+  addNoise(img, 3, 17);
+  return img;
+}
+
+std::vector<std::array<int, 2>> coresOf(const drivers::ColorImage& img, int count = 8,
+                                        const ClippedCoreParams& params = {}) {
+  SpotProposer proposer(defaultProposalRankerModel(), {});
+  std::vector<std::array<int, 2>> proposals, cores;
+  proposer.propose(img, 8, proposals);
+  proposer.clippedCores(params, count, cores);
+  return cores;
+}
+
+TEST(ClippedCores, ACoreOnBrightPaperIsFoundAtItsCentre) {
+  auto img = brightPaper();
+  clippedDisc(img, 300.3, 200.7, 7.0);
+  const auto cores = coresOf(img);
+  ASSERT_EQ(cores.size(), 1u);
+  EXPECT_LE(std::hypot(cores[0][0] - 300.3, cores[0][1] - 200.7), 1.0)
+      << cores[0][0] << ", " << cores[0][1];
+}
+
+TEST(ClippedCores, DarkSurroundingsLargePatchesAndOutlinesAreNoCore) {
+  // On a dark table the top-hats see a clipped disc; its ring is dark.
+  auto dark = uniformImage(640, 480, 60, 70, 80);
+  addNoise(dark, 3, 5);
+  clippedDisc(dark, 300.0, 200.0, 7.0);
+  EXPECT_TRUE(coresOf(dark).empty());
+  // A clipped area larger than max_area_px (150 half-res pixels): paper or an object.
+  auto large = brightPaper();
+  clippedDisc(large, 300.0, 200.0, 16.0);
+  EXPECT_TRUE(coresOf(large).empty());
+  // A diagonal line fills too little of its bounding box.
+  auto line = brightPaper();
+  for (int i = 0; i < 60; ++i) fillRect(line, 200 + i, 100 + i, 201 + i, 101 + i, 255, 255, 255);
+  EXPECT_TRUE(coresOf(line).empty());
+  // Paper at the white level in one channel only (all of brightPaper's red) is no core, nor is
+  // a patch of a pixel or two.
+  auto speck = brightPaper();
+  fillRect(speck, 100, 100, 101, 101, 255, 255, 255);
+  EXPECT_TRUE(coresOf(speck).empty());
+}
+
+TEST(ClippedCores, LargestFirstUpToTheCountAndOnlyAfterProposeFoundMaps) {
+  auto img = brightPaper();
+  clippedDisc(img, 100.0, 100.0, 4.0);
+  clippedDisc(img, 400.0, 300.0, 8.0);
+  clippedDisc(img, 500.0, 80.0, 6.0);
+  auto cores = coresOf(img);
+  ASSERT_EQ(cores.size(), 3u);
+  EXPECT_LE(std::hypot(cores[0][0] - 400.0, cores[0][1] - 300.0), 1.0);
+  EXPECT_LE(std::hypot(cores[1][0] - 500.0, cores[1][1] - 80.0), 1.0);
+  EXPECT_LE(std::hypot(cores[2][0] - 100.0, cores[2][1] - 100.0), 1.0);
+  const std::vector<std::array<int, 2>> first_two(cores.begin(), cores.begin() + 2);
+  EXPECT_EQ(coresOf(img, 2), first_two);
+  EXPECT_TRUE(coresOf(img, 0).empty());
+  SpotProposer proposer(defaultProposalRankerModel(), {});
+  std::vector<std::array<int, 2>> out{{1, 1}};
+  proposer.clippedCores({}, 8, out);  // no propose() yet
+  EXPECT_TRUE(out.empty());
+  std::vector<std::array<int, 2>> proposals;
+  proposer.propose(img, 8, proposals);
+  proposer.clippedCores({}, 8, out);
+  EXPECT_EQ(out, cores);
+  proposer.propose(img, 0, proposals);  // no maps
+  proposer.clippedCores({}, 8, out);
+  EXPECT_TRUE(out.empty());
+}
+
+TEST(ClippedCores, InvalidParametersThrowWithTheValues) {
+  SpotProposer proposer(defaultProposalRankerModel(), {});
+  std::vector<std::array<int, 2>> out;
+  const std::string rule =
+      "clipped cores: min_level and ring_level must be in 0..255, 1 <= min_area_px <= "
+      "max_area_px, min_fill and min_ring_share in 0..1; got ";
+  EXPECT_EQ(test_support::errorOf([&] { proposer.clippedCores({.min_level = 256}, 1, out); }),
+            rule + "256, 225, 3, 150, 0.350000, 0.900000");
+  EXPECT_EQ(test_support::errorOf([&] { proposer.clippedCores({.min_area_px = 0}, 1, out); }),
+            rule + "253, 225, 0, 150, 0.350000, 0.900000");
+  EXPECT_EQ(test_support::errorOf([&] { proposer.clippedCores({.min_fill = 1.5}, 1, out); }),
+            rule + "253, 225, 3, 150, 1.500000, 0.900000");
+  EXPECT_EQ(
+      test_support::errorOf([&] { proposer.clippedCores({.min_ring_share = -0.1}, 1, out); }),
+      rule + "253, 225, 3, 150, 0.350000, -0.100000");
+}
+
+// The flood fill against OpenCV's labelling: random patches of every shape, size and place
+// (at the map's edges too), on surroundings of random brightness. Each half-resolution pixel
+// is a uniform 2x2 block, so the maps' 2x2 averages are the block values exactly.
+TEST(ClippedCores, TheFloodFillFindsWhatOpenCvsLabellingFinds) {
+  std::mt19937 rng(4242);
+  const int w = 160, h = 120;  // half resolution
+  int compared = 0, patches = 0;
+  for (int round = 0; round < 40; ++round) {
+    SCOPED_TRACE(round);
+    cv::Mat low(h, w, CV_8U);  // min(B, G, R) of each half-res pixel
+    std::uniform_int_distribution<int> bg(round % 2 == 0 ? 215 : 150, 252);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) low.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(bg(rng));
+    }
+    std::uniform_int_distribution<int> px(-3, w + 2), py(-3, h + 2), size(0, 9), level(253, 255);
+    for (int k = 0; k < 25; ++k) {
+      const int x0 = px(rng), y0 = py(rng), sx = size(rng), sy = size(rng);
+      for (int y = y0; y <= y0 + sy; ++y) {
+        for (int x = x0; x <= x0 + sx; ++x) {
+          if (x < 0 || y < 0 || x >= w || y >= h) continue;
+          if (rng() % 4 == 0) continue;  // ragged patches
+          low.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(level(rng));
+        }
+      }
+    }
+    drivers::ColorImage img = uniformImage(2 * w, 2 * h, 0, 0, 0);
+    for (int y = 0; y < 2 * h; ++y) {
+      for (int x = 0; x < 2 * w; ++x) {
+        const std::uint8_t v = low.at<std::uint8_t>(y / 2, x / 2);
+        std::uint8_t* p = &img.bgr[(static_cast<std::size_t>(y) * img.width + x) * 3];
+        p[0] = v;  // the minimum in blue; green and red above it by a pixel-dependent amount
+        p[1] = static_cast<std::uint8_t>(std::min(255, v + (x / 2 + y / 2) % 3));
+        p[2] = static_cast<std::uint8_t>(std::min(255, v + 1));
+      }
+    }
+    const ClippedCoreParams cp{.min_area_px = 2, .max_area_px = 60, .min_fill = 0.3,
+                               .ring_level = 230, .min_ring_share = 0.7};
+    // The definition, with OpenCV's labelling and a dilation of each patch.
+    cv::Mat mask = low >= cp.min_level, labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    patches += n - 1;
+    struct Ref {
+      int area, label;
+      std::array<int, 2> centre;
+    };
+    std::vector<Ref> ref;
+    for (int i = 1; i < n; ++i) {
+      const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+      const int bw = stats.at<int>(i, cv::CC_STAT_WIDTH), bh = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+      if (area < cp.min_area_px || area > cp.max_area_px || area < cp.min_fill * bw * bh) continue;
+      cv::Mat patch = labels == i, grown;
+      cv::dilate(patch, grown, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+      const cv::Mat ring = grown & ~patch;
+      const int ring_n = cv::countNonZero(ring);
+      const int bright = cv::countNonZero(ring & (low >= cp.ring_level));
+      if (ring_n == 0 || bright < cp.min_ring_share * ring_n) continue;
+      ref.push_back({area, i,
+                     {static_cast<int>(std::lround(2.0 * centroids.at<double>(i, 0) + 0.5)),
+                      static_cast<int>(std::lround(2.0 * centroids.at<double>(i, 1) + 0.5))}});
+    }
+    std::sort(ref.begin(), ref.end(), [](const Ref& a, const Ref& b) {
+      return a.area > b.area || (a.area == b.area && a.label < b.label);
+    });
+    std::vector<std::array<int, 2>> expected;
+    for (const Ref& r : ref) expected.push_back(r.centre);
+    EXPECT_EQ(coresOf(img, 1000, cp), expected);
+    compared += static_cast<int>(expected.size());
+  }
+  // Most patches are rejected (too small, too large, ragged, dark around): all those rules
+  // are compared too.
+  EXPECT_GE(compared, 40);
+  EXPECT_GE(patches, 10 * compared);
 }
 
 // Frames of the simulated camera (seed 24680, not a training seed): nearly every visible spot
