@@ -8,6 +8,8 @@
 //    logit and a sub-pixel offset; where it does not rule a spot out, a second network (the
 //    verifier, 32x32 crops) judges a crop centred at the refined pixel too, and the mean of the
 //    two logits decides (without a verifier: a second look centred at the refined pixel);
+//    the centres of up to 2 clipped cores (a spot that clips flat on bright paper makes no
+//    proposal) are cropped too;
 //  - "combined": the same network, also fed the classical detector's candidates;
 //  - "yolov5:PATH": a YOLOv5-layout detection model (e.g. the reference's weights exported to
 //    ONNX): letterboxed input, rows (cx, cy, w, h, objectness, class scores...), threshold, NMS.

@@ -2,8 +2,10 @@
 // Ranked spot proposals for the learned detector (perception/models/README.md): every local
 // maximum of three half-resolution top-hat maps is a candidate, a small MLP scores it from 15
 // cheap measurements around it, and the best-scored candidates, kept apart, are where the crop
-// network looks. The Python mirror is tools/spot_proposals.py; the model is fitted by
-// tools/train_proposal_ranker.py. OpenCV stays inside the .cpp.
+// network looks; from the same maps, the clipped cores (ClippedCoreParams) are places to look
+// that make no top-hat peak. The Python mirror of the ranked proposals is
+// tools/spot_proposals.py; the model is fitted by tools/train_proposal_ranker.py. OpenCV stays
+// inside the .cpp.
 
 #include <array>
 #include <memory>
