@@ -1,8 +1,8 @@
 # Tests of laserbt::perception. Rendered-frame tests use the simulated camera (laserbt::sim).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc aruco dnn)
 
-# The suites of the hand-vectorised code (and of the proposals' vectorised peak test and
-# flood fill); tools/test.sh also runs them under AddressSanitizer + UBSan (label simd).
+# The suites of the hand-vectorised code (and of the proposals' vectorised peak test and run
+# labelling); tools/test.sh also runs them under AddressSanitizer + UBSan (label simd).
 set(LASERBT_SIMD_SUITES crop_cnn_test half_res_maps_test spot_proposals_test)
 
 function(laserbt_perception_test test_name)

@@ -251,6 +251,8 @@ TEST(ClippedCores, DarkSurroundingsLargePatchesAndOutlinesAreNoCore) {
   auto speck = brightPaper();
   fillRect(speck, 100, 100, 101, 101, 255, 255, 255);
   EXPECT_TRUE(coresOf(speck).empty());
+  // A frame that clips all over (the light switched on) is one patch, far too large.
+  EXPECT_TRUE(coresOf(uniformImage(640, 480, 255, 255, 255)).empty());
 }
 
 TEST(ClippedCores, LargestFirstUpToTheCountAndOnlyAfterProposeFoundMaps) {
@@ -266,6 +268,13 @@ TEST(ClippedCores, LargestFirstUpToTheCountAndOnlyAfterProposeFoundMaps) {
   const std::vector<std::array<int, 2>> first_two(cores.begin(), cores.begin() + 2);
   EXPECT_EQ(coresOf(img, 2), first_two);
   EXPECT_TRUE(coresOf(img, 0).empty());
+  // Of equal patches the one whose first pixel comes first in row-major order goes first.
+  auto twins = brightPaper();
+  clippedDisc(twins, 500.0, 100.0, 5.0);
+  clippedDisc(twins, 100.0, 101.0, 5.0);
+  const auto both = coresOf(twins);
+  ASSERT_EQ(both.size(), 2u);
+  EXPECT_LE(std::hypot(both[0][0] - 500.0, both[0][1] - 100.0), 1.0);
   SpotProposer proposer(defaultProposalRankerModel(), {});
   std::vector<std::array<int, 2>> out{{1, 1}};
   proposer.clippedCores({}, 8, out);  // no propose() yet
@@ -296,10 +305,10 @@ TEST(ClippedCores, InvalidParametersThrowWithTheValues) {
       rule + "253, 225, 3, 150, 0.350000, -0.100000");
 }
 
-// The flood fill against OpenCV's labelling: random patches of every shape, size and place
+// The run labelling against OpenCV's labelling: random patches of every shape, size and place
 // (at the map's edges too), on surroundings of random brightness. Each half-resolution pixel
 // is a uniform 2x2 block, so the maps' 2x2 averages are the block values exactly.
-TEST(ClippedCores, TheFloodFillFindsWhatOpenCvsLabellingFinds) {
+TEST(ClippedCores, TheRunLabellingFindsWhatOpenCvsLabellingFinds) {
   std::mt19937 rng(4242);
   const int w = 160, h = 120;  // half resolution
   int compared = 0, patches = 0;
