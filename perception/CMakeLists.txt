@@ -19,6 +19,7 @@ add_library(laserbt_perception
   hsv_baseline_detector.cpp
   keyboard_layout.cpp
   learned_detector.cpp
+  mask_regions.cpp
   motion_cue.cpp
   proposal_ranker_model.cpp
   occupancy_map.cpp

@@ -16,6 +16,7 @@
 
 #include "perception/detector_features.h"
 #include "perception/half_res_maps.h"
+#include "perception/mask_regions.h"
 #include "perception/spot_detector.h"
 
 namespace laserbt::perception {
@@ -221,7 +222,7 @@ class ClassicalDetector final : public SpotDetector {
     // can be small; large saturated areas (white surfaces in bright light) are not spots.
     const double max_area_half = 2.0 * M_PI * 0.25 * p_.max_radius_px * p_.max_radius_px;
     findSaturatedRegions();
-    for (const Region& r : regions_) {
+    for (const MaskRegion& r : regions_) {
       if (r.area > max_area_half) continue;
       const double cx_half = static_cast<double>(r.sum_x) / r.area;
       const double cy_half = static_cast<double>(r.sum_y) / r.area;
@@ -277,56 +278,16 @@ class ClassicalDetector final : public SpotDetector {
     return ((w | (w + ones * static_cast<std::uint64_t>(128 - level))) & (ones * 0x80)) != 0;
   }
 
-  // 8-connected regions of mask_ (cleared on the way), with their area and pixel sums. The
-  // regions are listed in the order of their first 2x2 block in a block-row scan, the label
-  // order of OpenCV's block-based labelling that this replaces (cv::connectedComponents costs
-  // about 0.5 ms per half-resolution frame even on an empty mask; the mask is sparse).
-  struct Region {
-    int area = 0;
-    long sum_x = 0, sum_y = 0;
-  };
+  // 8-connected regions of mask_ (mask_regions.h), in the order of their first 2x2 block in
+  // a block-row scan: the label order of OpenCV's block-based labelling that a flood fill
+  // replaced first (cv::connectedComponents costs about 0.5 ms per half-resolution frame even
+  // on an empty mask), kept so that the seeds stay where they were.
   void findSaturatedRegions() {
-    regions_.clear();
-    const int rows = mask_.rows, cols = mask_.cols;
-    auto visit = [&](int x, int y) {
-      std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
-      if (m[x] == 0) return;
-      Region r;
-      m[x] = 0;
-      stack_.clear();
-      stack_.push_back(y * cols + x);
-      while (!stack_.empty()) {
-        const int i = stack_.back();
-        stack_.pop_back();
-        const int px = i % cols, py = i / cols;
-        ++r.area;
-        r.sum_x += px;
-        r.sum_y += py;
-        for (int ny = std::max(0, py - 1); ny <= std::min(rows - 1, py + 1); ++ny) {
-          std::uint8_t* row = mask_.ptr<std::uint8_t>(ny);
-          for (int nx = std::max(0, px - 1); nx <= std::min(cols - 1, px + 1); ++nx) {
-            if (row[nx] == 0) continue;
-            row[nx] = 0;
-            stack_.push_back(ny * cols + nx);
-          }
-        }
-      }
-      regions_.push_back(r);
-    };
-    for (int by = 0; by < rows; by += 2) {
-      const std::uint8_t* m0 = mask_.ptr<std::uint8_t>(by);
-      const std::uint8_t* m1 = by + 1 < rows ? mask_.ptr<std::uint8_t>(by + 1) : m0;
-      for (int bx = 0; bx < cols; bx += 2) {
-        const bool right = bx + 1 < cols;
-        if ((m0[bx] | m1[bx] | (right ? m0[bx + 1] | m1[bx + 1] : 0)) == 0) continue;
-        visit(bx, by);
-        if (right) visit(bx + 1, by);
-        if (by + 1 < rows) {
-          visit(bx, by + 1);
-          if (right) visit(bx + 1, by + 1);
-        }
-      }
-    }
+    saturated_.label(mask_.ptr<std::uint8_t>(0), mask_.cols, mask_.rows, mask_.step[0]);
+    regions_ = saturated_.regions();
+    std::sort(regions_.begin(), regions_.end(), [](const MaskRegion& a, const MaskRegion& b) {
+      return a.block_order < b.block_order;
+    });
   }
 
   // Full-resolution measurement in a window around the seed: local background from the
@@ -598,7 +559,8 @@ class ClassicalDetector final : public SpotDetector {
   cv::Mat half_, light_, chroma_, tophat_, chroma_tophat_, dilated_, chroma_max_, chroma_near_,
       red_saturated_, red_saturated_near_, kernel_, mask_;
   std::vector<Seed> seeds_;
-  std::vector<Region> regions_;
+  MaskRegions saturated_;
+  std::vector<MaskRegion> regions_;
   std::array<std::uint16_t, 256> hist_r_{}, hist_white_{};
   std::array<std::uint16_t, 511> hist_excess_{};
   std::vector<int> stack_;

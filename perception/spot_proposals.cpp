@@ -1,6 +1,7 @@
 #include "perception/spot_proposals.h"
 
 #include "perception/half_res_maps.h"
+#include "perception/mask_regions.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/core/hal/intrin.hpp>
@@ -47,78 +48,17 @@ struct SpotProposer::Impl {
   int last_count = 0;
   bool maps_valid = false;  // the maps are those of the last propose() call
 
-  // Clipped cores (SpotProposer::clippedCores). The patches are labelled by runs: each row's
-  // runs of set mask pixels, joined (union-find) to the runs of the row above that touch them
-  // (8-neighbours: overlapping or meeting at a corner). The work goes with the number of runs,
-  // so a frame that clips all over (a light switched on) costs little more than one that
-  // clips nowhere; a pixel-by-pixel flood fill took 1.4 ms on a white frame.
+  // Clipped cores (SpotProposer::clippedCores), the patches of core_mask labelled by runs
+  // (mask_regions.h): a frame that clips all over (a light switched on) costs little more
+  // than one that clips nowhere; a pixel-by-pixel flood fill took 1.4 ms on a white frame.
   struct Core {
     int area = 0, order = 0, x = 0, y = 0;  // order: row-major order of the first pixel
   };
-  struct Run {
-    int y = 0, x0 = 0, x1 = 0;  // x1 inclusive
-  };
-  struct RunStats {  // of a patch, kept at its root run
-    int area = 0, x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-    long sum_x = 0, sum_y = 0;
-  };
   cv::Mat core_min, core_mask;
-  std::vector<Run> runs;
-  std::vector<RunStats> run_stats;
-  std::vector<int> run_parent, run_next;      // union-find; per root, its runs as a list
+  MaskRegions core_regions;
   std::vector<int> core_pixels, ring_pixels;  // row-major half-res indices
   std::vector<std::uint8_t> in_core, in_ring;  // per half-res pixel, all 0 between patches
   std::vector<Core> cores;
-
-  int rootOf(int r) {
-    while (run_parent[static_cast<std::size_t>(r)] != r) {
-      int& up = run_parent[static_cast<std::size_t>(r)];
-      up = run_parent[static_cast<std::size_t>(up)];  // path halving
-      r = up;
-    }
-    return r;
-  }
-
-  void findRuns() {
-    runs.clear();
-    run_parent.clear();
-    const int w = core_mask.cols, h = core_mask.rows;
-    std::size_t above = 0, above_end = 0;  // the runs of the row above
-    for (int y = 0; y < h; ++y) {
-      const std::uint8_t* row = core_mask.ptr<std::uint8_t>(y);
-      const std::size_t first = runs.size();
-      for (int x = 0; x < w;) {
-        if (x + 8 <= w) {  // 8 unset pixels at a time
-          std::uint64_t word;
-          std::memcpy(&word, row + x, 8);
-          if (word == 0) {
-            x += 8;
-            continue;
-          }
-        }
-        if (!row[x]) {
-          ++x;
-          continue;
-        }
-        const int x0 = x;
-        while (x < w && row[x]) ++x;
-        runs.push_back({y, x0, x - 1});
-        run_parent.push_back(static_cast<int>(runs.size()) - 1);
-      }
-      // Join to the runs above that touch: above runs are in x order, as are this row's.
-      std::size_t a = above;
-      for (std::size_t k = first; k < runs.size(); ++k) {
-        const Run& r = runs[k];
-        while (a < above_end && runs[a].x1 < r.x0 - 1) ++a;
-        for (std::size_t b = a; b < above_end && runs[b].x0 <= r.x1 + 1; ++b) {
-          const int ra = rootOf(static_cast<int>(b)), rb = rootOf(static_cast<int>(k));
-          if (ra != rb) run_parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
-        }
-      }
-      above = first;
-      above_end = runs.size();
-    }
-  }
 
   void findCores(const ClippedCoreParams& cp) {
     cores.clear();
@@ -126,46 +66,19 @@ struct SpotProposer::Impl {
     const auto pixels = static_cast<std::size_t>(w) * h;
     if (in_core.size() != pixels) in_core.assign(pixels, 0);  // both stay 0 between patches
     if (in_ring.size() != pixels) in_ring.assign(pixels, 0);
-    findRuns();
-    // A root is its patch's lowest run index (unions keep the smaller), so roots come in
-    // row-major order of the patches' first pixels. Each root's runs as a list.
-    const std::size_t n = runs.size();
-    run_next.assign(n, -1);
-    run_stats.assign(n, RunStats{});
-    for (std::size_t k = n; k-- > 0;) {  // backwards, so each list is in run order
-      const int root = rootOf(static_cast<int>(k));
-      const Run& r = runs[k];
-      RunStats& st = run_stats[static_cast<std::size_t>(root)];
-      const int len = r.x1 - r.x0 + 1;
-      if (st.area == 0) st = {0, r.x0, r.y, r.x1, r.y, 0, 0};
-      st.area += len;
-      st.x0 = std::min(st.x0, r.x0), st.x1 = std::max(st.x1, r.x1);
-      st.y0 = std::min(st.y0, r.y), st.y1 = std::max(st.y1, r.y);
-      st.sum_x += static_cast<long>(r.x0 + r.x1) * len / 2;
-      st.sum_y += static_cast<long>(r.y) * len;
-      if (static_cast<int>(k) != root) {
-        run_next[k] = run_next[static_cast<std::size_t>(root)];
-        run_next[static_cast<std::size_t>(root)] = static_cast<int>(k);
-      }
-    }
-    int order = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (run_parent[k] != static_cast<int>(k)) continue;  // roots are final after rootOf()
-      const RunStats& st = run_stats[k];
-      ++order;
+    core_regions.label(core_mask.ptr<std::uint8_t>(0), w, h, core_mask.step[0]);
+    const std::vector<MaskRegion>& regions = core_regions.regions();
+    for (std::size_t i = 0; i < regions.size(); ++i) {
+      const MaskRegion& st = regions[i];
       const int bw = st.x1 - st.x0 + 1, bh = st.y1 - st.y0 + 1;
       if (st.area < cp.min_area_px || st.area > cp.max_area_px) continue;
       if (st.area < cp.min_fill * bw * bh) continue;
-      core_pixels.clear();
-      for (int r = static_cast<int>(k); r >= 0; r = run_next[static_cast<std::size_t>(r)]) {
-        const Run& run = runs[static_cast<std::size_t>(r)];
-        for (int x = run.x0; x <= run.x1; ++x) core_pixels.push_back(run.y * w + x);
-      }
+      core_regions.pixels(i, core_pixels);
       if (!brightRing(cp, w, h)) continue;
       // Half-res pixel x covers full-res 2 x and 2 x + 1: its centre is 2 x + 0.5.
       const double cx = static_cast<double>(st.sum_x) / st.area;
       const double cy = static_cast<double>(st.sum_y) / st.area;
-      cores.push_back({st.area, order,
+      cores.push_back({st.area, static_cast<int>(i),
                        std::clamp(static_cast<int>(std::lround(2.0 * cx + 0.5)), 0, 2 * w - 1),
                        std::clamp(static_cast<int>(std::lround(2.0 * cy + 0.5)), 0, 2 * h - 1)});
     }

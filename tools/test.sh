@@ -33,6 +33,7 @@ if [ "$mode" = normal ]; then
   cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLASERBT_SANITIZE=ON >/dev/null
   engine_targets=$(sed -n 's/^laserbt_bt_test(\([a-z_]*\)).*/\1/p' tests/bt_nodes/CMakeLists.txt)
   cmake --build build-asan -j"$jobs" --target bt_script_test xml_loader_fuzz_replay $engine_targets \
-    perception_crop_cnn_test perception_half_res_maps_test perception_spot_proposals_test
+    perception_crop_cnn_test perception_half_res_maps_test perception_mask_regions_test \
+    perception_spot_proposals_test
   ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 300 -L 'engine|simd'
 fi

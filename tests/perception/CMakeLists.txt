@@ -1,9 +1,9 @@
 # Tests of laserbt::perception. Rendered-frame tests use the simulated camera (laserbt::sim).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc aruco dnn)
 
-# The suites of the hand-vectorised code (and of the proposals' vectorised peak test and run
-# labelling); tools/test.sh also runs them under AddressSanitizer + UBSan (label simd).
-set(LASERBT_SIMD_SUITES crop_cnn_test half_res_maps_test spot_proposals_test)
+# The suites of the hand-vectorised code (and of the proposals' vectorised peak test and the
+# run labelling); tools/test.sh also runs them under AddressSanitizer + UBSan (label simd).
+set(LASERBT_SIMD_SUITES crop_cnn_test half_res_maps_test mask_regions_test spot_proposals_test)
 
 function(laserbt_perception_test test_name)
   add_executable(perception_${test_name} ${test_name}.cpp)
@@ -22,6 +22,7 @@ endfunction()
 laserbt_perception_test(cloud_filters_test)
 laserbt_perception_test(dwell_tracker_test)
 laserbt_perception_test(half_res_maps_test)
+laserbt_perception_test(mask_regions_test ${OpenCV_LIBS})
 laserbt_perception_test(motion_cue_test)
 laserbt_perception_test(keyboard_layout_test)
 laserbt_perception_test(occupancy_map_test)
