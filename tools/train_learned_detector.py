@@ -218,6 +218,18 @@ def train(crops, targets, args):
             x, t = augment(x_all[idx], t_all[idx], gen)
             out = net(x)
             w = torch.where(t[:, 0] > 0.5, torch.tensor(1.0), torch.tensor(args.neg_weight))
+            if args.centred_weight != 1.0:
+                # At run time a spot's crop is centred on it (a proposal sits on its peak), but
+                # most training positives are cropped off it: weigh the centred ones up.
+                centred = (t[:, 0] > 0.5) & (t[:, 1:].norm(dim=1) < args.centred_px)
+                w = torch.where(centred, w * args.centred_weight, w)
+            if args.focal_gamma > 0:
+                # Focal loss: a crop the network already gets right weighs little. The weights
+                # are scaled to a mean of 1, so the offset term keeps its share of the loss.
+                with torch.no_grad():
+                    p = torch.sigmoid(out[:, 0])
+                    focal = (1.0 - torch.where(t[:, 0] > 0.5, p, 1.0 - p)).pow(args.focal_gamma)
+                    w = w * focal / focal.mean().clamp_min(1e-12)
             loss_cls = (bce(out[:, 0], t[:, 0]) * w).mean()
             pos = t[:, 0] > 0.5
             loss_off = nn.functional.smooth_l1_loss(out[pos, 1:], t[pos, 1:]) if pos.any() else 0
@@ -406,6 +418,14 @@ def main():
                     help="ranked proposals cropped per training frame")
     ap.add_argument("--proposals", type=int, default=16,
                     help="ranked proposals per frame for the --val figures (as `learned`)")
+    ap.add_argument("--centred-weight", type=float, default=1.0, metavar="W",
+                    help="weight of the positive crops whose spot is less than --centred-px "
+                         "from the crop centre (1: as every other positive)")
+    ap.add_argument("--centred-px", type=float, default=2.0,
+                    help="see --centred-weight [px]")
+    ap.add_argument("--focal-gamma", type=float, default=0.0, metavar="G",
+                    help="weigh each crop's classification loss by (1 - p)^G, p the probability "
+                         "the network gives its true class (focal loss; 0: plain cross-entropy)")
     ap.add_argument("--negative-jitter", type=float, default=0.0, metavar="P",
                     help="share of the negative crops moved off their proposal by a random "
                          "offset of up to 4 px per axis, as the extra positives are (0: all "
@@ -424,6 +444,11 @@ def main():
         ap.error(f"--crop {args.crop}: a multiple of 8 from 16 to 64")
     if args.epochs < 1:
         ap.error(f"--epochs {args.epochs}: at least 1")
+    if not 0.0 < args.centred_weight <= 100.0 or not 0.0 < args.centred_px <= 12.0:
+        ap.error(f"--centred-weight {args.centred_weight} / --centred-px {args.centred_px}: "
+                 "a weight in (0, 100] and a radius in (0, 12] px")
+    if not 0.0 <= args.focal_gamma <= 5.0:
+        ap.error(f"--focal-gamma {args.focal_gamma}: from 0 to 5")
     if not 0.0 <= args.negative_jitter <= 1.0:
         ap.error(f"--negative-jitter {args.negative_jitter}: a share from 0 to 1")
     global CROP
