@@ -24,19 +24,7 @@ void MaskRegions::label(const std::uint8_t* mask, int width, int height, std::si
   for (int y = 0; y < height; ++y) {
     const std::uint8_t* row = mask + static_cast<std::size_t>(y) * stride;
     const std::size_t first = runs_.size();
-    for (int x = 0; x < width;) {
-      if (x + 8 <= width) {  // 8 unset pixels at a time
-        std::uint64_t word;
-        std::memcpy(&word, row + x, 8);
-        if (word == 0) {
-          x += 8;
-          continue;
-        }
-      }
-      if (!row[x]) {
-        ++x;
-        continue;
-      }
+    for (int x = nextNonZero(row, 0, width); x < width; x = nextNonZero(row, x, width)) {
       const int x0 = x;
       while (x < width && row[x]) ++x;
       runs_.push_back({y, x0, x - 1});

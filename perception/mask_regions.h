@@ -7,9 +7,22 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace laserbt::perception {
+
+/// The first index in [x, width) whose byte in `row` is non-zero, or `width`. Zero bytes are
+/// skipped 8 at a time, since most of a sparse map is zero.
+inline int nextNonZero(const std::uint8_t* row, int x, int width) {
+  for (; x + 8 <= width; x += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, row + x, 8);
+    if (word != 0) break;
+  }
+  while (x < width && row[x] == 0) ++x;
+  return x;
+}
 
 struct MaskRegion {
   int area = 0;                        ///< pixels

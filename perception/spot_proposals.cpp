@@ -188,16 +188,7 @@ struct SpotProposer::Impl {
         }
       }
 #endif
-      for (; x < cols; ++x) {
-        // Skip 8 candidate-free pixels at a time (most of the map).
-        if (x + 8 <= cols) {
-          std::uint64_t word;
-          std::memcpy(&word, maybe + x, 8);
-          if (word == 0) {
-            x += 7;
-            continue;
-          }
-        }
+      for (x = nextNonZero(maybe, x, cols); x < cols; x = nextNonZero(maybe, x + 1, cols)) {
         exact(x);
       }
     }
@@ -283,16 +274,8 @@ struct SpotProposer::Impl {
     const int rows = peaks.rows, cols = peaks.cols;
     for (int y = 0; y < rows; ++y) {
       const std::uint8_t* mark = peaks.ptr<std::uint8_t>(y);
-      for (int x = 0; x < cols; ++x) {
-        if (x + 8 <= cols) {  // most of the map has no peak: 8 pixels at a time
-          std::uint64_t word;
-          std::memcpy(&word, mark + x, 8);
-          if (word == 0) {
-            x += 7;
-            continue;
-          }
-        }
-        if (mark[x]) candidates.push_back({x, y, 0.0f});
+      for (int x = nextNonZero(mark, 0, cols); x < cols; x = nextNonZero(mark, x + 1, cols)) {
+        candidates.push_back({x, y, 0.0f});
       }
     }
     z.resize(static_cast<Eigen::Index>(candidates.size()), kProposalFeatures);
