@@ -34,6 +34,7 @@ constexpr int kCropProbeStep = 8;
 // LearnedDetectorParams::look_radius_px: at 3 a verified crop costs 13 more crops.
 constexpr int kMaxLookRadiusPx = 3;
 constexpr int kMaxClippedCores = 4;  // crops per frame at clipped cores, at most
+constexpr int kMaxProposalsOption = 64;  // the largest proposals=N of a detector name
 
 // Silences OpenCV's log while it lives (restores the level it found).
 class SilentOpenCvLog {
@@ -233,6 +234,9 @@ class LearnedDetector final : public SpotDetector {
     }
     if (p_.clipped_cores != defaults.clipped_cores)
       named += ",cores=" + std::to_string(p_.clipped_cores);
+    const int default_proposals =
+        p_.add_classical_candidates ? combinedDetectorParams().proposals : defaults.proposals;
+    if (p_.proposals != default_proposals) named += ",proposals=" + std::to_string(p_.proposals);
     if (!p_.own_forward) named += ",forward=opencv";
     return p_.motion_proposals > 0 ? named + "+motion" : named;
   }
@@ -866,7 +870,17 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
                                  "; options are verifier=PATH, verifier=none, "
                                  "verifier_weight=W (0 to 1), look_radius=R (0 to 3), "
                                  "look_weight=W (0 to 1), cores=N (0 to " +
-                                 std::to_string(kMaxClippedCores) + ") and forward=own|opencv");
+                                 std::to_string(kMaxClippedCores) + "), proposals=N (0 to " +
+                                 std::to_string(kMaxProposalsOption) +
+                                 ") and forward=own|opencv");
+  };
+  // A count: a whole number from 0 to `most`, the whole of the value.
+  const auto count = [&](const std::string& entry, const std::string& value, int most) {
+    const std::optional<double> n = wholeNumber(value);
+    if (!n || !(*n >= 0.0 && *n <= most) || *n != std::floor(*n)) {
+      throw bad(entry, "is not a whole number from 0 to " + std::to_string(most));
+    }
+    return static_cast<int>(*n);
   };
   // A weight: a number from 0 to 1, the whole of the value.
   const auto weight = [&](const std::string& entry, const std::string& value) {
@@ -888,17 +902,11 @@ void applyLearnedDetectorOptions(const std::string& options, const std::string& 
     } else if (key == "verifier") {
       p.verifier_path = value == "none" ? std::string() : value;
     } else if (key == "look_radius") {
-      const std::optional<double> r = wholeNumber(value);
-      if (!r || !(*r >= 0.0 && *r <= kMaxLookRadiusPx) || *r != std::floor(*r)) {
-        throw bad(entry, "is not a whole number from 0 to " + std::to_string(kMaxLookRadiusPx));
-      }
-      p.look_radius_px = static_cast<int>(*r);
+      p.look_radius_px = count(entry, value, kMaxLookRadiusPx);
     } else if (key == "cores") {
-      const std::optional<double> n = wholeNumber(value);
-      if (!n || !(*n >= 0.0 && *n <= kMaxClippedCores) || *n != std::floor(*n)) {
-        throw bad(entry, "is not a whole number from 0 to " + std::to_string(kMaxClippedCores));
-      }
-      p.clipped_cores = static_cast<int>(*n);
+      p.clipped_cores = count(entry, value, kMaxClippedCores);
+    } else if (key == "proposals") {
+      p.proposals = count(entry, value, kMaxProposalsOption);
     } else if (key == "look_weight") {
       p.look_weight = weight(entry, value);
     } else if (key == "verifier_weight") {

@@ -123,7 +123,8 @@ LearnedDetectorParams combinedDetectorParams(
 /// Applies the options of a learned detector's name, the part after its first ',':
 /// "KEY=VALUE[,KEY=VALUE]..." with verifier=PATH (another verifier), verifier=none (no
 /// verifier), verifier_weight=W (0..1), look_radius=R (0..3, look_radius_px), look_weight=W
-/// (0..1), cores=N (0..4, clipped_cores) and forward=own|opencv (own_forward). `name` is the
+/// (0..1), cores=N (0..4, clipped_cores), proposals=N (0..64, proposals) and
+/// forward=own|opencv (own_forward). `name` is the
 /// whole detector name, for messages.
 /// Throws std::invalid_argument naming the name, the entry and the valid options.
 void applyLearnedDetectorOptions(const std::string& options, const std::string& name,

@@ -104,7 +104,8 @@ std::unique_ptr<SpotDetector> makeHsvBaselineDetector(const HsvBaselineParams& p
 /// candidates), any of the last four with options ",verifier=PATH" (another verifier),
 /// ",verifier=none" (the first network alone), ",verifier_weight=W", ",look_radius=R",
 /// ",look_weight=W" (the look-around, radius 1 by default, 0: off), ",cores=N" (crops at up to
-/// N clipped cores, 2 by default, 0: off) or ",forward=opencv"
+/// N clipped cores, 2 by default, 0: off), ",proposals=N" (ranked proposals cropped, 8 in
+/// "combined" and 16 in "learned" by default) or ",forward=opencv"
 /// (OpenCV DNN runs the networks instead of laserbt's own forward pass;
 /// LearnedDetectorParams),
 /// and/or "+motion" at the end (also using where light newly appeared in the stream:

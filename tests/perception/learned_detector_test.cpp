@@ -471,6 +471,46 @@ TEST(LearnedDetector, CombinedKeepsEveryCandidateOfItsProposals) {
   EXPECT_GE(compared, 12);
 }
 
+// The proposals=N option sets how many ranked proposals are cropped: the same candidates as
+// the parameter, others than with 16, and with none (and no clipped cores) nothing to report.
+TEST(LearnedDetector, TheProposalsOptionSetsHowManyAreCropped) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(97531);
+  LearnedDetectorParams one;
+  one.proposals = 1;
+  auto by_params = makeLearnedDetector(one);
+  auto by_name = makeSpotDetector("learned,proposals=1");
+  auto none = makeSpotDetector("learned,proposals=0,cores=0");
+  auto all = makeSpotDetector("learned");
+  std::vector<SpotCandidate> a, b, c, d;
+  int found = 0, differ = 0;
+  for (int i = 0; i < 16; ++i) {
+    SCOPED_TRACE(i);
+    const RenderedFrame f =
+        renderConditions(sampleConditions(DatasetKind::kHard, 0.2, rng), renderer, rng);
+    ASSERT_EQ(by_params->detect(f.frame.color, a), DetectStatus::kOk);
+    ASSERT_EQ(by_name->detect(f.frame.color, b), DetectStatus::kOk);
+    ASSERT_EQ(none->detect(f.frame.color, c), DetectStatus::kOk);
+    ASSERT_EQ(all->detect(f.frame.color, d), DetectStatus::kOk);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].pixel, b[k].pixel);
+      EXPECT_EQ(a[k].confidence, b[k].confidence);
+    }
+    EXPECT_TRUE(c.empty());
+    found += !d.empty();
+    differ += a.size() != d.size() ||
+              !std::equal(a.begin(), a.end(), d.begin(), [](const auto& x, const auto& y) {
+                return x.pixel == y.pixel && x.confidence == y.confidence;
+              });
+  }
+  // With its 16 proposals the detector reports something in half the frames (8 of 16 with
+  // the shipped models), and with one proposal something else in some (2).
+  EXPECT_GE(found, 6);
+  EXPECT_GE(differ, 1);
+}
+
 // The image moved by (dx, dy) whole pixels, edges replicated.
 drivers::ColorImage shifted(const drivers::ColorImage& in, int dx, int dy) {
   drivers::ColorImage out = in;
@@ -837,6 +877,13 @@ TEST(Verifier, NamesAndOptions) {
             "combined,look_radius=0");
   EXPECT_EQ(makeSpotDetector("combined,verifier=none,look_radius=2")->name(),
             "combined,verifier=none");
+  // How many ranked proposals are cropped: 8 in "combined" and 16 in "learned" by default.
+  EXPECT_EQ(makeSpotDetector("combined,proposals=8")->name(), "combined");
+  EXPECT_EQ(makeSpotDetector("learned,proposals=16")->name(), "learned");
+  EXPECT_EQ(makeSpotDetector("combined,proposals=16")->name(), "combined,proposals=16");
+  EXPECT_EQ(makeSpotDetector("learned,proposals=8")->name(), "learned,proposals=8");
+  EXPECT_EQ(makeSpotDetector(makeSpotDetector("combined,proposals=0")->name())->name(),
+            "combined,proposals=0");
   EXPECT_EQ(makeSpotDetector("combined,forward=opencv")->name(), "combined,forward=opencv");
   EXPECT_EQ(makeSpotDetector("learned,forward=own")->name(), "learned");
   EXPECT_EQ(makeSpotDetector("learned,verifier=none,forward=opencv+motion")->name(),
@@ -845,8 +892,8 @@ TEST(Verifier, NamesAndOptions) {
             "combined,forward=opencv");
   const std::string options =
       "; options are verifier=PATH, verifier=none, verifier_weight=W (0 to 1), "
-      "look_radius=R (0 to 3), look_weight=W (0 to 1), cores=N (0 to 4) and "
-      "forward=own|opencv";
+      "look_radius=R (0 to 3), look_weight=W (0 to 1), cores=N (0 to 4), proposals=N (0 to "
+      "64) and forward=own|opencv";
   EXPECT_EQ(
       errorOf([] { makeSpotDetector("combined,forward=gpu"); }),
       "spot detector 'combined,forward=gpu': option 'forward=gpu' is not own or opencv" + options);
@@ -876,6 +923,14 @@ TEST(Verifier, NamesAndOptions) {
   EXPECT_EQ(errorOf([] { makeSpotDetector("combined,cores=5"); }),
             "spot detector 'combined,cores=5': option 'cores=5' is not a whole number from 0 "
             "to 4" +
+                options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("learned,proposals=65"); }),
+            "spot detector 'learned,proposals=65': option 'proposals=65' is not a whole number "
+            "from 0 to 64" +
+                options);
+  EXPECT_EQ(errorOf([] { makeSpotDetector("combined,proposals=-1"); }),
+            "spot detector 'combined,proposals=-1': option 'proposals=-1' is not a whole number "
+            "from 0 to 64" +
                 options);
   EXPECT_EQ(errorOf([] { makeSpotDetector("combined,verifier=/no/such.onnx"); }),
             "learned detector, verifier: model file '/no/such.onnx' does not exist");
