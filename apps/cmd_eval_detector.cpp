@@ -13,6 +13,11 @@
 // A folder with clips.csv (`laserbt render --set dwell_clips`) is also judged clip by clip
 // through the temporal gate, depth and the dwell trackers (apps/eval_clips.h): the JSON of each
 // detector then has "clips".
+// A recording (drivers/recording.h: recording.json, frames/) taken with the laser off
+// (--laser-off) is judged the same way without labels: every frame is "no spot", and the
+// recording is cut into clips of --clip-s seconds in its own frame times, each a clip with the
+// laser off. What the camera of a real room gives a detector and the spot path there: false
+// frames and false selections.
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -36,6 +41,7 @@
 #include "apps/daemon/perception_processor.h"
 #include "apps/eval_clips.h"
 #include "core/clock.h"
+#include "drivers/recording.h"
 #include "perception/dwell_tracker.h"
 #include "perception/spot_detector.h"
 #include "perception/spot_pipeline.h"
@@ -81,7 +87,61 @@ struct Dataset {
   Conditions conditions;
   std::vector<ClipRow> clips;         // from clips.csv, when the folder has one
   std::vector<int> clip_first_label;  // index in labels of each clip's first image
+  std::optional<drivers::Recording> recording;  // a recording: labels[i] is its frame i
 };
+
+// How recordings are read (--laser-off, --clip-s).
+struct RecordingOptions {
+  bool laser_off = false;  // the laser was off throughout every recording given
+  double clip_s = 10.0;    // length of the clips a recording is cut into [s]
+};
+
+// A recording taken with the laser off: every frame labelled "no spot", cut into clips of
+// `clip_s` seconds (in the frames' own stamps) with the laser off. The camera pose is left at
+// the identity: the dwell radius is a distance, the same in any frame. False with a message
+// naming the file when a frame has no colour image or is stamped before the one before it.
+bool recordingClips(Dataset& d, double clip_s, std::string& error) {
+  const drivers::Recording& r = *d.recording;
+  if (r.frameCount() == 0) {
+    error = d.dir + ": error: the recording holds no frames";
+    return false;
+  }
+  const Timestamp first = r.frame(0).stamp;
+  std::vector<double> t;
+  for (std::size_t i = 0; i < r.frameCount(); ++i) {
+    const drivers::FrameMetadata& m = r.frame(i);
+    if (m.color_file.empty()) {
+      error = m.metadata_file.string() + ": error: the frame has no colour image";
+      return false;
+    }
+    t.push_back(toSeconds(m.stamp - first));
+    if (i > 0 && t[i] < t[i - 1]) {
+      error = m.metadata_file.string() +
+              ": error: the frame is stamped before the frame before it";
+      return false;
+    }
+    ImageLabel l;
+    l.image = m.color_file.lexically_relative(r.directory()).generic_string();
+    d.labels.push_back(l);
+  }
+  for (std::size_t start = 0; start < t.size();) {
+    std::size_t end = start + 1;
+    while (end < t.size() && t[end] - t[start] < clip_s) ++end;
+    ClipRow c;
+    c.clip = static_cast<int>(d.clips.size()) + 1;
+    c.first_image = d.labels[start].image;
+    c.frames = static_cast<int>(end - start);
+    const double span = t[end - 1] - t[start];
+    c.fps = c.frames > 1 && span > 0.0 ? (c.frames - 1) / span : 30.0;
+    c.spot = false;
+    c.intrinsics = r.frame(start).intrinsics;
+    for (std::size_t i = start; i < end; ++i) c.stamps_s.push_back(t[i] - t[start]);
+    d.clips.push_back(c);
+    d.clip_first_label.push_back(static_cast<int>(start));
+    start = end;
+  }
+  return true;
+}
 
 // Reads clips.csv when present and ties each clip to its run of labels; false with a message
 // naming the file when a clip does not match the images.
@@ -242,7 +302,8 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
 int evalDetector(const std::vector<std::string>& dirs,
                  const std::vector<std::string>& detector_names, const std::string& per_frame_path,
                  const std::string& per_clip_path, bool json,
-                 const perception::SpotPipelineParams& spot_path, const ClipDwellParams& dwell) {
+                 const perception::SpotPipelineParams& spot_path, const ClipDwellParams& dwell,
+                 const RecordingOptions& recordings) {
   std::vector<DetectorRun> runs;
   for (const std::string& name : detector_names) {
     DetectorRun run;
@@ -257,10 +318,32 @@ int evalDetector(const std::vector<std::string>& dirs,
   // Every labels.csv up front: a broken last folder must not cost a run over the first ones.
   std::vector<Dataset> datasets;
   bool with_conditions = false;
+  bool any_recording = false;
   for (const std::string& dir : dirs) {
     Dataset d;
     d.dir = dir;
     std::string error;
+    if (std::filesystem::exists(std::filesystem::path(dir) / "recording.json")) {
+      any_recording = true;
+      if (!recordings.laser_off) {
+        std::cerr << "laserbt eval-detector: error: " << dir
+                  << " is a recording, which has no labels: give --laser-off if the laser was "
+                     "off throughout it (every frame is then judged as one without a spot)\n";
+        return 2;
+      }
+      try {
+        d.recording = drivers::Recording::open(dir);
+      } catch (const std::runtime_error& e) {
+        std::cerr << "laserbt eval-detector: error: " << e.what() << "\n";
+        return 2;
+      }
+      if (!recordingClips(d, recordings.clip_s, error)) {
+        std::cerr << error << "\n";
+        return 2;
+      }
+      datasets.push_back(std::move(d));
+      continue;
+    }
     if (!readLabels(std::filesystem::path(dir) / "labels.csv", d.labels, error)) {
       std::cerr << error << "\n";
       return 2;
@@ -272,6 +355,11 @@ int evalDetector(const std::vector<std::string>& dirs,
     }
     with_conditions = with_conditions || !d.conditions.empty();
     datasets.push_back(std::move(d));
+  }
+  if (recordings.laser_off && !any_recording) {
+    std::cerr << "laserbt eval-detector: error: --laser-off is for recordings (a folder with "
+                 "recording.json), and no --dataset is one\n";
+    return 2;
   }
   // An optional CSV output: nothing when `path` is empty, else the file with its header.
   auto openCsv = [](const std::string& path, const char* header, std::ofstream& out) {
@@ -309,19 +397,29 @@ int evalDetector(const std::vector<std::string>& dirs,
         clip_frame = 0;
         ++next_clip;
       }
-      const std::string path = (std::filesystem::path(d.dir) / l.image).string();
-      const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-      if (bgr.empty()) {
-        std::cerr << "laserbt eval-detector: error: cannot read image " << path << "\n";
-        return 2;
+      if (d.recording) {
+        // Colour and depth as recorded.
+        const drivers::RecordResult loaded = d.recording->loadFrame(li, rgbd);
+        if (!loaded.ok()) {
+          std::cerr << "laserbt eval-detector: error: " << loaded.message << "\n";
+          return 2;
+        }
+      } else {
+        const std::string path = (std::filesystem::path(d.dir) / l.image).string();
+        const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
+        if (bgr.empty()) {
+          std::cerr << "laserbt eval-detector: error: cannot read image " << path << "\n";
+          return 2;
+        }
+        image.width = bgr.cols;
+        image.height = bgr.rows;
+        image.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
       }
-      image.width = bgr.cols;
-      image.height = bgr.rows;
-      image.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
-      if (clip_frame >= 0) {
+      if (clip_frame >= 0 && !d.recording) {
         const std::string depth_path = (std::filesystem::path(d.dir) / "depth" / l.image).string();
         const cv::Mat mm = cv::imread(depth_path, cv::IMREAD_ANYDEPTH);
-        if (mm.empty() || mm.type() != CV_16UC1 || mm.size() != bgr.size()) {
+        if (mm.empty() || mm.type() != CV_16UC1 || mm.cols != image.width ||
+            mm.rows != image.height) {
           std::cerr << "laserbt eval-detector: error: cannot read 16-bit depth image " << depth_path
                     << " of the size of its colour image (clips need depth)\n";
           return 2;
@@ -501,9 +599,21 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
       daemon::spotPathParams(daemon::DaemonConfig{}));
   perception::SteadyLightParams* steady = &path->steady;
   cmd->add_option("--dataset", *datasets,
-                  "Folder with images and labels.csv; repeat it to pool the metrics over several "
-                  "folders, in the given order")
+                  "Folder with images and labels.csv, or a recording taken with the laser off "
+                  "(see --laser-off); repeat it to pool the metrics over several folders, in the "
+                  "given order")
       ->required();
+  auto recordings = std::make_shared<RecordingOptions>();
+  cmd->add_flag("--laser-off", recordings->laser_off,
+                "The recordings among the --dataset folders (drivers/README.md: recording.json, "
+                "frames/) were taken with the laser off: every frame is judged as one without a "
+                "spot, and the spot path and dwells run on them in clips of --clip-s seconds, "
+                "so false frames and false selections of a real room are counted");
+  cmd->add_option("--clip-s", recordings->clip_s,
+                  "Recordings: the length of the clips a recording is cut into [s]; each clip "
+                  "starts the spot path afresh and counts at most one false selection per dwell")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
   cmd->add_option("--detector", *detectors,
                   "Detector name (classical, learned, combined, hsv_baseline, yolov5:PATH; "
                   "learned and combined take ',verifier=none' for the first network alone, "
@@ -558,13 +668,13 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                 "Clip folders: the dwells ignore retractions (a track found to be a steady "
                 "light), as before 24 Dec 2026, to measure what they change");
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
-  cmd->callback(
-      [datasets, detectors, per_frame, per_clip, json, path, dwell, no_retractions, &result] {
-        if (detectors->empty()) detectors->push_back("classical");
-        dwell->retractions = !*no_retractions;
-        result.exit_code =
-            evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *path, *dwell);
-      });
+  cmd->callback([datasets, detectors, per_frame, per_clip, json, path, dwell, no_retractions,
+                 recordings, &result] {
+    if (detectors->empty()) detectors->push_back("classical");
+    dwell->retractions = !*no_retractions;
+    result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *path,
+                                    *dwell, *recordings);
+  });
 }
 
 }  // namespace laserbt::apps

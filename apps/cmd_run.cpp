@@ -42,6 +42,8 @@ sim::SimSessionOptions simOptions(const daemon::DaemonConfig& config) {
   o.keyboard_layout = config.keyboard_layout;
   o.rates = config.rates;
   o.run_log = config.run_log;
+  o.record = config.record;
+  o.config_file = config.file;
   o.autostart = config.autostart;
   o.log_stream = &std::cerr;
   const auto& params = config.camera->parameters;

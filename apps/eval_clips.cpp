@@ -139,7 +139,9 @@ void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& c
   frame.intrinsics = m.clip.intrinsics;
   frame.intrinsics.width = frame.color.width;
   frame.intrinsics.height = frame.color.height;
-  frame.stamp = fromSeconds(index / m.clip.fps);
+  frame.stamp = m.clip.stamps_s.empty()
+                    ? fromSeconds(index / m.clip.fps)
+                    : fromSeconds(m.clip.stamps_s.at(static_cast<std::size_t>(index)));
   frame.sequence = static_cast<std::uint64_t>(index) + 1;
   m.given->given = &candidates;
   m.pipeline.process(frame);

@@ -40,6 +40,9 @@ struct ClipRow {
   Eigen::Vector3d target{0.0, 0.0, 0.0};
   Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
   drivers::CameraIntrinsics intrinsics;
+  /// Each frame's time [s] from the clip's first (clips cut from a recording, whose frames
+  /// need not be evenly spaced); empty: frame i at i / fps.
+  std::vector<double> stamps_s;
 };
 
 /// Reads clips.csv. On a malformed line returns false with "FILE:LINE: error: ..." in `error`.

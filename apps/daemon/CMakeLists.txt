@@ -16,6 +16,8 @@ add_library(laserbt_daemon
   frame_processor.h
   perception_processor.h
   perception_processor.cpp
+  frame_recorder.h
+  frame_recorder.cpp
   devices.h
   devices.cpp
   daemon.h

@@ -70,6 +70,20 @@ class Parser {
       } else if (name == "run_log") {
         checkAttributes(e, {"file"});
         config.run_log = path(e, "file", true);
+      } else if (name == "record") {
+        checkAttributes(e, {"dir", "png_compression"});
+        RecordConfig r;
+        r.dir = path(e, "dir", true);
+        const double level = number(e, "png_compression", r.png_compression, 9.0,
+                                    "a whole number from 0 to 9", true);
+        if (level != std::floor(level)) {
+          fail(e->GetLineNum(), "attribute 'png_compression': '" +
+                                    std::string(e->Attribute("png_compression")) +
+                                    "' is not a whole number from 0 to 9");
+        }
+        r.png_compression = static_cast<int>(level);
+        r.line = e->GetLineNum();
+        config.record = r;
       } else if (name == "rates") {
         parseRates(e, config.rates);
       } else if (name == "api") {
@@ -78,7 +92,7 @@ class Parser {
         fail(e->GetLineNum(),
              "unknown element <" + name +
                  "> (known: devices, tree, keyboard_layout, calibration, robot_model, perception, "
-                 "run_log, rates, api)");
+                 "run_log, record, rates, api)");
       }
     }
     if (!config.camera) fail(root->GetLineNum(), "no <camera> device in <devices>");

@@ -45,6 +45,14 @@ struct ApiConfig {
   bool enabled = true;
 };
 
+/// `<record dir="..." png_compression="1"/>`: the camera frames the daemon uses are written to
+/// a recording (apps/daemon/frame_recorder.h, drivers/recording.h).
+struct RecordConfig {
+  std::filesystem::path dir;  ///< must not hold a recording yet
+  int png_compression = 1;    ///< zlib level 0..9 (drivers::RecorderParams)
+  int line = 0;               ///< where it was declared, for messages
+};
+
 struct DaemonConfig {
   std::filesystem::path file;  ///< the config file itself (empty when built in code)
   std::optional<DeviceConfig> camera;
@@ -74,6 +82,7 @@ struct DaemonConfig {
   /// perception::SpotPipelineParams::up): +z unless the arm hangs on a wall or from above.
   Eigen::Vector3d up = perception::SpotPipelineParams{}.up;
   std::filesystem::path run_log;  ///< JSON-lines run log (empty = none)
+  std::optional<RecordConfig> record;  ///< recording of the camera frames (none: not recorded)
   RateConfig rates;
   ApiConfig api;
 };

@@ -17,6 +17,7 @@
 #include <thread>
 #include <utility>
 
+#include "apps/daemon/frame_recorder.h"
 #include "bt_nodes/tree.h"
 #include "bt_nodes/xml_loader.h"
 #include "motion/reference_scene.h"
@@ -591,6 +592,8 @@ struct Daemon::Impl final : RobotContext {
   drivers::ArmInfo arm_info;
   std::unique_ptr<bt::NodeRegistry> registry;
   std::ofstream run_log;
+  std::unique_ptr<FrameRecorder> recorder;  // <record>: camera frames (camera thread only)
+  bool record_failure_logged = false;
 
   // Lock order: tree_mutex before state_mutex; obs_mutex and sample_mutex are leaves.
   mutable std::mutex tree_mutex;  // the tree and the watched files
@@ -683,6 +686,18 @@ Daemon::Daemon(DaemonConfig config, DeviceSet devices, const Clock& clock,
       throw std::runtime_error("cannot open the run log '" + d.config.run_log.string() + "'");
     }
   }
+  if (d.config.record) {
+    drivers::RecorderParams params;
+    params.png_compression = d.config.record->png_compression;
+    try {
+      d.recorder = std::make_unique<FrameRecorder>(d.config.record->dir, params);
+    } catch (const std::runtime_error& e) {
+      throw ConfigError(d.config.file.empty() ? "<config>" : d.config.file.string(),
+                        d.config.record->line,
+                        std::string("cannot record the camera frames: ") + e.what());
+    }
+    d.log.info("recording the camera frames to " + d.config.record->dir.string());
+  }
   d.log.info("daemon ready: tree '" + d.tree->mainTreeId() + "' from " +
              d.config.tree_file.string() + ", arm '" + d.arm_info.name + "', camera '" +
              d.devices.camera->info().name + "'");
@@ -692,6 +707,14 @@ Daemon::Daemon(DaemonConfig config, DeviceSet devices, const Clock& clock,
 Daemon::~Daemon() {
   stopThreads();
   impl_->devices.arm->stop();
+  if (impl_->recorder) {
+    impl_->recorder->flush();
+    const FrameRecorderStats r = impl_->recorder->stats();
+    impl_->log.info("recorded " + std::to_string(r.written) + " camera frames to " +
+                    impl_->recorder->directory().string() + " (" + std::to_string(r.dropped) +
+                    " dropped while the writer was busy)" +
+                    (r.failed ? "; the recording ended on an error: " + r.error : ""));
+  }
 }
 
 bool Daemon::stepCamera(Duration wait) {
@@ -703,6 +726,16 @@ bool Daemon::stepCamera(Duration wait) {
   d.have_sequence = true;
   d.last_sequence = frame->sequence;
   if (d.rejectedFrame(*frame, d.clock_.now()) != nullptr) return false;
+  if (d.recorder) {
+    d.recorder->offer(*frame);
+    if (!d.record_failure_logged) {
+      const FrameRecorderStats r = d.recorder->stats();
+      if (r.failed) {
+        d.record_failure_logged = true;
+        d.log.warn("the recording of the camera frames ended: " + r.error);
+      }
+    }
+  }
   const perception::SpotObservation obs = d.options.processor->process(*frame);
   const Timestamp arrival = d.clock_.now();
   {

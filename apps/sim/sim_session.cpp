@@ -273,7 +273,9 @@ SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>
   config.tree_file = tree_file;
   config.main_tree = d.options.main_tree;
   config.keyboard_layout = layout_file;
+  config.file = d.options.config_file;
   config.run_log = d.options.run_log;
+  config.record = d.options.record;
   config.rates = d.options.rates;
   config.autostart = d.options.autostart;
   config.api.enabled = false;

@@ -38,6 +38,9 @@ struct SimSessionOptions {
   std::uint64_t seed = 1;
   daemon::RateConfig rates;            ///< tree 50 Hz, control 250 Hz by default
   std::filesystem::path run_log;       ///< JSON-lines run log; empty: none
+  /// Recording of the camera frames the daemon uses (`<record>`); none: not recorded.
+  std::optional<daemon::RecordConfig> record;
+  std::filesystem::path config_file;  ///< the config these options came from, for messages
   bool autostart = true;               ///< start ticking at once
   std::ostream* log_stream = nullptr;  ///< daemon log lines (null: kept in the API log only)
   /// Called after every control period (e.g. a scenario checking expectations).

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -652,6 +653,130 @@ TEST(CliEvalDetector, JudgesDwellClipsThroughTheSpotPath) {
   EXPECT_NE(r.out.find((dir / "clips.csv").string() + ": error: clip 3 (000081.png, 41 frames)"),
             std::string::npos)
       << r.out;
+}
+
+// A recording (drivers/README.md, "Recording format") of `count` frames of a rendered folder
+// from image number `first` (1-based, as render names them), colour and depth copied, frame
+// k stamped at `stamps_s[k]` seconds.
+void writeRecording(const std::filesystem::path& rendered, int first,
+                    const std::vector<double>& stamps_s, const std::filesystem::path& out) {
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out / "frames");
+  std::ofstream(out / "recording.json") << R"({"format": "laserbt-recording", "version": 1})";
+  for (std::size_t k = 0; k < stamps_s.size(); ++k) {
+    char image[16], stem[16];
+    std::snprintf(image, sizeof image, "%06d.png", first + static_cast<int>(k));
+    std::snprintf(stem, sizeof stem, "%06zu", k);
+    const std::string s(stem);
+    std::filesystem::copy_file(rendered / image, out / "frames" / (s + ".color.png"));
+    std::filesystem::copy_file(rendered / "depth" / image, out / "frames" / (s + ".depth.png"));
+    nlohmann::json m;
+    m["index"] = k;
+    m["stamp_ns"] = 1'000'000'000LL + std::llround(stamps_s[k] * 1e9);
+    m["sequence"] = k + 1;
+    m["intrinsics"] = {{"width", 640}, {"height", 480}, {"fx", 615.0},
+                       {"fy", 615.0},  {"cx", 320.0},   {"cy", 240.0}};
+    m["color"] = {{"file", s + ".color.png"}, {"width", 640}, {"height", 480}};
+    m["depth"] = {{"file", s + ".depth.png"}, {"width", 640}, {"height", 480}, {"unit", "mm"}};
+    std::ofstream(out / "frames" / (s + ".json")) << m.dump();
+  }
+}
+
+std::vector<double> everyThirtieth(int frames) {
+  std::vector<double> t;
+  for (int k = 0; k < frames; ++k) t.push_back(k / 30.0);
+  return t;
+}
+
+// A recording taken with the laser off is judged without labels: every frame is one without a
+// spot, and the spot path runs on it in clips of --clip-s seconds of its own frame times.
+TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
+  const auto dir = tempDir("recordings");
+  // Seed 53: two clips with the laser off; seed 54: two clips with a spot held on a target.
+  RunResult r = laserbt("render --out " + (dir / "off").string() +
+                        " --set dwell_clips --clips 2 --clip-frames 45 --seed 53 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_EQ(nlohmann::json::parse(lastLine(r.out))["spot_clips"], 0);
+  r = laserbt("render --out " + (dir / "on").string() +
+              " --set dwell_clips --clips 2 --clip-frames 45 --seed 54 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_EQ(nlohmann::json::parse(lastLine(r.out))["with_spot"], 90);
+  const auto off = dir / "rec_off", on = dir / "rec_on";
+  writeRecording(dir / "off", 1, everyThirtieth(90), off);
+  // The second clip with a spot (images 46 to 90), with 1.5 s missing after frame 10 (a camera
+  // that stalled).
+  std::vector<double> stalled = everyThirtieth(45);
+  for (std::size_t k = 11; k < stalled.size(); ++k) stalled[k] += 1.5;
+  writeRecording(dir / "on", 46, stalled, on);
+
+  // A recording has no labels: the user must say the laser was off.
+  r = laserbt("eval-detector --dataset " + off.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(off.string() + " is a recording, which has no labels: give --laser-off"),
+            std::string::npos)
+      << r.out;
+  r = laserbt("eval-detector --dataset " + (dir / "off").string() + " --laser-off");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--laser-off is for recordings"), std::string::npos) << r.out;
+
+  r = laserbt("eval-detector --dataset " + off.string() +
+              " --laser-off --clip-s 1 --detector classical --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j_off = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j_off["frames"], 90);
+  EXPECT_EQ(j_off["frames_with_spot"], 0);
+  EXPECT_EQ(j_off["clips"]["clips"], 3);  // 3 s of frames in clips of 1 s
+  EXPECT_EQ(j_off["clips"]["laser_off_clips"], 3);
+  EXPECT_EQ(j_off["clips"]["frames"], 90);
+
+  // The same frames as the labelled folder they came from give the same per-frame detections.
+  const std::string per_frame = (dir / "per_frame_on.csv").string();
+  const std::string per_clip = (dir / "per_clip_on.csv").string();
+  r = laserbt("eval-detector --dataset " + on.string() +
+              " --laser-off --clip-s 1 --detector classical --json --per-frame " + per_frame +
+              " --per-clip " + per_clip);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j_on = nlohmann::json::parse(lastLine(r.out));
+  const std::string labelled_frames = (dir / "per_frame_labelled.csv").string();
+  r = laserbt("eval-detector --dataset " + (dir / "on").string() +
+              " --detector classical --json --per-frame " + labelled_frames);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j_labelled = nlohmann::json::parse(lastLine(r.out));
+  // Of the labelled folder's images 46 to 90, those in which a spot was reported.
+  std::istringstream labelled(readFile(labelled_frames));
+  std::string line;
+  std::getline(labelled, line);
+  int reported_in_second_clip = 0;
+  for (int k = 0; k < 90 && std::getline(labelled, line); ++k) {
+    if (k >= 45) reported_in_second_clip += csvFields(line).at(7) == "1" ? 1 : 0;
+  }
+  EXPECT_GT(j_labelled["recall"].get<double>(), 0.3);
+  EXPECT_EQ(j_on["false_positives"].get<int>(), reported_in_second_clip);
+  EXPECT_GT(j_on["false_positive_rate"].get<double>(), 0.5);
+  // The held spot is what the spot path and the dwells make of a light with nobody pointing.
+  EXPECT_GT(j_on["clips"]["false_frames"].get<int>(), 0);
+  std::istringstream rows(readFile(per_frame));
+  std::getline(rows, line);
+  std::getline(rows, line);
+  EXPECT_EQ(csvFields(line).at(1), "frames/000000.color.png");
+  EXPECT_EQ(csvFields(line).at(3), "0");  // labelled "no spot"
+  // Clips are cut in the frames' own times: 11 frames, 1.5 s missing, then 30 and 4 frames.
+  std::istringstream clips(readFile(per_clip));
+  std::getline(clips, line);
+  const std::vector<std::string> header = csvFields(line);
+  const auto frames_col = std::find(header.begin(), header.end(), "frames") - header.begin();
+  std::vector<std::string> frames;
+  while (std::getline(clips, line)) frames.push_back(csvFields(line).at(frames_col));
+  EXPECT_EQ(frames, (std::vector<std::string>{"11", "30", "4"}));
+
+  // A broken recording names the file.
+  std::filesystem::remove(on / "frames" / "000007.color.png");
+  r = laserbt("eval-detector --dataset " + on.string() + " --laser-off");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("000007"), std::string::npos) << r.out;
+  r = laserbt("eval-detector --dataset " + off.string() + " --laser-off --clip-s 0.5");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--clip-s"), std::string::npos) << r.out;
 }
 
 TEST(CliRender, DwellClipsTakeClipsNotFrames) {

@@ -22,6 +22,7 @@ laserbt_daemon_test(logger_test)
 laserbt_daemon_test(daemon_test)
 laserbt_daemon_test(control_server_test)
 laserbt_daemon_test(perception_processor_test)
+laserbt_daemon_test(frame_recorder_test)
 if(TARGET laserbt)  # absent in partial builds (e.g. a sanitizer build of the daemon alone)
   laserbt_daemon_test(run_command_test)
   target_compile_definitions(daemon_run_command_test PRIVATE

@@ -58,6 +58,7 @@ TEST(ConfigTest, MinimalConfigHasDocumentedDefaults) {
   EXPECT_EQ(c.api.host, "127.0.0.1");
   EXPECT_EQ(c.api.port, 7411);
   EXPECT_TRUE(c.api.token.empty());
+  EXPECT_FALSE(c.record);
 }
 
 TEST(ConfigTest, EveryElementIsRead) {
@@ -98,7 +99,7 @@ TEST(ConfigTest, ErrorsNameFileAndLine) {
             "cfg.xml:1: error: the root element must be <laserbt_daemon>, not <daemon>");
   EXPECT_EQ(errorOf(withBody("  <rate tree_hz=\"5\"/>\n")),
             "cfg.xml:4: error: unknown element <rate> (known: devices, tree, keyboard_layout, "
-            "calibration, robot_model, perception, run_log, rates, api)");
+            "calibration, robot_model, perception, run_log, record, rates, api)");
   EXPECT_EQ(errorOf(withBody("  <rates tree_hz=\"-5\"/>\n")),
             "cfg.xml:4: error: attribute 'tree_hz': '-5' is not a positive number");
   EXPECT_EQ(errorOf(withBody("  <rates tree_hz=\"fast\"/>\n")),
@@ -175,6 +176,34 @@ TEST(ConfigTest, SplitRiseIsCheckedAndZeroTurnsItOff) {
     EXPECT_EQ(errorOf(withBody("  <perception split_rise_m=\"" + bad + "\"/>\n")),
               "cfg.xml:4: error: attribute 'split_rise_m': '" + bad + "' is not a number >= 0");
   }
+}
+
+TEST(ConfigTest, RecordNamesAFolderAndACompressionLevel) {
+  const DaemonConfig c =
+      parseDaemonConfig(withBody("  <record dir=\"rec/today\"/>\n"), "cfg.xml", "/base");
+  ASSERT_TRUE(c.record);
+  EXPECT_EQ(c.record->dir, "/base/rec/today");
+  EXPECT_EQ(c.record->png_compression, 1);
+  EXPECT_EQ(c.record->line, 4);
+  EXPECT_EQ(parseDaemonConfig(withBody("  <record dir=\"/r\" png_compression=\"0\"/>\n"),
+                              "cfg.xml", "/base")
+                .record->png_compression,
+            0);
+  EXPECT_EQ(parseDaemonConfig(withBody("  <record dir=\"/r\" png_compression=\"9\"/>\n"),
+                              "cfg.xml", "/base")
+                .record->png_compression,
+            9);
+  for (const std::string bad : {"10", "1.5", "-1", "fast", ""}) {
+    EXPECT_EQ(errorOf(withBody("  <record dir=\"/r\" png_compression=\"" + bad + "\"/>\n")),
+              "cfg.xml:4: error: attribute 'png_compression': '" + bad +
+                  "' is not a whole number from 0 to 9");
+  }
+  EXPECT_EQ(errorOf(withBody("  <record/>\n")),
+            "cfg.xml:4: error: <record> needs the attribute 'dir'");
+  EXPECT_EQ(errorOf(withBody("  <record dir=\"\"/>\n")),
+            "cfg.xml:4: error: attribute 'dir' is empty");
+  EXPECT_EQ(errorOf(withBody("  <record dir=\"/r\" fps=\"5\"/>\n")),
+            "cfg.xml:4: error: unknown attribute 'fps' on <record> (known: dir, png_compression)");
 }
 
 TEST(ConfigTest, MissingFileIsAnError) {

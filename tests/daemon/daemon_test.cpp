@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "apps/daemon/devices.h"
+#include "drivers/recording.h"
 #include "daemon_test_support.h"
 
 namespace laserbt::daemon {
@@ -434,6 +435,46 @@ TEST_F(DaemonTest, ThreadsRunAndStopCleanly) {
   daemon_->shutdown();
   EXPECT_EQ(daemon_->status().mode, DaemonMode::kIdle);
   EXPECT_NE(daemon_->context().arm().activity(), drivers::ArmActivity::kVelocity);
+}
+
+// <record>: the frames the daemon uses go to a recording, written beside the loops. A folder
+// that holds a recording already is a config error at start.
+TEST_F(DaemonTest, RecordsTheCameraFramesItUses) {
+  const auto rec = dir_ / "recording";
+  make(kSleepTree, "", "", "  <record dir=\"" + rec.string() + "\" png_compression=\"0\"/>\n");
+  EXPECT_NE(allLog().find("recording the camera frames to " + rec.string()), std::string::npos)
+      << allLog();
+  ASSERT_TRUE(daemon_->start().ok);
+  for (int i = 0; i < 25; ++i) {
+    run(40ms);
+    std::this_thread::sleep_for(2ms);  // the writer is a thread of its own: let it take some
+  }
+  const std::uint64_t used = daemon_->status().frames;
+  EXPECT_GE(used, 10u);
+  daemon_->stop();
+  daemon_.reset();  // writes the frame under way
+  const drivers::Recording r = drivers::Recording::open(rec);
+  EXPECT_GE(r.frameCount(), 1u);
+  EXPECT_LE(r.frameCount(), used);
+  for (std::size_t i = 1; i < r.frameCount(); ++i) {
+    EXPECT_GT(r.frame(i).sequence, r.frame(i - 1).sequence);
+  }
+  r.verify();
+
+  config_ = parseDaemonConfig(
+      configXml(tree_file_, "", "", "  <record dir=\"" + rec.string() + "\"/>\n"), "test.xml",
+      dir_);
+  config_.file = "test.xml";
+  try {
+    Daemon again(config_, DeviceSources().create(config_, clock_), clock_,
+                 test::makeTestRegistry);
+    FAIL() << "a folder that holds a recording was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("test.xml:8: error: cannot record the camera frames: "),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find(rec.string()), std::string::npos) << e.what();
+  }
 }
 
 TEST(DeviceSourcesTest, UnknownSourceNamesTheKnownOnes) {
