@@ -43,6 +43,8 @@ sim::SimSessionOptions simOptions(const daemon::DaemonConfig& config) {
   o.rates = config.rates;
   o.run_log = config.run_log;
   o.record = config.record;
+  o.detector = config.detector;
+  o.spot_path = daemon::spotPathParams(config);
   o.config_file = config.file;
   o.autostart = config.autostart;
   o.log_stream = &std::cerr;
@@ -67,6 +69,19 @@ sim::SimSessionOptions simOptions(const daemon::DaemonConfig& config) {
           config.file.string(), config.camera->line,
           "unknown sim parameter '" + key + "' (known: world, spot_mode, seed)");
     }
+  }
+  // Fast mode has no detector: a <perception> set for it would be ignored without a word.
+  const daemon::DaemonConfig defaults;
+  const bool perception_set =
+      config.detector != defaults.detector || config.spot_gate != defaults.spot_gate ||
+      config.steady.steady_for_s != defaults.steady.steady_for_s ||
+      config.steady.steady_px != defaults.steady.steady_px ||
+      config.split_rise_m != defaults.split_rise_m || config.up != defaults.up;
+  if (o.spot_mode == drivers::sim::world::SpotMode::kFast && perception_set) {
+    std::cerr << "laserbt run: warning: " << config.file.string()
+              << ": <perception> does not apply with spot_mode fast (the spot comes from the "
+                 "laser ray with the detector's measured noise); spot_mode rendered runs the "
+                 "detector and the spot path on rendered frames\n";
   }
   return o;
 }

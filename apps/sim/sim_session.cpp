@@ -264,7 +264,8 @@ SimSession::SimSession(SimSessionOptions options) : impl_(std::make_unique<Impl>
     devices.camera = std::make_unique<CameraForward>(d.world->camera());
     const daemon::DaemonConfig defaults;
     dopts.processor = daemon::makePerceptionProcessor(
-        defaults.detector, d.world->cameraParams().X_BaseCamera, daemon::spotPathParams(defaults));
+        d.options.detector.value_or(defaults.detector), d.world->cameraParams().X_BaseCamera,
+        d.options.spot_path.value_or(daemon::spotPathParams(defaults)));
   }
   dopts.robot = std::move(robot);
   dopts.include_roots.push_back(shippedTreesDirectory());

@@ -35,6 +35,11 @@ struct SimSessionOptions {
   /// trees/keyboards/paper_keyboard.xml.
   std::filesystem::path keyboard_layout;
   drivers::sim::world::SpotMode spot_mode = drivers::sim::world::SpotMode::kFast;
+  /// Rendered mode: the spot detector and the spot path's settings (a config's `<perception>`);
+  /// none: the daemon's defaults. Fast mode has no detector (the spot comes from the laser ray
+  /// with the detector's measured noise), so it does not use them.
+  std::optional<std::string> detector;
+  std::optional<perception::SpotPipelineParams> spot_path;
   std::uint64_t seed = 1;
   daemon::RateConfig rates;            ///< tree 50 Hz, control 250 Hz by default
   std::filesystem::path run_log;       ///< JSON-lines run log; empty: none

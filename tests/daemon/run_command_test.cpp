@@ -15,6 +15,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <regex>
 #include <string>
 #include <thread>
@@ -167,6 +169,42 @@ TEST(RunCommandTest, SimConfigWithAnUnknownParameterNamesIt) {
   Child child({LASERBT_BINARY, "run", "--config", config.string(), "--listen", "127.0.0.1:0"});
   EXPECT_EQ(child.waitExit(std::chrono::seconds(10)), 2);
   EXPECT_NE(child.stderrText().find(config.string() + ":3: error: unknown sim parameter 'colour'"),
+            std::string::npos)
+      << child.stderrText();
+}
+
+// Fast mode runs no detector: a <perception> given for it is said to be ignored, not ignored
+// silently. <record> stops the start when its folder holds a recording already.
+TEST(RunCommandTest, SimConfigSaysWhatItCannotUse) {
+  const auto dir = test::testDir();
+  const auto config = dir / "sim.xml";
+  const auto recording = dir / "recording";
+  const std::string body =
+      "<laserbt_daemon version=\"1\">\n  <devices>\n"
+      "    <camera source=\"sim\"><param key=\"spot_mode\" value=\"fast\"/></camera>\n"
+      "    <arm source=\"sim\"/>\n  </devices>\n"
+      "  <tree file=\"" LASERBT_TREES_DIR "/laser_interface.xml\"/>\n"
+      "  <perception detector=\"classical\"/>\n";
+  test::writeFile(config, body + "</laserbt_daemon>\n");
+  {
+    Child child({LASERBT_BINARY, "run", "--config", config.string(), "--listen", "127.0.0.1:0"});
+    const std::string port = child.waitFor(
+        std::regex("control API listening on 127\\.0\\.0\\.1:([0-9]+)"), std::chrono::seconds(20));
+    ASSERT_FALSE(port.empty()) << child.stderrText();
+    child.signal(SIGTERM);
+    EXPECT_EQ(child.waitExit(std::chrono::seconds(5)), 0) << child.stderrText();
+    EXPECT_NE(child.stderrText().find(config.string() +
+                                      ": <perception> does not apply with spot_mode fast"),
+              std::string::npos)
+        << child.stderrText();
+  }
+  std::filesystem::create_directories(recording);
+  std::ofstream(recording / "recording.json") << R"({"format": "laserbt-recording", "version": 1})";
+  test::writeFile(config, body + "  <record dir=\"" + recording.string() +
+                              "\"/>\n</laserbt_daemon>\n");
+  Child child({LASERBT_BINARY, "run", "--config", config.string(), "--listen", "127.0.0.1:0"});
+  EXPECT_EQ(child.waitExit(std::chrono::seconds(20)), 2);
+  EXPECT_NE(child.stderrText().find(config.string() + ":8: error: cannot record the camera frames"),
             std::string::npos)
       << child.stderrText();
 }

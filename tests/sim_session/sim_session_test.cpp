@@ -9,6 +9,7 @@
 #include <string>
 #include <thread>
 
+#include "drivers/recording.h"
 #include "motion/robot_model.h"
 
 namespace laserbt::apps::sim {
@@ -124,6 +125,53 @@ TEST(SimSessionTest, RenderedModeFindsTheSpotWithThePerceptionPipeline) {
   EXPECT_GT(st.frames, 40u);
   ASSERT_TRUE(st.observation.present) << "status " << static_cast<int>(st.observation.status);
   EXPECT_LT((st.observation.point - target).norm(), 0.03);
+}
+
+// A config's <perception> reaches rendered mode: its detector is the one built (an unknown name
+// is refused), and its gate is the one the spot path applies (no candidate reaches 1.0).
+TEST(SimSessionTest, RenderedModeTakesTheDetectorAndSpotPathItIsGiven) {
+  SimSessionOptions o = idleOptions();
+  o.spot_mode = world::SpotMode::kRendered;
+  o.detector = "no_such_detector";
+  try {
+    SimSession s(o);
+    FAIL() << "no exception";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_detector"), std::string::npos) << e.what();
+  }
+  o.detector = "classical";
+  perception::SpotPipelineParams strict;
+  strict.gate.min_confidence = 1.0;
+  o.spot_path = strict;
+  SimSession s(o);
+  s.world().user().turnTo(world::UserTarget::toward({0.45, 0.05, 0.0}), s.now());
+  s.advance(1500ms);
+  const daemon::DaemonStatus st = s.daemon().status();
+  EXPECT_GT(st.frames, 40u);
+  EXPECT_FALSE(st.observation.present);
+}
+
+// <record>: the frames of the simulated camera go to a recording.
+TEST(SimSessionTest, RecordsTheFramesItUses) {
+  const auto dir = std::filesystem::temp_directory_path() / "laserbt_sim_session_record";
+  std::filesystem::remove_all(dir);
+  SimSessionOptions o = idleOptions();
+  o.spot_mode = world::SpotMode::kRendered;
+  o.record = daemon::RecordConfig{dir, 0, 1};
+  std::uint64_t used = 0;
+  {
+    SimSession s(o);
+    for (int i = 0; i < 10; ++i) {
+      s.advance(100ms);
+      std::this_thread::sleep_for(5ms);  // the writer runs on wall time
+    }
+    used = s.daemon().status().frames;
+  }
+  const drivers::Recording r = drivers::Recording::open(dir);
+  EXPECT_GE(r.frameCount(), 1u);
+  EXPECT_LE(r.frameCount(), used);
+  EXPECT_EQ(r.frame(0).color_width, 640);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SimSessionTest, BadOptionsAreRefusedWithTheFileName) {
