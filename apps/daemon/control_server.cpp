@@ -104,6 +104,13 @@ std::string statusToJson(const DaemonStatus& s) {
         {"last", s.latency.last_ms},
         {"mean", s.latency.mean_ms},
         {"max", s.latency.max_ms}}},
+      {"recording", s.recording ? json({{"dir", s.recording->dir.string()},
+                                        {"frames", s.recording->frames},
+                                        {"dropped", s.recording->dropped},
+                                        {"error", s.recording->error.empty()
+                                                      ? json(nullptr)
+                                                      : json(s.recording->error)}})
+                                : json(nullptr)},
   };
   return body.dump();
 }

@@ -1059,6 +1059,10 @@ DaemonStatus Daemon::status() const {
     s.joints = d.joint_sample;
     s.gripper = d.gripper_sample;
   }
+  if (d.recorder) {
+    const FrameRecorderStats r = d.recorder->stats();
+    s.recording = DaemonStatus::Recording{d.recorder->directory(), r.written, r.dropped, r.error};
+  }
   s.arm_activity = std::string(drivers::toString(d.devices.arm->activity()));
   const drivers::Fault f = d.devices.arm->fault();
   if (f.active()) s.arm_fault = std::string(drivers::toString(f.code)) + ": " + f.message;

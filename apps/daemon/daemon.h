@@ -108,6 +108,15 @@ struct DaemonStatus {
     double mean_ms = 0.0;
     double max_ms = 0.0;
   } latency;
+  /// `<record>`: where the camera frames go, how many were written and dropped, and the error
+  /// that ended the recording (empty while it runs); none without `<record>`.
+  struct Recording {
+    std::filesystem::path dir;
+    std::uint64_t frames = 0;
+    std::uint64_t dropped = 0;
+    std::string error;
+  };
+  std::optional<Recording> recording;
 };
 
 /// Outcome of a control command (start, stop, load a tree, ...).

@@ -26,10 +26,10 @@ class ControlServerTest : public ::testing::Test {
     if (daemon_) daemon_->shutdown();
   }
 
-  void make(const std::string& token = "") {
+  void make(const std::string& token = "", const std::string& extra = "") {
     const auto tree = dir_ / "tree.xml";
     test::writeFile(tree, treeXml("Sleeper", "    <Sleep msec=\"100000\"/>"));
-    config_ = parseDaemonConfig(test::configXml(tree), "test.xml", dir_);
+    config_ = parseDaemonConfig(test::configXml(tree, "", "", extra), "test.xml", dir_);
     daemon_ = std::make_unique<Daemon>(config_, DeviceSources().create(config_, clock_), clock_,
                                        test::makeTestRegistry);
     daemon_->startThreads();
@@ -94,6 +94,22 @@ TEST_F(ControlServerTest, StatusReportsTreeNodesCameraAndArm) {
   EXPECT_EQ(s["arm"]["activity"], "idle");
   EXPECT_TRUE(s["gripper"].is_object());
   EXPECT_TRUE(s["command"].is_null());
+  EXPECT_TRUE(s["recording"].is_null());
+}
+
+// With <record>, an idle daemon records what its camera sees (no tree started, no arm moved),
+// and /status says how far the recording got.
+TEST_F(ControlServerTest, StatusSaysHowTheRecordingGoes) {
+  const auto rec = dir_ / "recording";
+  make("", "  <record dir=\"" + rec.string() + "\" png_compression=\"0\"/>\n");
+  const json s = waitStatus([](const json& j) {
+    return j["recording"].is_object() && j["recording"]["frames"].get<int>() >= 3;
+  });
+  EXPECT_EQ(s["mode"], "idle");
+  EXPECT_EQ(s["recording"]["dir"], rec.string());
+  EXPECT_GE(s["recording"]["dropped"].get<int>(), 0);
+  EXPECT_TRUE(s["recording"]["error"].is_null());
+  EXPECT_EQ(s["arm"]["activity"], "idle");
 }
 
 TEST_F(ControlServerTest, StartStopHaltOverHttp) {
