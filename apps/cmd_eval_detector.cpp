@@ -207,7 +207,33 @@ struct DetectorRun {
   std::map<std::string, Tally> by_surface, by_placement;
   ClipTally clips;
   std::optional<ClipJudge> clip;  // the clip under way
+  // Recordings: where the false positives were, by cell of kPlaceCellPx (a fixed camera sees
+  // the same lamp or LED in the same place): frames and the sums of their pixels.
+  struct Place {
+    int frames = 0;
+    double sum_x = 0.0, sum_y = 0.0;
+  };
+  std::map<std::pair<int, int>, Place> false_places;
 };
+
+// Cell side [px] by which a recording's false positives are grouped into places.
+constexpr double kPlaceCellPx = 16.0;
+// Places listed per detector, most frames first.
+constexpr std::size_t kPlacesListed = 5;
+
+// The places of a recording's false positives, most frames first: [{"x", "y", "frames"}].
+nlohmann::json falsePlaces(const DetectorRun& run) {
+  std::vector<const DetectorRun::Place*> places;
+  for (const auto& [cell, place] : run.false_places) places.push_back(&place);
+  std::stable_sort(places.begin(), places.end(),
+                   [](const auto* a, const auto* b) { return a->frames > b->frames; });
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t i = 0; i < places.size() && i < kPlacesListed; ++i) {
+    const DetectorRun::Place& p = *places[i];
+    out.push_back({{"x", p.sum_x / p.frames}, {"y", p.sum_y / p.frames}, {"frames", p.frames}});
+  }
+  return out;
+}
 
 // What became of one frame for one detector, for the per-frame file.
 const char* outcome(bool visible, bool report, bool correct) {
@@ -273,7 +299,7 @@ nlohmann::json operatingPoints(const DetectorRun& run) {
 }
 
 nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
-                       bool with_conditions) {
+                       bool with_conditions, bool any_recording) {
   const int frames = run.with_spot + run.without_spot;
   nlohmann::json out;
   out["dataset"] = dataset;
@@ -291,6 +317,7 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
   out["ms_per_frame"] = frames > 0 ? toSeconds(run.detect_time) * 1000.0 / frames : 0.0;
   out["operating_points"] = operatingPoints(run);
   if (run.clips.clips() > 0) out["clips"] = run.clips.json();
+  if (any_recording) out["false_positive_places"] = falsePlaces(run);
   if (with_conditions) {
     // Rendered sets carry their conditions: where the misses and false positives are.
     out["by_surface"] = toJson(run.by_surface);
@@ -464,6 +491,15 @@ int evalDetector(const std::vector<std::string>& dirs,
           frame.without_spot = 1;
           if (report) ++run.false_positives;
           frame.false_positives = report ? 1 : 0;
+          if (report && d.recording) {
+            const Eigen::Vector2d& px = candidates.front().pixel;
+            DetectorRun::Place& place =
+                run.false_places[{static_cast<int>(std::floor(px.x() / kPlaceCellPx)),
+                                  static_cast<int>(std::floor(px.y() / kPlaceCellPx))}];
+            ++place.frames;
+            place.sum_x += px.x();
+            place.sum_y += px.y();
+          }
         }
         if (cond != d.conditions.end()) {
           for (auto* t :
@@ -512,7 +548,7 @@ int evalDetector(const std::vector<std::string>& dirs,
   for (const Dataset& d : datasets) names += (names.empty() ? "" : " + ") + d.dir;
   nlohmann::json all = nlohmann::json::array();
   for (const DetectorRun& run : runs) {
-    nlohmann::json out = summary(dataset, run, with_conditions);
+    nlohmann::json out = summary(dataset, run, with_conditions, any_recording);
     out["gate"] = spot_path.gate.min_confidence;
     std::cout << "eval-detector " << run.detector->name() << " on " << names << ": "
               << out["frames"].get<int>() << " frames (" << run.with_spot << " with a spot)\n"
@@ -522,6 +558,16 @@ int evalDetector(const std::vector<std::string>& dirs,
               << "  pixel error median " << out["median_px_error"].get<double>() << ", p95 "
               << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
               << " ms per frame\n";
+    if (out.contains("false_positive_places")) {
+      std::cout << "  recordings: false positives by place (" << kPlaceCellPx << " px cells):";
+      if (out["false_positive_places"].empty()) std::cout << " none";
+      for (const nlohmann::json& p : out["false_positive_places"]) {
+        std::cout << " (" << std::lround(p["x"].get<double>()) << ", "
+                  << std::lround(p["y"].get<double>()) << ") " << p["frames"].get<int>()
+                  << " frames;";
+      }
+      std::cout << "\n";
+    }
     if (out.contains("clips")) {
       const perception::SteadyLightParams& steady = spot_path.steady;
       out["clips"]["steady_s"] = steady.steady_for_s;

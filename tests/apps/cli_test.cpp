@@ -755,6 +755,22 @@ TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
   EXPECT_GT(j_on["false_positive_rate"].get<double>(), 0.5);
   // The held spot is what the spot path and the dwells make of a light with nobody pointing.
   EXPECT_GT(j_on["clips"]["false_frames"].get<int>(), 0);
+  // Where a fixed camera's false positives are: where the spot came to rest (the clip's last
+  // image) is the first place, with half of them or more (a site looks there for the lamp or
+  // LED).
+  const auto& places = j_on["false_positive_places"];
+  ASSERT_FALSE(places.empty()) << j_on.dump();
+  EXPECT_GE(places[0]["frames"].get<int>() * 2, j_on["false_positives"].get<int>())
+      << places.dump();
+  std::istringstream labels(readFile(dir / "on" / "labels.csv"));
+  std::getline(labels, line);
+  for (int k = 0; k < 90; ++k) std::getline(labels, line);  // image 90
+  const std::vector<std::string> spot = csvFields(line);
+  EXPECT_LT(std::hypot(places[0]["x"].get<double>() - std::stod(spot.at(1)),
+                       places[0]["y"].get<double>() - std::stod(spot.at(2))),
+            16.0)
+      << line << " " << places.dump();
+  EXPECT_TRUE(j_off["false_positive_places"].is_array());
   std::istringstream rows(readFile(per_frame));
   std::getline(rows, line);
   std::getline(rows, line);

@@ -82,9 +82,18 @@ TEST(FrameRecorderTest, FramesOfferedWhileTheSlotIsFullAreDroppedAndCounted) {
   std::size_t offered = 0;
   FrameRecorderStats s;
   {
-    // A write of a full frame takes tens of milliseconds; a burst of 40 finds the slot full.
+    // A write of a full frame takes tens of milliseconds and an offer a fraction of one: frames
+    // offered back to back soon find the slot full (at most 5 s of them).
     FrameRecorder recorder(dir, {});
-    for (std::uint64_t n = 0; n < 40; ++n, ++offered) recorder.offer(frameNumber(n, true));
+    drivers::RgbdFrame frame = frameNumber(0, true);
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    for (std::uint64_t n = 0; n < 40 || (recorder.stats().dropped == 0 &&
+                                          std::chrono::steady_clock::now() < deadline);
+         ++n, ++offered) {
+      frame.sequence = n + 1;
+      frame.stamp = Timestamp{std::chrono::milliseconds(1000 + 33 * static_cast<std::int64_t>(n))};
+      recorder.offer(frame);
+    }
     recorder.flush();
     s = recorder.stats();
   }
