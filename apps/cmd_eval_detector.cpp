@@ -208,23 +208,34 @@ struct DetectorRun {
   ClipTally clips;
   std::optional<ClipJudge> clip;  // the clip under way
   // Recordings: where the false positives were, by cell of kPlaceCellPx (a fixed camera sees
-  // the same lamp or LED in the same place): frames and the sums of their pixels.
+  // the same lamp or LED in the same place): frames and the sums of their pixels; of the
+  // detector's best candidate, and of the spot path's false frames.
   struct Place {
     int frames = 0;
     double sum_x = 0.0, sum_y = 0.0;
   };
-  std::map<std::pair<int, int>, Place> false_places;
+  using Places = std::map<std::pair<int, int>, Place>;
+  Places false_places, path_false_places;
 };
 
 // Cell side [px] by which a recording's false positives are grouped into places.
 constexpr double kPlaceCellPx = 16.0;
+
+void addPlace(DetectorRun::Places& places, const Eigen::Vector2d& px) {
+  DetectorRun::Place& place = places[{static_cast<int>(std::floor(px.x() / kPlaceCellPx)),
+                                      static_cast<int>(std::floor(px.y() / kPlaceCellPx))}];
+  ++place.frames;
+  place.sum_x += px.x();
+  place.sum_y += px.y();
+}
+
 // Places listed per detector, most frames first.
 constexpr std::size_t kPlacesListed = 5;
 
 // The places of a recording's false positives, most frames first: [{"x", "y", "frames"}].
-nlohmann::json falsePlaces(const DetectorRun& run) {
+nlohmann::json placesJson(const DetectorRun::Places& all) {
   std::vector<const DetectorRun::Place*> places;
-  for (const auto& [cell, place] : run.false_places) places.push_back(&place);
+  for (const auto& [cell, place] : all) places.push_back(&place);
   std::stable_sort(places.begin(), places.end(),
                    [](const auto* a, const auto* b) { return a->frames > b->frames; });
   nlohmann::json out = nlohmann::json::array();
@@ -317,7 +328,10 @@ nlohmann::json summary(const nlohmann::json& dataset, const DetectorRun& run,
   out["ms_per_frame"] = frames > 0 ? toSeconds(run.detect_time) * 1000.0 / frames : 0.0;
   out["operating_points"] = operatingPoints(run);
   if (run.clips.clips() > 0) out["clips"] = run.clips.json();
-  if (any_recording) out["false_positive_places"] = falsePlaces(run);
+  if (any_recording) {
+    out["false_positive_places"] = placesJson(run.false_places);
+    out["spot_path_false_places"] = placesJson(run.path_false_places);
+  }
   if (with_conditions) {
     // Rendered sets carry their conditions: where the misses and false positives are.
     out["by_surface"] = toJson(run.by_surface);
@@ -491,15 +505,7 @@ int evalDetector(const std::vector<std::string>& dirs,
           frame.without_spot = 1;
           if (report) ++run.false_positives;
           frame.false_positives = report ? 1 : 0;
-          if (report && d.recording) {
-            const Eigen::Vector2d& px = candidates.front().pixel;
-            DetectorRun::Place& place =
-                run.false_places[{static_cast<int>(std::floor(px.x() / kPlaceCellPx)),
-                                  static_cast<int>(std::floor(px.y() / kPlaceCellPx))}];
-            ++place.frames;
-            place.sum_x += px.x();
-            place.sum_y += px.y();
-          }
+          if (report && d.recording) addPlace(run.false_places, candidates.front().pixel);
         }
         if (cond != d.conditions.end()) {
           for (auto* t :
@@ -519,6 +525,11 @@ int evalDetector(const std::vector<std::string>& dirs,
       if (clip_frame >= 0 && ++clip_frame == d.clips[next_clip - 1].frames) {
         for (DetectorRun& run : runs) {
           run.clips.add(d.clips[next_clip - 1], *run.clip);
+          if (d.recording) {
+            for (const Eigen::Vector2d& px : run.clip->falsePixels()) {
+              addPlace(run.path_false_places, px);
+            }
+          }
           if (per_clip.is_open()) {
             per_clip << perClipRow(d.dir, d.clips[next_clip - 1], run.detector->name(), *run.clip)
                      << "\n";
@@ -558,10 +569,13 @@ int evalDetector(const std::vector<std::string>& dirs,
               << "  pixel error median " << out["median_px_error"].get<double>() << ", p95 "
               << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
               << " ms per frame\n";
-    if (out.contains("false_positive_places")) {
-      std::cout << "  recordings: false positives by place (" << kPlaceCellPx << " px cells):";
-      if (out["false_positive_places"].empty()) std::cout << " none";
-      for (const nlohmann::json& p : out["false_positive_places"]) {
+    for (const auto& [key, what] : {std::pair<const char*, const char*>{"false_positive_places",
+                                                                         "false positives"},
+                                     {"spot_path_false_places", "the spot path's false frames"}}) {
+      if (!out.contains(key)) continue;
+      std::cout << "  recordings: " << what << " by place (" << kPlaceCellPx << " px cells):";
+      if (out[key].empty()) std::cout << " none";
+      for (const nlohmann::json& p : out[key]) {
         std::cout << " (" << std::lround(p["x"].get<double>()) << ", "
                   << std::lround(p["y"].get<double>()) << ") " << p["frames"].get<int>()
                   << " frames;";

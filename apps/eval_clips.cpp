@@ -124,6 +124,7 @@ struct ClipJudge::Impl {
   int reported = 0;
   int no_depth = 0;
   int labelled = 0, spot_frames = 0, right = 0, wrong = 0, false_frames = 0;
+  std::vector<Eigen::Vector2d> false_pixels;
 };
 
 ClipJudge::ClipJudge(const ClipRow& clip, const perception::SpotPipelineParams& path,
@@ -159,6 +160,7 @@ void ClipJudge::frame(int index, const std::vector<perception::SpotCandidate>& c
     m.right += right ? 1 : 0;
     m.wrong += obs.present && !right ? 1 : 0;
     m.false_frames += obs.present && !label->has_value() ? 1 : 0;
+    if (obs.present && !label->has_value()) m.false_pixels.push_back(obs.pixel);
   }
   perception::SpotObservation dwelt = obs;
   if (!m.retractions) dwelt.retractions = 0;
@@ -175,6 +177,7 @@ int ClipJudge::labelledFrames() const { return impl_->labelled; }
 int ClipJudge::spotFrames() const { return impl_->spot_frames; }
 int ClipJudge::rightFrames() const { return impl_->right; }
 int ClipJudge::wrongFrames() const { return impl_->wrong; }
+const std::vector<Eigen::Vector2d>& ClipJudge::falsePixels() const { return impl_->false_pixels; }
 int ClipJudge::falseFrames() const { return impl_->false_frames; }
 int ClipJudge::retractions() const { return static_cast<int>(impl_->retractions_seen); }
 

@@ -94,6 +94,8 @@ class ClipJudge {
   int wrongFrames() const;
   /// Those of them with no visible spot at all (the spot path's false positives).
   int falseFrames() const;
+  /// Where the pipeline reported the spot in those frames [px], in frame order.
+  const std::vector<Eigen::Vector2d>& falsePixels() const;
   /// Frames in which the gate passed a spot but depth could not place it (SpotStatus::kNoDepth).
   int noDepthFrames() const;
   /// Tracks the spot path retracted in the clip (perception::SpotObservation::retractions):

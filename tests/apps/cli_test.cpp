@@ -737,6 +737,7 @@ TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
               " --per-clip " + per_clip);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j_on = nlohmann::json::parse(lastLine(r.out));
+  const std::string on_text = r.out;
   const std::string labelled_frames = (dir / "per_frame_labelled.csv").string();
   r = laserbt("eval-detector --dataset " + (dir / "on").string() +
               " --detector classical --json --per-frame " + labelled_frames);
@@ -771,6 +772,15 @@ TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
             16.0)
       << line << " " << places.dump();
   EXPECT_TRUE(j_off["false_positive_places"].is_array());
+  // The spot path's false frames, by place, add up to its false frames when they fit in five.
+  const auto& path_places = j_on["spot_path_false_places"];
+  ASSERT_FALSE(path_places.empty()) << j_on.dump();
+  int in_places = 0;
+  for (const auto& p : path_places) in_places += p["frames"].get<int>();
+  EXPECT_LE(in_places, j_on["clips"]["false_frames"].get<int>());
+  if (path_places.size() < 5) EXPECT_EQ(in_places, j_on["clips"]["false_frames"].get<int>());
+  EXPECT_NE(on_text.find("recordings: the spot path's false frames by place"), std::string::npos)
+      << on_text;
   std::istringstream rows(readFile(per_frame));
   std::getline(rows, line);
   std::getline(rows, line);
