@@ -42,6 +42,7 @@
 #include "apps/eval_clips.h"
 #include "core/clock.h"
 #include "drivers/recording.h"
+#include "perception/aruco_calibration.h"
 #include "perception/dwell_tracker.h"
 #include "perception/spot_detector.h"
 #include "perception/spot_pipeline.h"
@@ -94,13 +95,16 @@ struct Dataset {
 struct RecordingOptions {
   bool laser_off = false;  // the laser was off throughout every recording given
   double clip_s = 10.0;    // length of the clips a recording is cut into [s]
+  std::string calibration;  // `laserbt calibrate`'s file: the camera pose (empty: identity)
 };
 
 // A recording taken with the laser off: every frame labelled "no spot", cut into clips of
-// `clip_s` seconds (in the frames' own stamps) with the laser off. The camera pose is left at
-// the identity: the dwell radius is a distance, the same in any frame. False with a message
-// naming the file when a frame has no colour image or is stamped before the one before it.
-bool recordingClips(Dataset& d, double clip_s, std::string& error) {
+// `clip_s` seconds (in the frames' own stamps) with the laser off, the camera at
+// `X_BaseCamera` (the dwell radius is a distance, the same in any frame; the split-beam rule's
+// "up" is the base frame's). False with a message naming the file when a frame has no colour
+// image or is stamped before the one before it.
+bool recordingClips(Dataset& d, double clip_s, const Eigen::Isometry3d& X_BaseCamera,
+                    std::string& error) {
   const drivers::Recording& r = *d.recording;
   if (r.frameCount() == 0) {
     error = d.dir + ": error: the recording holds no frames";
@@ -134,6 +138,7 @@ bool recordingClips(Dataset& d, double clip_s, std::string& error) {
     const double span = t[end - 1] - t[start];
     c.fps = c.frames > 1 && span > 0.0 ? (c.frames - 1) / span : 30.0;
     c.spot = false;
+    c.X_BaseCamera = X_BaseCamera;
     c.intrinsics = r.frame(start).intrinsics;
     for (std::size_t i = start; i < end; ++i) c.stamps_s.push_back(t[i] - t[start]);
     d.clips.push_back(c);
@@ -360,6 +365,15 @@ int evalDetector(const std::vector<std::string>& dirs,
   std::vector<Dataset> datasets;
   bool with_conditions = false;
   bool any_recording = false;
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+  if (!recordings.calibration.empty()) {
+    try {
+      X_BaseCamera = perception::loadCalibration(recordings.calibration).X_BaseCamera;
+    } catch (const std::exception& e) {
+      std::cerr << "laserbt eval-detector: error: " << e.what() << "\n";
+      return 2;
+    }
+  }
   for (const std::string& dir : dirs) {
     Dataset d;
     d.dir = dir;
@@ -378,7 +392,7 @@ int evalDetector(const std::vector<std::string>& dirs,
         std::cerr << "laserbt eval-detector: error: " << e.what() << "\n";
         return 2;
       }
-      if (!recordingClips(d, recordings.clip_s, error)) {
+      if (!recordingClips(d, recordings.clip_s, X_BaseCamera, error)) {
         std::cerr << error << "\n";
         return 2;
       }
@@ -397,9 +411,10 @@ int evalDetector(const std::vector<std::string>& dirs,
     with_conditions = with_conditions || !d.conditions.empty();
     datasets.push_back(std::move(d));
   }
-  if (recordings.laser_off && !any_recording) {
-    std::cerr << "laserbt eval-detector: error: --laser-off is for recordings (a folder with "
-                 "recording.json), and no --dataset is one\n";
+  if ((recordings.laser_off || !recordings.calibration.empty()) && !any_recording) {
+    std::cerr << "laserbt eval-detector: error: "
+              << (recordings.laser_off ? "--laser-off" : "--calibration")
+              << " is for recordings (a folder with recording.json), and no --dataset is one\n";
     return 2;
   }
   // An optional CSV output: nothing when `path` is empty, else the file with its header.
@@ -674,6 +689,10 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "starts the spot path afresh and counts at most one false selection per dwell")
       ->check(CLI::Range(1.0, 3600.0))
       ->capture_default_str();
+  cmd->add_option("--calibration", recordings->calibration,
+                  "Recordings: the camera's calibration file (laserbt calibrate, as the daemon's "
+                  "<calibration>), so that the spot path knows which way is up for its "
+                  "split-beam rule (default: the camera frame as the base frame)");
   cmd->add_option("--detector", *detectors,
                   "Detector name (classical, learned, combined, hsv_baseline, yolov5:PATH; "
                   "learned and combined take ',verifier=none' for the first network alone, "

@@ -795,6 +795,25 @@ TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
   while (std::getline(clips, line)) frames.push_back(csvFields(line).at(frames_col));
   EXPECT_EQ(frames, (std::vector<std::string>{"11", "30", "4"}));
 
+  // The camera pose from a calibration file (for the split-beam rule's "up"): the same
+  // detections; a file that is not one is named.
+  const std::string cal = writeTemp(
+      "recording_calibration.xml",
+      "<?xml version=\"1.0\"?>\n<calibration>\n  <camera_pose parent=\"base_link\" "
+      "child=\"camera_optical\" x=\"0.4\" y=\"-0.9\" z=\"0.9\" qw=\"-0.38\" qx=\"0.925\" "
+      "qy=\"0\" qz=\"0\"/>\n</calibration>\n");
+  r = laserbt("eval-detector --dataset " + on.string() +
+              " --laser-off --clip-s 1 --detector classical --json --calibration " + cal);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(lastLine(r.out))["false_positives"], j_on["false_positives"]);
+  const std::string not_cal = writeTemp("recording_not_calibration.xml", "<calibration>\n");
+  r = laserbt("eval-detector --dataset " + on.string() + " --laser-off --calibration " + not_cal);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(not_cal), std::string::npos) << r.out;
+  r = laserbt("eval-detector --dataset " + (dir / "on").string() + " --calibration " + cal);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--calibration is for recordings"), std::string::npos) << r.out;
+
   // A broken recording names the file.
   std::filesystem::remove(on / "frames" / "000007.color.png");
   r = laserbt("eval-detector --dataset " + on.string() + " --laser-off");
