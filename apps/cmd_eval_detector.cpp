@@ -662,8 +662,9 @@ int evalDetector(const std::vector<std::string>& dirs,
 }  // namespace
 
 void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
-  auto* cmd =
-      app.add_subcommand("eval-detector", "Detection metrics on labelled image folders, pooled");
+  auto* cmd = app.add_subcommand(
+      "eval-detector",
+      "Detection metrics on labelled image folders and laser-off recordings, pooled");
   auto datasets = std::make_shared<std::vector<std::string>>();
   auto detectors = std::make_shared<std::vector<std::string>>();
   auto per_frame = std::make_shared<std::string>();
