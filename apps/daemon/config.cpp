@@ -71,7 +71,7 @@ class Parser {
         checkAttributes(e, {"file"});
         config.run_log = path(e, "file", true);
       } else if (name == "record") {
-        checkAttributes(e, {"dir", "png_compression"});
+        checkAttributes(e, {"dir", "png_compression", "max_frames"});
         RecordConfig r;
         r.dir = path(e, "dir", true);
         const double level = number(e, "png_compression", r.png_compression, 9.0,
@@ -82,6 +82,14 @@ class Parser {
                                     "' is not a whole number from 0 to 9");
         }
         r.png_compression = static_cast<int>(level);
+        const double most = number(e, "max_frames", static_cast<double>(r.max_frames), 1e9,
+                                   "a whole number from 0 to 1000000000", true);
+        if (most != std::floor(most)) {
+          fail(e->GetLineNum(), "attribute 'max_frames': '" +
+                                    std::string(e->Attribute("max_frames")) +
+                                    "' is not a whole number from 0 to 1000000000");
+        }
+        r.max_frames = static_cast<long>(most);
         r.line = e->GetLineNum();
         config.record = r;
       } else if (name == "rates") {

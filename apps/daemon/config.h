@@ -50,6 +50,8 @@ struct ApiConfig {
 struct RecordConfig {
   std::filesystem::path dir;  ///< must not hold a recording yet
   int png_compression = 1;    ///< zlib level 0..9 (drivers::RecorderParams)
+  /// At most this many frames (0: no limit); 18 000 is 10 minutes of a 30 Hz camera.
+  long max_frames = 18000;
   int line = 0;               ///< where it was declared, for messages
 };
 

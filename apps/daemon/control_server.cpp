@@ -107,6 +107,7 @@ std::string statusToJson(const DaemonStatus& s) {
       {"recording", s.recording ? json({{"dir", s.recording->dir.string()},
                                         {"frames", s.recording->frames},
                                         {"dropped", s.recording->dropped},
+                                        {"limit_reached", s.recording->limit_reached},
                                         {"error", s.recording->error.empty()
                                                       ? json(nullptr)
                                                       : json(s.recording->error)}})

@@ -593,7 +593,7 @@ struct Daemon::Impl final : RobotContext {
   std::unique_ptr<bt::NodeRegistry> registry;
   std::ofstream run_log;
   std::unique_ptr<FrameRecorder> recorder;  // <record>: camera frames (camera thread only)
-  bool record_failure_logged = false;
+  bool record_end_logged = false;  // the failure or the limit that ended it was logged
 
   // Lock order: tree_mutex before state_mutex; obs_mutex and sample_mutex are leaves.
   mutable std::mutex tree_mutex;  // the tree and the watched files
@@ -690,7 +690,8 @@ Daemon::Daemon(DaemonConfig config, DeviceSet devices, const Clock& clock,
     drivers::RecorderParams params;
     params.png_compression = d.config.record->png_compression;
     try {
-      d.recorder = std::make_unique<FrameRecorder>(d.config.record->dir, params);
+      d.recorder = std::make_unique<FrameRecorder>(
+          d.config.record->dir, params, static_cast<std::size_t>(d.config.record->max_frames));
     } catch (const std::runtime_error& e) {
       throw ConfigError(d.config.file.empty() ? "<config>" : d.config.file.string(),
                         d.config.record->line,
@@ -713,7 +714,9 @@ Daemon::~Daemon() {
     impl_->log.info("recorded " + std::to_string(r.written) + " camera frames to " +
                     impl_->recorder->directory().string() + " (" + std::to_string(r.dropped) +
                     " dropped while the writer was busy)" +
-                    (r.failed ? "; the recording ended on an error: " + r.error : ""));
+                    (r.failed ? "; the recording ended on an error: " + r.error
+                     : r.limit_reached ? "; it ended at its max_frames"
+                                       : ""));
   }
 }
 
@@ -728,11 +731,15 @@ bool Daemon::stepCamera(Duration wait) {
   if (d.rejectedFrame(*frame, d.clock_.now()) != nullptr) return false;
   if (d.recorder) {
     d.recorder->offer(*frame);
-    if (!d.record_failure_logged) {
+    if (!d.record_end_logged) {
       const FrameRecorderStats r = d.recorder->stats();
       if (r.failed) {
-        d.record_failure_logged = true;
+        d.record_end_logged = true;
         d.log.warn("the recording of the camera frames ended: " + r.error);
+      } else if (r.limit_reached) {
+        d.record_end_logged = true;
+        d.log.info("the recording of the camera frames ends at its max_frames (" +
+                   std::to_string(d.config.record->max_frames) + ")");
       }
     }
   }
@@ -1061,7 +1068,8 @@ DaemonStatus Daemon::status() const {
   }
   if (d.recorder) {
     const FrameRecorderStats r = d.recorder->stats();
-    s.recording = DaemonStatus::Recording{d.recorder->directory(), r.written, r.dropped, r.error};
+    s.recording = DaemonStatus::Recording{d.recorder->directory(), r.written, r.dropped,
+                                          r.limit_reached, r.error};
   }
   s.arm_activity = std::string(drivers::toString(d.devices.arm->activity()));
   const drivers::Fault f = d.devices.arm->fault();

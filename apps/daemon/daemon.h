@@ -114,6 +114,7 @@ struct DaemonStatus {
     std::filesystem::path dir;
     std::uint64_t frames = 0;
     std::uint64_t dropped = 0;
+    bool limit_reached = false;  ///< it took `max_frames` and ended there
     std::string error;
   };
   std::optional<Recording> recording;

@@ -8,8 +8,8 @@
 namespace laserbt::daemon {
 
 struct FrameRecorder::Impl {
-  Impl(const std::filesystem::path& d, const drivers::RecorderParams& params)
-      : dir(d), recorder(d, params) {}
+  Impl(const std::filesystem::path& d, const drivers::RecorderParams& params, std::size_t most)
+      : dir(d), recorder(d, params), max_frames(most) {}
 
   void run() {
     std::unique_lock lock(mutex);
@@ -42,13 +42,15 @@ struct FrameRecorder::Impl {
   bool full = false;         // the slot holds a frame the writer has not taken yet
   bool writing_now = false;  // the writer is writing `writing`
   bool stopping = false;
+  std::size_t max_frames = 0;  // 0: no limit
+  std::size_t taken = 0;       // frames put into the slot
   FrameRecorderStats stats;
   std::thread writer;
 };
 
 FrameRecorder::FrameRecorder(const std::filesystem::path& dir,
-                             const drivers::RecorderParams& params)
-    : impl_(std::make_unique<Impl>(dir, params)) {
+                             const drivers::RecorderParams& params, std::size_t max_frames)
+    : impl_(std::make_unique<Impl>(dir, params, max_frames)) {
   impl_->writer = std::thread([this] { impl_->run(); });
 }
 
@@ -65,11 +67,12 @@ void FrameRecorder::offer(const drivers::RgbdFrame& frame) {
   Impl& m = *impl_;
   {
     std::lock_guard lock(m.mutex);
-    if (m.stats.failed) return;
+    if (m.stats.failed || m.stats.limit_reached) return;
     if (m.full) {  // the writer has not taken the frame before yet
       ++m.stats.dropped;
       return;
     }
+    if (m.max_frames > 0 && ++m.taken >= m.max_frames) m.stats.limit_reached = true;
   }
   // The writer touches the slot only while `full` is set (to swap it): copy outside the lock.
   m.slot.stamp = frame.stamp;

@@ -24,6 +24,7 @@ namespace laserbt::daemon {
 struct FrameRecorderStats {
   std::size_t written = 0;  ///< frames in the recording
   std::size_t dropped = 0;  ///< frames offered while the slot was full
+  bool limit_reached = false;  ///< max_frames were taken; later frames are not recorded
   bool failed = false;      ///< a write failed; the recording ended there
   std::string error;        ///< the failed write's message (names the file)
 };
@@ -32,14 +33,18 @@ class FrameRecorder {
  public:
   /// Creates the recording in `dir` (drivers::Recorder: throws std::runtime_error naming the
   /// folder when it cannot be created or already holds a recording) and starts the writer.
-  FrameRecorder(const std::filesystem::path& dir, const drivers::RecorderParams& params);
+  /// At most `max_frames` frames are recorded (0: no limit), so that a recording left on does
+  /// not fill the disk.
+  FrameRecorder(const std::filesystem::path& dir, const drivers::RecorderParams& params,
+                std::size_t max_frames = 0);
   /// Writes the frame under way, then stops the writer.
   ~FrameRecorder();
   FrameRecorder(const FrameRecorder&) = delete;
   FrameRecorder& operator=(const FrameRecorder&) = delete;
 
-  /// Hands a frame to the writer, or drops it when the slot is full or the recording failed.
-  /// Never waits for the writer's work. Call it from one thread.
+  /// Hands a frame to the writer, or drops it when the slot is full, or ignores it when the
+  /// recording failed or reached its limit. Never waits for the writer's work. Call it from
+  /// one thread.
   void offer(const drivers::RgbdFrame& frame);
   /// Waits until the writer has written (or failed on) every frame it took (tests).
   void flush();

@@ -203,7 +203,18 @@ TEST(ConfigTest, RecordNamesAFolderAndACompressionLevel) {
   EXPECT_EQ(errorOf(withBody("  <record dir=\"\"/>\n")),
             "cfg.xml:4: error: attribute 'dir' is empty");
   EXPECT_EQ(errorOf(withBody("  <record dir=\"/r\" fps=\"5\"/>\n")),
-            "cfg.xml:4: error: unknown attribute 'fps' on <record> (known: dir, png_compression)");
+            "cfg.xml:4: error: unknown attribute 'fps' on <record> (known: dir, max_frames, "
+            "png_compression)");
+  EXPECT_EQ(c.record->max_frames, 18000);  // 10 minutes of a 30 Hz camera
+  EXPECT_EQ(parseDaemonConfig(withBody("  <record dir=\"/r\" max_frames=\"0\"/>\n"), "cfg.xml",
+                              "/base")
+                .record->max_frames,
+            0);
+  for (const std::string bad : {"-1", "2.5", "many", "", "2e9"}) {
+    EXPECT_EQ(errorOf(withBody("  <record dir=\"/r\" max_frames=\"" + bad + "\"/>\n")),
+              "cfg.xml:4: error: attribute 'max_frames': '" + bad +
+                  "' is not a whole number from 0 to 1000000000");
+  }
 }
 
 TEST(ConfigTest, MissingFileIsAnError) {

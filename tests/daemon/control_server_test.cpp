@@ -109,6 +109,7 @@ TEST_F(ControlServerTest, StatusSaysHowTheRecordingGoes) {
   EXPECT_EQ(s["recording"]["dir"], rec.string());
   EXPECT_GE(s["recording"]["dropped"].get<int>(), 0);
   EXPECT_TRUE(s["recording"]["error"].is_null());
+  EXPECT_EQ(s["recording"]["limit_reached"], false);
   EXPECT_EQ(s["arm"]["activity"], "idle");
 }
 

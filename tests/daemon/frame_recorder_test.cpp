@@ -130,6 +130,25 @@ TEST(FrameRecorderTest, AFailedWriteEndsTheRecordingNotTheCaller) {
   EXPECT_EQ(s.dropped, 0u);
 }
 
+TEST(FrameRecorderTest, ItEndsAtItsLimit) {
+  const auto dir = test::testDir() / "rec";
+  {
+    FrameRecorder recorder(dir, {}, 3);
+    for (std::uint64_t n = 0; n < 6; ++n) {
+      recorder.offer(frameNumber(n));
+      recorder.flush();
+    }
+    const FrameRecorderStats s = recorder.stats();
+    EXPECT_EQ(s.written, 3u);
+    EXPECT_EQ(s.dropped, 0u);  // frames past the limit are not "dropped"
+    EXPECT_TRUE(s.limit_reached);
+    EXPECT_FALSE(s.failed);
+  }
+  const drivers::Recording r = drivers::Recording::open(dir);
+  ASSERT_EQ(r.frameCount(), 3u);
+  EXPECT_EQ(r.frame(2).sequence, 3u);  // the first three
+}
+
 TEST(FrameRecorderTest, AFolderThatHoldsARecordingIsRefused) {
   const auto dir = test::testDir() / "rec";
   { FrameRecorder first(dir, {}); }

@@ -157,7 +157,10 @@ TEST(SimSessionTest, RecordsTheFramesItUses) {
   std::filesystem::remove_all(dir);
   SimSessionOptions o = idleOptions();
   o.spot_mode = world::SpotMode::kRendered;
-  o.record = daemon::RecordConfig{dir, 0, 1};
+  daemon::RecordConfig record;
+  record.dir = dir;
+  record.png_compression = 0;
+  o.record = record;
   std::uint64_t used = 0;
   {
     SimSession s(o);
