@@ -70,18 +70,12 @@ sim::SimSessionOptions simOptions(const daemon::DaemonConfig& config) {
           "unknown sim parameter '" + key + "' (known: world, spot_mode, seed)");
     }
   }
-  // Fast mode has no detector: a <perception> set for it would be ignored without a word.
-  const daemon::DaemonConfig defaults;
-  const bool perception_set =
-      config.detector != defaults.detector || config.spot_gate != defaults.spot_gate ||
-      config.steady.steady_for_s != defaults.steady.steady_for_s ||
-      config.steady.steady_px != defaults.steady.steady_px ||
-      config.split_rise_m != defaults.split_rise_m || config.up != defaults.up;
-  if (o.spot_mode == drivers::sim::world::SpotMode::kFast && perception_set) {
-    std::cerr << "laserbt run: warning: " << config.file.string()
-              << ": <perception> does not apply with spot_mode fast (the spot comes from the "
-                 "laser ray with the detector's measured noise); spot_mode rendered runs the "
-                 "detector and the spot path on rendered frames\n";
+  // Fast mode has no detector: a <perception> given for it would be ignored without a word.
+  if (o.spot_mode == drivers::sim::world::SpotMode::kFast && config.perception_line > 0) {
+    std::cerr << "laserbt run: " << daemon::configName(config) << ":" << config.perception_line
+              << ": warning: <perception> does not apply with spot_mode fast (the spot comes "
+                 "from the laser ray with the detector's measured noise); spot_mode rendered "
+                 "runs the detector and the spot path on rendered frames\n";
   }
   return o;
 }

@@ -60,6 +60,7 @@ class Parser {
         config.robot_model = path(e, "file", true);
       } else if (name == "perception") {
         checkAttributes(e, {"detector", "gate", "steady_s", "steady_px", "split_rise_m", "up"});
+        config.perception_line = e->GetLineNum();
         config.detector = text(e, "detector", "combined");
         if (config.detector.empty()) fail(e->GetLineNum(), "attribute 'detector' is empty");
         config.spot_gate = fraction(e, "gate", config.spot_gate);
@@ -74,22 +75,8 @@ class Parser {
         checkAttributes(e, {"dir", "png_compression", "max_frames"});
         RecordConfig r;
         r.dir = path(e, "dir", true);
-        const double level = number(e, "png_compression", r.png_compression, 9.0,
-                                    "a whole number from 0 to 9", true);
-        if (level != std::floor(level)) {
-          fail(e->GetLineNum(), "attribute 'png_compression': '" +
-                                    std::string(e->Attribute("png_compression")) +
-                                    "' is not a whole number from 0 to 9");
-        }
-        r.png_compression = static_cast<int>(level);
-        const double most = number(e, "max_frames", static_cast<double>(r.max_frames), 1e9,
-                                   "a whole number from 0 to 1000000000", true);
-        if (most != std::floor(most)) {
-          fail(e->GetLineNum(), "attribute 'max_frames': '" +
-                                    std::string(e->Attribute("max_frames")) +
-                                    "' is not a whole number from 0 to 1000000000");
-        }
-        r.max_frames = static_cast<long>(most);
+        r.png_compression = static_cast<int>(count(e, "png_compression", r.png_compression, 9));
+        r.max_frames = count(e, "max_frames", r.max_frames, 1000000000);
         r.line = e->GetLineNum();
         config.record = r;
       } else if (name == "rates") {
@@ -172,6 +159,18 @@ class Parser {
       fail(e->GetLineNum(), std::string("attribute '") + attr + "': '" + s + "' is not " + allowed);
     }
     return out;
+  }
+
+  // A whole number from 0 to `max`; `fallback` when absent.
+  long count(const tinyxml2::XMLElement* e, const char* attr, long fallback, long max) const {
+    const std::string allowed = "a whole number from 0 to " + std::to_string(max);
+    const double v = number(e, attr, static_cast<double>(fallback), static_cast<double>(max),
+                            allowed.c_str(), true);
+    if (v != std::floor(v)) {
+      fail(e->GetLineNum(), std::string("attribute '") + attr + "': '" + e->Attribute(attr) +
+                                "' is not " + allowed);
+    }
+    return static_cast<long>(v);
   }
 
   double positive(const tinyxml2::XMLElement* e, const char* attr, double fallback) const {

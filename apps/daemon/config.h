@@ -83,11 +83,17 @@ struct DaemonConfig {
   /// Which way is up in base_link, for split_rise_m (`<perception up="x y z">`,
   /// perception::SpotPipelineParams::up): +z unless the arm hangs on a wall or from above.
   Eigen::Vector3d up = perception::SpotPipelineParams{}.up;
+  int perception_line = 0;  ///< where `<perception>` was declared (0: not given)
   std::filesystem::path run_log;  ///< JSON-lines run log (empty = none)
   std::optional<RecordConfig> record;  ///< recording of the camera frames (none: not recorded)
   RateConfig rates;
   ApiConfig api;
 };
+
+/// The config file's name for messages: "<config>" for a config built in code.
+inline std::string configName(const DaemonConfig& config) {
+  return config.file.empty() ? "<config>" : config.file.string();
+}
 
 /// A config mistake. what() is "FILE:LINE: error: message".
 class ConfigError : public std::runtime_error {

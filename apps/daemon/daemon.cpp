@@ -693,8 +693,7 @@ Daemon::Daemon(DaemonConfig config, DeviceSet devices, const Clock& clock,
       d.recorder = std::make_unique<FrameRecorder>(
           d.config.record->dir, params, static_cast<std::size_t>(d.config.record->max_frames));
     } catch (const std::runtime_error& e) {
-      throw ConfigError(d.config.file.empty() ? "<config>" : d.config.file.string(),
-                        d.config.record->line,
+      throw ConfigError(configName(d.config), d.config.record->line,
                         std::string("cannot record the camera frames: ") + e.what());
     }
     d.log.info("recording the camera frames to " + d.config.record->dir.string());

@@ -34,7 +34,7 @@ void DeviceSources::add(const std::string& name, DeviceSource source) {
 }
 
 DeviceSet DeviceSources::create(const DaemonConfig& config, const Clock& clock) const {
-  const std::string file = config.file.empty() ? "<config>" : config.file.string();
+  const std::string file = configName(config);
   auto make = [&](const std::optional<DeviceConfig>& device, const char* kind, auto member)
       -> decltype((std::declval<DeviceSource>().*member)(std::declval<DeviceConfig>(), clock)) {
     if (!device) return nullptr;

@@ -74,16 +74,9 @@ void FrameRecorder::offer(const drivers::RgbdFrame& frame) {
     }
     if (m.max_frames > 0 && ++m.taken >= m.max_frames) m.stats.limit_reached = true;
   }
-  // The writer touches the slot only while `full` is set (to swap it): copy outside the lock.
-  m.slot.stamp = frame.stamp;
-  m.slot.sequence = frame.sequence;
-  m.slot.intrinsics = frame.intrinsics;
-  m.slot.color.width = frame.color.width;
-  m.slot.color.height = frame.color.height;
-  m.slot.color.bgr.assign(frame.color.bgr.begin(), frame.color.bgr.end());
-  m.slot.depth.width = frame.depth.width;
-  m.slot.depth.height = frame.depth.height;
-  m.slot.depth.mm.assign(frame.depth.mm.begin(), frame.depth.mm.end());
+  // The writer touches the slot only while `full` is set (to swap it): copy outside the lock
+  // (into the slot's own buffers, which copy assignment reuses).
+  m.slot = frame;
   {
     std::lock_guard lock(m.mutex);
     m.full = true;

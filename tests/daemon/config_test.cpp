@@ -59,6 +59,7 @@ TEST(ConfigTest, MinimalConfigHasDocumentedDefaults) {
   EXPECT_EQ(c.api.port, 7411);
   EXPECT_TRUE(c.api.token.empty());
   EXPECT_FALSE(c.record);
+  EXPECT_EQ(c.perception_line, 0);
 }
 
 TEST(ConfigTest, EveryElementIsRead) {
@@ -127,6 +128,9 @@ TEST(ConfigTest, ErrorsNameFileAndLine) {
 }
 
 TEST(ConfigTest, SpotGateMustBeAFractionAboveZero) {
+  EXPECT_EQ(parseDaemonConfig(withBody("  <perception gate=\"1\"/>\n"), "cfg.xml", "/base")
+                .perception_line,
+            4);
   EXPECT_EQ(
       parseDaemonConfig(withBody("  <perception gate=\"1\"/>\n"), "cfg.xml", "/base").spot_gate,
       1.0);

@@ -194,7 +194,8 @@ TEST(RunCommandTest, SimConfigSaysWhatItCannotUse) {
     child.signal(SIGTERM);
     EXPECT_EQ(child.waitExit(std::chrono::seconds(5)), 0) << child.stderrText();
     EXPECT_NE(child.stderrText().find(config.string() +
-                                      ": <perception> does not apply with spot_mode fast"),
+                                      ":7: warning: <perception> does not apply with spot_mode "
+                                      "fast"),
               std::string::npos)
         << child.stderrText();
   }
