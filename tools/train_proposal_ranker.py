@@ -5,9 +5,12 @@ runtime (perception/proposal_ranker_model.cpp).
 
 Each local maximum of the half-resolution top-hat maps (tools/spot_proposals.py) is one
 sample: positive within 4 px of a visible label, ignored from 4 to 8 px, negative beyond.
-The model is a 15-16-16-1 MLP on log1p of the features, trained with a weighted logistic
-loss. On --val folders the tool prints the share of visible spots with a proposal within 6 px
-(the crop network's reach) among the best K proposals.
+The model is a 15-16-16-1 MLP on log1p of the features, fitted with a weighted logistic
+loss on every candidate on its own. --loss listwise fits it to rank within a frame instead (the
+softmax share of a frame's positives among its candidates, --listwise-logistic adding the
+logistic loss); that was tried and not kept (perception/models/README.md, "A ranker fitted
+to rank within each frame"). On --val folders the tool prints the share of visible spots
+with a proposal within 6 px (the crop network's reach) among the best K proposals.
 
   /usr/bin/python3 tools/train_proposal_ranker.py \
       --train /tmp/l_data/train_hard_1201 --train /tmp/l_data/train_nsm_1203 \
@@ -86,6 +89,66 @@ def fit(x, y, hidden, epochs, seed, pos_weight):
     return sp.Ranker(mean, scale, layers), int(yt.sum()), len(xt)
 
 
+def fit_listwise(x, y, frames, hidden, epochs, seed, frames_per_batch=16, lr=1e-2,
+                 logistic_weight=0.0, pos_weight=20.0):
+    """The same MLP fitted to rank within each frame: for every frame with a positive
+    candidate, the loss is -log of the softmax share of its positives among all its candidates
+    (ignored ones left out), so the scores only have to order a frame's candidates, which is
+    all the detector asks of them (it crops the best k of each frame). Frames without a
+    positive carry no loss. Returns what fit() returns."""
+    torch.manual_seed(seed)
+    keep = y >= 0
+    frame_of = np.empty(len(y), np.int64)
+    for i, (a, b, *_rest) in enumerate(frames):
+        frame_of[a:b] = i
+    z = np.log1p(np.maximum(x[keep], 0.0))
+    mean, scale = z.mean(0), z.std(0) + 1e-3
+    xt = torch.tensor((z - mean) / scale, dtype=torch.float32)
+    yt = torch.tensor(y[keep] == 1)
+    seg = frame_of[keep]
+    starts = np.searchsorted(seg, np.arange(len(frames)), side="left")
+    ends = np.searchsorted(seg, np.arange(len(frames)), side="right")
+    ranked = [f for f in range(len(frames)) if yt[starts[f]:ends[f]].any()]
+    net = nn.Sequential(nn.Linear(x.shape[1], hidden), nn.ReLU(), nn.Linear(hidden, hidden),
+                        nn.ReLU(), nn.Linear(hidden, 1))
+    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    decay = 0.02 ** (1.0 / max(epochs - 1, 1))  # the last epoch at a fiftieth of lr
+    rng = np.random.default_rng(seed)
+    for epoch in range(epochs):
+        order = rng.permutation(ranked)
+        total, count = 0.0, 0
+        for i in range(0, len(order), frames_per_batch):
+            batch = order[i:i + frames_per_batch]
+            idx = np.concatenate([np.arange(starts[f], ends[f]) for f in batch])
+            local = torch.tensor(np.repeat(np.arange(len(batch)), ends[batch] - starts[batch]))
+            s = net(xt[idx]).squeeze(1)
+            pos = yt[idx]
+
+            def logsumexp(values, members):
+                top = torch.full((len(batch),), -1e30).scatter_reduce(
+                    0, local[members], values[members].detach(), reduce="amax")
+                e = torch.zeros(len(batch)).index_add(
+                    0, local[members], torch.exp(values[members] - top[local[members]]))
+                return torch.log(e) + top
+
+            every = torch.ones_like(pos)
+            loss = (logsumexp(s, every) - logsumexp(s, pos)).mean()
+            if logistic_weight > 0.0:
+                loss = loss + logistic_weight * nn.functional.binary_cross_entropy_with_logits(
+                    s, pos.float(), pos_weight=torch.tensor(pos_weight))
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            total += float(loss) * len(batch)
+            count += len(batch)
+        for g in opt.param_groups:
+            g["lr"] *= decay
+        print(f"epoch {epoch + 1}/{epochs}: loss {total / max(count, 1):.5f}", flush=True)
+    layers = [(m.weight.detach().numpy(), m.bias.detach().numpy()) for m in net
+              if isinstance(m, nn.Linear)]
+    return sp.Ranker(mean, scale, layers), int(yt.sum()), len(xt)
+
+
 def coverage(ranker, feats, frames, p, ks=(2, 4, 8, 16)):
     """Share of visible spots with a proposal within REACH px among the best k."""
     s = ranker.score(feats)
@@ -140,16 +203,27 @@ def main():
     ap.add_argument("--hidden", type=int, default=16)
     ap.add_argument("--epochs", type=int, default=6)
     ap.add_argument("--pos-weight", type=float, default=20.0)
+    ap.add_argument("--loss", choices=["logistic", "listwise"], default="logistic",
+                    help="logistic: every candidate on its own, positives weighted "
+                    "--pos-weight; listwise: rank each frame's candidates (softmax over the "
+                    "frame; tried, not kept)")
+    ap.add_argument("--listwise-logistic", type=float, default=0.0,
+                    help="with --loss listwise: weight of the logistic loss added to it")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     p = sp.ProposalParams()
     t0 = time.time()
-    x, y, _ = samples(args.train, p)
+    x, y, train_frames = samples(args.train, p)
     print(f"{len(x)} candidates, {int((y == 1).sum())} positive ({time.time() - t0:.0f} s)",
           flush=True)
-    ranker, pos, n = fit(x, y, args.hidden, args.epochs, args.seed, args.pos_weight)
+    if args.loss == "listwise":
+        ranker, pos, n = fit_listwise(x, y, train_frames, args.hidden, args.epochs, args.seed,
+                                      logistic_weight=args.listwise_logistic,
+                                      pos_weight=args.pos_weight)
+    else:
+        ranker, pos, n = fit(x, y, args.hidden, args.epochs, args.seed, args.pos_weight)
     figures = {}
     if args.val:
         vx, _, frames = samples(args.val, p)
@@ -160,7 +234,9 @@ def main():
     d["min_peak"] = p.min_peak
     d["training"] = {"folders": args.train, "samples": n, "positive": pos,
                      "hidden": args.hidden, "epochs": args.epochs, "seed": args.seed,
-                     "pos_weight": args.pos_weight, "validation_coverage": figures}
+                     "loss": args.loss, "listwise_logistic": args.listwise_logistic,
+                     "pos_weight": args.pos_weight,
+                     "validation_coverage": figures}
     with open(args.json, "w") as f:
         json.dump(d, f, indent=1)
         f.write("\n")
