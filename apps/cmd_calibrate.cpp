@@ -10,6 +10,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,19 @@ struct CalibrateArgs {
   std::string out = "calibration.xml";
   bool json = false;
 };
+
+// What the image showed instead of the wanted marker, for the error message.
+std::string seenMarkers(const std::vector<int>& ids, int dictionary) {
+  if (ids.empty()) {
+    return "it shows no marker of that dictionary (check --dictionary, the light, and that the "
+           "whole marker with its white border is in view)";
+  }
+  std::ostringstream s;
+  s << "it shows " << (ids.size() == 1 ? "marker" : "markers");
+  for (std::size_t i = 0; i < ids.size(); ++i) s << (i == 0 ? " " : ", ") << ids[i];
+  s << " of dictionary " << dictionary << " (check --marker-id)";
+  return s.str();
+}
 
 int calibrate(const CalibrateArgs& a) {
   const cv::Mat bgr = cv::imread(a.image, cv::IMREAD_COLOR);
@@ -68,10 +82,16 @@ int calibrate(const CalibrateArgs& a) {
     std::cerr << "laserbt calibrate: error: " << e.what() << "\n";
     return 2;
   }
+  if (r.status == perception::CalibrationStatus::kMarkerNotFound) {
+    std::cerr << "laserbt calibrate: error: " << a.image << ": marker " << a.marker_id
+              << " of dictionary " << a.dictionary << " is not in the image; "
+              << seenMarkers(r.ids_seen, a.dictionary) << "\n";
+    return 1;
+  }
   if (r.status != perception::CalibrationStatus::kOk) {
-    std::cerr << "laserbt calibrate: error: marker " << a.marker_id << " of dictionary "
-              << a.dictionary << " not found or pose failed (" << r.markers_seen
-              << " markers seen)\n";
+    std::cerr << "laserbt calibrate: error: " << a.image << ": marker " << a.marker_id
+              << " was found but its pose could not be solved (a marker seen nearly edge-on or "
+                 "too small in the image)\n";
     return 1;
   }
   const Eigen::Vector3d t = r.X_BaseCamera.translation();

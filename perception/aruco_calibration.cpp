@@ -245,7 +245,7 @@ CalibrationResult calibrateFromMarker(const drivers::ColorImage& image,
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
   cv::aruco::detectMarkers(bgr, dict, corners, ids, params);
-  result.markers_seen = static_cast<int>(ids.size());
+  result.ids_seen = ids;
   int found = -1;
   for (std::size_t i = 0; i < ids.size(); ++i) {
     if (ids[i] == marker.id) found = static_cast<int>(i);

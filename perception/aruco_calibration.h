@@ -15,6 +15,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "drivers/types.h"
 
@@ -47,7 +48,7 @@ struct CalibrationResult {
   /// Cell-boundary points the pose was refined on (0: refinement not used, corner pose kept).
   int edge_points = 0;
   double edge_rms_px = 0.0;  ///< RMS point-to-line distance of those points [px]
-  int markers_seen = 0;      ///< markers of the dictionary found (any id)
+  std::vector<int> ids_seen;  ///< ids of the dictionary's markers found, any id, in image order
 };
 
 /// Finds the marker (sub-pixel corners) and solves its pose from the 4 corners (IPPE for

@@ -12,11 +12,20 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include "apps/csv_file.h"
+#include "drivers/sim/camera_renderer.h"
+#include "drivers/sim/reference_scene.h"
+#include "drivers/sim/textures.h"
+#include "perception/aruco_calibration.h"
 
 namespace {
 
@@ -664,7 +673,7 @@ void writeRecording(const std::filesystem::path& rendered, int first,
   std::filesystem::create_directories(out / "frames");
   std::ofstream(out / "recording.json") << R"({"format": "laserbt-recording", "version": 1})";
   for (std::size_t k = 0; k < stamps_s.size(); ++k) {
-    char image[16], stem[16];
+    char image[24], stem[24];
     std::snprintf(image, sizeof image, "%06d.png", first + static_cast<int>(k));
     std::snprintf(stem, sizeof stem, "%06zu", k);
     const std::string s(stem);
@@ -778,7 +787,9 @@ TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
   int in_places = 0;
   for (const auto& p : path_places) in_places += p["frames"].get<int>();
   EXPECT_LE(in_places, j_on["clips"]["false_frames"].get<int>());
-  if (path_places.size() < 5) EXPECT_EQ(in_places, j_on["clips"]["false_frames"].get<int>());
+  if (path_places.size() < 5) {
+    EXPECT_EQ(in_places, j_on["clips"]["false_frames"].get<int>());
+  }
   EXPECT_NE(on_text.find("recordings: the spot path's false frames by place"), std::string::npos)
       << on_text;
   std::istringstream rows(readFile(per_frame));
@@ -854,6 +865,124 @@ TEST(CliRender, DwellClipsTakeClipsNotFrames) {
     EXPECT_NE(r.out.find(message), std::string::npos) << args << ": " << r.out;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "clips.csv"));
+}
+
+// A 640x480 picture of the simulated table from the simulated camera, with an ArUco marker of
+// dictionary 0 (id `marker_id`, 0.15 m square) lying at `X_BaseMarker` unless `marker_id` < 0;
+// written to `path`. Returns the camera's true pose in base_link.
+Eigen::Isometry3d writeTablePicture(const std::filesystem::path& path, int marker_id,
+                                    const Eigen::Isometry3d& X_BaseMarker) {
+  using namespace laserbt::drivers::sim;
+  ReferenceSceneOptions options;
+  options.objects = false;
+  Scene scene = makeReferenceScene(options);
+  if (marker_id >= 0) addArucoMarker(scene, X_BaseMarker, 0.15, 0, marker_id);
+  CameraRenderer renderer{CameraParams{}};
+  std::mt19937_64 rng(5);
+  RenderedFrame f = renderer.render(scene, std::nullopt, rng);
+  const cv::Mat bgr(f.frame.color.height, f.frame.color.width, CV_8UC3, f.frame.color.bgr.data());
+  std::filesystem::create_directories(path.parent_path());
+  EXPECT_TRUE(cv::imwrite(path.string(), bgr)) << path;
+  return renderer.params().X_BaseCamera;
+}
+
+// The marker lies on the table at (0.45, 0, 0.001) m, turned by 0.3 rad about the vertical.
+Eigen::Isometry3d markerOnTheTable() {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(0.45, 0.0, 0.001);
+  X.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return X;
+}
+const std::string kMarkerPose = "--marker-pose 0.45,0,0.001,0,0,0.3 --marker-side 0.15";
+
+// The perception issue's calibration, as a user runs it: from one image of a marker whose pose
+// on the table is known, the camera pose within 5 mm and 0.5 degrees, printed and written to
+// the file the daemon reads.
+TEST(CliCalibrate, WritesTheCameraPoseOfAMarkerImageForTheDaemon) {
+  const auto dir = tempDir("calibrate");
+  const Eigen::Isometry3d truth = writeTablePicture(dir / "marker.png", 7, markerOnTheTable());
+  const auto out = dir / "calibration.xml";
+  const RunResult r = laserbt("calibrate --image " + (dir / "marker.png").string() + " " +
+                              kMarkerPose + " --marker-id 7 --out " + out.string() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("X_BaseCamera: position [m]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wrote " + out.string()), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(lastLine(r.out));
+  const Eigen::Vector3d position(j["position"][0].get<double>(), j["position"][1].get<double>(),
+                                 j["position"][2].get<double>());
+  const Eigen::Quaterniond q(
+      j["quaternion_wxyz"][0].get<double>(), j["quaternion_wxyz"][1].get<double>(),
+      j["quaternion_wxyz"][2].get<double>(), j["quaternion_wxyz"][3].get<double>());
+  EXPECT_LT((position - truth.translation()).norm(), 0.005) << position.transpose();
+  const double angle_deg =
+      Eigen::AngleAxisd(q.toRotationMatrix().transpose() * truth.rotation()).angle() * 180.0 /
+      M_PI;
+  EXPECT_LT(angle_deg, 0.5);
+  EXPECT_GE(j["edge_points"].get<int>(), 24);
+  EXPECT_EQ(j["out"], out.string());
+  // The daemon's reader gets the pose that was printed.
+  const laserbt::perception::Calibration c = laserbt::perception::loadCalibration(out.string());
+  EXPECT_LT((c.X_BaseCamera.translation() - position).norm(), 1e-9);
+  EXPECT_LT(Eigen::AngleAxisd(c.X_BaseCamera.rotation().transpose() * q.toRotationMatrix())
+                .angle(),
+            1e-9);
+}
+
+// Each way a calibration cannot be made says what is wrong and writes no file.
+TEST(CliCalibrate, SaysWhyNoPoseCameOfTheImage) {
+  const auto dir = tempDir("calibrate_errors");
+  const auto out = dir / "calibration.xml";
+  const std::string marker = (dir / "marker.png").string();
+  writeTablePicture(marker, 7, markerOnTheTable());
+  const auto run = [&](const std::string& image, const std::string& more) {
+    return laserbt("calibrate --image " + image + " " + kMarkerPose + " " + more + " --out " +
+                   out.string());
+  };
+  RunResult r = run(marker, "--marker-id 3");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("laserbt calibrate: error: " + marker +
+                       ": marker 3 of dictionary 0 is not in the image; it shows marker 7 of "
+                       "dictionary 0 (check --marker-id)"),
+            std::string::npos)
+      << r.out;
+
+  const std::string bare = (dir / "no_marker.png").string();
+  writeTablePicture(bare, -1, markerOnTheTable());
+  r = run(bare, "--marker-id 7");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find(bare + ": marker 7 of dictionary 0 is not in the image; it shows no "
+                              "marker of that dictionary"),
+            std::string::npos)
+      << r.out;
+
+  r = run((dir / "missing.png").string(), "--marker-id 7");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("error: cannot read image '" + (dir / "missing.png").string() + "'"),
+            std::string::npos)
+      << r.out;
+
+  const std::string small = (dir / "small.png").string();
+  ASSERT_TRUE(cv::imwrite(small, cv::Mat(240, 320, CV_8UC3, cv::Scalar(200, 200, 200))));
+  r = run(small, "--marker-id 7");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("image is 320x240; the default intrinsics are for 640x480, pass "
+                       "--intrinsics"),
+            std::string::npos)
+      << r.out;
+
+  r = laserbt("calibrate --image " + marker + " --marker-pose 0.45,0,0.001,0,0 --out " +
+              out.string());
+  EXPECT_NE(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("--marker-pose: At least 6 required but received 5"), std::string::npos)
+      << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+
+  r = laserbt("calibrate --image " + marker + " " + kMarkerPose + " --marker-id 7 --out " +
+              (dir / "no_such_dir" / "calibration.xml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("error: cannot write '" + (dir / "no_such_dir").string()),
+            std::string::npos)
+      << r.out;
 }
 
 }  // namespace
