@@ -316,6 +316,59 @@ CalibrationResult calibrateFromMarker(const drivers::ColorImage& image,
   return result;
 }
 
+CombinedPose combineCameraPoses(const std::vector<Eigen::Isometry3d>& poses, double outlier_m) {
+  if (poses.empty()) throw std::invalid_argument("combineCameraPoses: no poses");
+  if (!(outlier_m > 0.0)) {
+    throw std::invalid_argument("combineCameraPoses: outlier_m must be > 0");
+  }
+  Eigen::Vector3d median;
+  std::vector<double> axis(poses.size());
+  for (int k = 0; k < 3; ++k) {
+    for (std::size_t i = 0; i < poses.size(); ++i) axis[i] = poses[i].translation()(k);
+    const auto mid = axis.begin() + static_cast<std::ptrdiff_t>(axis.size() / 2);
+    std::nth_element(axis.begin(), mid, axis.end());
+    median(k) = *mid;
+  }
+  CombinedPose out;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector4d q_sum = Eigen::Vector4d::Zero();
+  std::vector<const Eigen::Isometry3d*> used;
+  const Eigen::Quaterniond first(poses.front().rotation());
+  for (const Eigen::Isometry3d& pose : poses) {
+    if ((pose.translation() - median).norm() > outlier_m) {
+      ++out.rejected;
+      continue;
+    }
+    used.push_back(&pose);
+    position += pose.translation();
+    Eigen::Quaterniond q(pose.rotation());
+    if (q.dot(first) < 0.0) q.coeffs() = -q.coeffs();
+    q_sum += q.coeffs();
+  }
+  if (used.empty()) {  // no two poses within outlier_m of the median: keep the median's nearest
+    const auto nearest = std::min_element(
+        poses.begin(), poses.end(), [&](const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+          return (a.translation() - median).norm() < (b.translation() - median).norm();
+        });
+    used.push_back(&*nearest);
+    position = nearest->translation();
+    q_sum = Eigen::Quaterniond(nearest->rotation()).coeffs();
+    out.rejected = static_cast<int>(poses.size()) - 1;
+  }
+  out.used = static_cast<int>(used.size());
+  Eigen::Quaterniond q;
+  q.coeffs() = q_sum.normalized();
+  out.X_BaseCamera = Eigen::Translation3d(position / out.used) * q;
+  for (const Eigen::Isometry3d* pose : used) {
+    out.position_spread_m = std::max(
+        out.position_spread_m, (pose->translation() - out.X_BaseCamera.translation()).norm());
+    const double angle =
+        Eigen::AngleAxisd(out.X_BaseCamera.rotation().transpose() * pose->rotation()).angle();
+    out.angle_spread_deg = std::max(out.angle_spread_deg, angle * 180.0 / M_PI);
+  }
+  return out;
+}
+
 bool writeCalibration(const std::string& path, const Eigen::Isometry3d& X_BaseCamera,
                       const MarkerSpec* marker, double reprojection_error_px) {
   tinyxml2::XMLDocument doc;

@@ -67,6 +67,21 @@ struct CalibrationResult {
 CalibrationResult calibrateFromMarker(const drivers::ColorImage& image,
                                       const drivers::CameraIntrinsics& K, const MarkerSpec& marker);
 
+/// Camera poses estimated from several frames of one still camera and marker, made one.
+struct CombinedPose {
+  Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();
+  int used = 0;      ///< poses averaged
+  int rejected = 0;  ///< poses farther than the outlier distance from the median position
+  double position_spread_m = 0.0;  ///< largest distance of a used pose from the result [m]
+  double angle_spread_deg = 0.0;   ///< largest rotation of a used pose from the result [deg]
+};
+
+/// The mean of `poses` (camera in base_link) after leaving out those whose position lies more
+/// than `outlier_m` from the per-axis median of the positions (a frame whose marker corners
+/// were misread); the rotation is the normalised mean of the quaternions, each taken on the
+/// side of the first. Throws std::invalid_argument for no poses or a non-positive outlier_m.
+CombinedPose combineCameraPoses(const std::vector<Eigen::Isometry3d>& poses, double outlier_m);
+
 /// A stored calibration.
 struct Calibration {
   Eigen::Isometry3d X_BaseCamera = Eigen::Isometry3d::Identity();

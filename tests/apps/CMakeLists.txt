@@ -3,7 +3,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 add_executable(cli_test cli_test.cpp)
 # The simulated camera draws the pictures `calibrate` is given; perception reads its output.
-target_link_libraries(cli_test PRIVATE laserbt::build_options laserbt::sim laserbt::perception
+target_link_libraries(cli_test PRIVATE laserbt::build_options laserbt::sim laserbt::perception laserbt::drivers
                       ${OpenCV_LIBS} nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(cli_test PRIVATE LASERBT_BINARY="$<TARGET_FILE:laserbt>"
                                             LASERBT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

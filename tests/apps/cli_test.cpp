@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "apps/csv_file.h"
+#include "drivers/recording.h"
 #include "drivers/sim/camera_renderer.h"
 #include "drivers/sim/reference_scene.h"
 #include "drivers/sim/textures.h"
@@ -886,6 +888,29 @@ Eigen::Isometry3d writeTablePicture(const std::filesystem::path& path, int marke
   return renderer.params().X_BaseCamera;
 }
 
+// A recording (drivers/recording.h) of the simulated camera: one frame per entry of
+// `marker_ids` (the marker as in writeTablePicture, or none for -1), each with its own noise.
+// Returns the camera's true pose.
+Eigen::Isometry3d writeTableRecording(const std::filesystem::path& dir,
+                                      const std::vector<int>& marker_ids,
+                                      const Eigen::Isometry3d& X_BaseMarker) {
+  using namespace laserbt::drivers::sim;
+  CameraRenderer renderer{CameraParams{}};
+  laserbt::drivers::Recorder recorder(dir);
+  std::mt19937_64 rng(17);
+  for (std::size_t i = 0; i < marker_ids.size(); ++i) {
+    ReferenceSceneOptions options;
+    options.objects = false;
+    Scene scene = makeReferenceScene(options);
+    if (marker_ids[i] >= 0) addArucoMarker(scene, X_BaseMarker, 0.15, 0, marker_ids[i]);
+    RenderedFrame f = renderer.render(scene, std::nullopt, rng);
+    f.frame.sequence = i;
+    f.frame.stamp = laserbt::Timestamp(std::chrono::milliseconds(33 * static_cast<int>(i)));
+    EXPECT_TRUE(recorder.writeFrame(f.frame).ok());
+  }
+  return renderer.params().X_BaseCamera;
+}
+
 // The marker lies on the table at (0.45, 0, 0.001) m, turned by 0.3 rad about the vertical.
 Eigen::Isometry3d markerOnTheTable() {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -983,6 +1008,66 @@ TEST(CliCalibrate, SaysWhyNoPoseCameOfTheImage) {
   EXPECT_NE(r.out.find("error: cannot write '" + (dir / "no_such_dir").string()),
             std::string::npos)
       << r.out;
+}
+
+// A recording of the camera, as the daemon's <record> writes it: every frame solved with the
+// intrinsics it was recorded with, the poses averaged, frames without the marker counted.
+TEST(CliCalibrate, AveragesTheFramesOfARecording) {
+  const auto dir = tempDir("calibrate_recording");
+  const Eigen::Isometry3d truth =
+      writeTableRecording(dir / "rec", {7, 7, -1, 7, 7}, markerOnTheTable());
+  const auto out = dir / "calibration.xml";
+  const std::string args = "calibrate --recording " + (dir / "rec").string() + " " + kMarkerPose +
+                           " --marker-id 7 --out " + out.string() + " --json";
+  RunResult r = laserbt(args);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("from 4 of 5 frames (1 without a solved marker); they agree within"),
+            std::string::npos)
+      << r.out;
+  nlohmann::json j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["frames_read"], 5);
+  EXPECT_EQ(j["frames_used"], 4);
+  EXPECT_EQ(j["frames_without_marker"], 1);
+  EXPECT_EQ(j["frames_left_out"], 0);
+  EXPECT_LT(j["position_spread_m"].get<double>(), 0.002);
+  EXPECT_LT(j["angle_spread_deg"].get<double>(), 0.2);
+  const laserbt::perception::Calibration c = laserbt::perception::loadCalibration(out.string());
+  EXPECT_LT((c.X_BaseCamera.translation() - truth.translation()).norm(), 0.005);
+  EXPECT_LT(Eigen::AngleAxisd(c.X_BaseCamera.rotation().transpose() * truth.rotation()).angle() *
+                180.0 / M_PI,
+            0.5);
+
+  r = laserbt(args + " --frames 2");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  j = nlohmann::json::parse(lastLine(r.out));
+  EXPECT_EQ(j["frames_read"], 2);
+  EXPECT_EQ(j["frames_used"], 2);
+
+  r = laserbt("calibrate --recording " + (dir / "rec").string() + " " + kMarkerPose +
+              " --marker-id 3 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("error: recording '" + (dir / "rec").string() +
+                       "': marker 3 of dictionary 0 is not in any of its frames; it shows "
+                       "marker 7 of dictionary 0 (check --marker-id)"),
+            std::string::npos)
+      << r.out;
+
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"--recording " + (dir / "rec").string() + " --image x.png",
+       "give either --image or --recording"},
+      {"", "give either --image or --recording"},
+      {"--recording " + (dir / "rec").string() + " --intrinsics 600,600,320,240",
+       "--intrinsics is for --image; a recording's frames carry the intrinsics"},
+      {"--recording " + (dir / "rec").string() + " --frames 0", "--frames must be at least 1"},
+      {"--recording " + (dir / "none").string(), (dir / "none" / "recording.json").string()},
+  };
+  for (const auto& [given, says] : refused) {
+    r = laserbt("calibrate " + given + " " + kMarkerPose + " --out " +
+                (dir / "refused.xml").string());
+    EXPECT_EQ(r.exit_code, 2) << given << "\n" << r.out;
+    EXPECT_NE(r.out.find(says), std::string::npos) << given << "\n" << r.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "refused.xml"));
 }
 
 }  // namespace

@@ -127,6 +127,7 @@ TEST(ArucoCalibration, RecoversTheCameraPoseFromARenderedMarker) {
     // The pose comes from the cell boundaries, not from the four corners alone.
     EXPECT_GE(r.edge_points, 100);
     EXPECT_LT(r.edge_rms_px, 0.2);
+    EXPECT_EQ(r.ids_seen, std::vector<int>{7});
   }
 }
 
@@ -160,7 +161,9 @@ TEST(ArucoCalibration, MissingMarkerAndBadImageAreValues) {
   const drivers::CameraIntrinsics K;
   drivers::ColorImage blank{640, 480, std::vector<std::uint8_t>(640 * 480 * 3, 128)};
   MarkerSpec spec;
-  EXPECT_EQ(calibrateFromMarker(blank, K, spec).status, CalibrationStatus::kMarkerNotFound);
+  const CalibrationResult none = calibrateFromMarker(blank, K, spec);
+  EXPECT_EQ(none.status, CalibrationStatus::kMarkerNotFound);
+  EXPECT_TRUE(none.ids_seen.empty());
   blank.bgr.resize(10);
   EXPECT_EQ(calibrateFromMarker(blank, K, spec).status, CalibrationStatus::kInvalidImage);
   spec.side_m = 0.0;
@@ -170,6 +173,55 @@ TEST(ArucoCalibration, MissingMarkerAndBadImageAreValues) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "calibrateFromMarker: marker side must be > 0 m, got 0.000000");
   }
+}
+
+// The quaternions of two nearby rotations can come out on opposite sides (q and -q are one
+// rotation): Eigen's conversion from a matrix changes its formula where the trace passes 0, at
+// 120 degrees, and about -x the sign flips there. Averaged as they come, 119.8 and 120.2
+// degrees about -x would give a rotation near 0.
+TEST(ArucoCalibration, CombinedPoseIsTheMeanOfTheFramesThatAgree) {
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.translation() = Eigen::Vector3d(0.4, -0.9, 0.9);
+  truth.linear() =
+      Eigen::AngleAxisd(2.0 * M_PI / 3.0, -Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const double tilt = 0.2 * M_PI / 180.0;
+  std::vector<Eigen::Isometry3d> poses;
+  for (const double sign : {1.0, -1.0}) {
+    Eigen::Isometry3d pose = truth;
+    pose.translation() += Eigen::Vector3d(sign * 0.002, 0.0, 0.0);
+    pose.linear() = truth.linear() * Eigen::AngleAxisd(sign * tilt, -Eigen::Vector3d::UnitX());
+    poses.push_back(pose);
+  }
+  const double q0 = Eigen::Quaterniond(poses[0].rotation()).dot(
+      Eigen::Quaterniond(poses[1].rotation()));
+  EXPECT_LT(q0, 0.0) << "the two quaternions should come out on opposite sides";
+  Eigen::Isometry3d misread = truth;
+  misread.translation() += Eigen::Vector3d(0.0, 0.03, 0.0);
+  poses.push_back(misread);
+  poses.push_back(truth);
+
+  const CombinedPose c = combineCameraPoses(poses, 0.01);
+  EXPECT_EQ(c.used, 3);
+  EXPECT_EQ(c.rejected, 1);
+  EXPECT_LT((c.X_BaseCamera.translation() - truth.translation()).norm(), 1e-12);
+  EXPECT_LT(angleDeg(c.X_BaseCamera, truth), 1e-9);
+  EXPECT_NEAR(c.position_spread_m, 0.002, 1e-12);
+  EXPECT_NEAR(c.angle_spread_deg, 0.2, 1e-9);
+
+  // One pose alone is itself; with no two within the outlier distance of the median, the one
+  // nearest to it stands.
+  EXPECT_TRUE(combineCameraPoses({misread}, 0.01).X_BaseCamera.isApprox(misread, 1e-12));
+  Eigen::Isometry3d far = truth;
+  far.translation() += Eigen::Vector3d(0.1, 0.0, 0.0);
+  Eigen::Isometry3d farther = truth;
+  farther.translation() += Eigen::Vector3d(0.0, 0.2, 0.0);
+  const CombinedPose scattered = combineCameraPoses({far, truth, farther}, 0.01);
+  EXPECT_EQ(scattered.used, 1);
+  EXPECT_EQ(scattered.rejected, 2);
+  EXPECT_TRUE(scattered.X_BaseCamera.isApprox(truth, 1e-12));
+
+  EXPECT_THROW(combineCameraPoses({}, 0.01), std::invalid_argument);
+  EXPECT_THROW(combineCameraPoses({truth}, 0.0), std::invalid_argument);
 }
 
 TEST(ArucoCalibration, ConfigRoundTripsAndErrorsNameTheLine) {
