@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -235,6 +236,19 @@ int calibrate(const CalibrateArgs& a) {
                 << " degrees: the camera or the marker moved during the recording, or the "
                    "marker is small in the image\n";
     }
+  }
+  // The camera sees the printed face, so it lies on the side the marker's z axis points to. A
+  // pose that turns the face to the floor (roll or pitch near 180 degrees) puts the camera
+  // under the table: a marker on the table lies face up, a marker on a wall faces sideways.
+  const Eigen::Vector3d face = marker.X_BaseMarker.linear().col(2);
+  if (face.z() < 0.0) {
+    std::cerr << "laserbt calibrate: warning: --marker-pose turns the printed face down, so the "
+                 "camera comes out "
+              << std::fixed << std::setprecision(3)
+              << std::abs(t.z() - marker.X_BaseMarker.translation().z()) << " m "
+              << (t.z() < marker.X_BaseMarker.translation().z() ? "below" : "above")
+              << " the marker; roll and pitch are 0 for a marker lying face up on the table\n"
+              << std::defaultfloat;
   }
   if (!perception::writeCalibration(a.out, pose.X_BaseCamera, &marker, reprojection)) {
     std::cerr << "laserbt calibrate: error: cannot write '" << a.out << "'\n";

@@ -1002,6 +1002,23 @@ TEST(CliCalibrate, SaysWhyNoPoseCameOfTheImage) {
       << r.out;
   EXPECT_FALSE(std::filesystem::exists(out));
 
+  // A marker pose that turns the printed face down puts the camera under the table.
+  r = laserbt("calibrate --image " + marker +
+              " --marker-pose 0.45,0,0.001,3.14159265,0,0.3 --marker-side 0.15 --marker-id 7 "
+              "--out " + (dir / "upside_down.xml").string());
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: --marker-pose turns the printed face down, so the camera "
+                       "comes out "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find(" m below the marker; roll and pitch are 0 for a marker lying face up"),
+            std::string::npos)
+      << r.out;
+  r = laserbt("calibrate --image " + marker + " " + kMarkerPose + " --marker-id 7 --out " +
+              out.string());
+  EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+  std::filesystem::remove(out);
+
   r = laserbt("calibrate --image " + marker + " " + kMarkerPose + " --marker-id 7 --out " +
               (dir / "no_such_dir" / "calibration.xml").string());
   EXPECT_EQ(r.exit_code, 2) << r.out;
