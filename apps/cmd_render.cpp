@@ -4,14 +4,17 @@
 // `laserbt render --out DIR --set dwell_clips --clips N [--clip-frames F] [--tremor RAD]
 //  [--changing-leds F] [--moving-objects N] [--flicker F] [--light-changes F] --seed S`:
 // clips of a user resting the spot on a target in the hard conditions
-// (drivers/sim/world/dwell_clips.h).
+// (drivers/sim/world/dwell_clips.h). Both take --resolution WxH (a D435 colour mode; 640x480
+// by default).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <ctime>
 #include <iostream>
+#include <cstdio>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -46,7 +49,36 @@ struct RenderArgs {
   bool frames_given = false;
   bool tremor_given = false;
   bool changing_leds_given = false;
+  std::string resolution;  // WxH; empty: 640x480
 };
+
+// The colour intrinsics of a D435 mode of `width` x `height`: its colour camera's focal length
+// scales with the image height (615 px at 480 rows, about 922 at 720), the principal point at
+// the centre.
+drivers::CameraIntrinsics d435Mode(int width, int height) {
+  drivers::CameraIntrinsics K;
+  K.width = width;
+  K.height = height;
+  K.fx = K.fy = 615.0 * height / 480.0;
+  K.cx = 0.5 * width;
+  K.cy = 0.5 * height;
+  return K;
+}
+
+// --resolution WxH -> the intrinsics, or nothing after a message naming the problem.
+std::optional<drivers::CameraIntrinsics> parseResolution(const std::string& text) {
+  if (text.empty()) return drivers::CameraIntrinsics{};
+  int w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 64 ||
+      h < 48 || w > 4096 || h > 4096 || w % 2 != 0 || h % 2 != 0) {
+    std::cerr << "laserbt render: --resolution must be WIDTHxHEIGHT, even, from 64x48 to "
+                 "4096x4096 (e.g. 1280x720), got '"
+              << text << "'\n";
+    return std::nullopt;
+  }
+  return d435Mode(w, h);
+}
 
 int runRenderClips(const RenderArgs& args) {
   if (args.clips < 0 || args.frames_given) {
@@ -64,6 +96,9 @@ int runRenderClips(const RenderArgs& args) {
   options.moving_objects = args.moving_objects;
   options.flicker = args.flicker;
   options.light_changes = args.light_changes;
+  const std::optional<drivers::CameraIntrinsics> K = parseResolution(args.resolution);
+  if (!K) return 2;
+  options.intrinsics = *K;
   if (args.no_depth) {
     std::cerr << "laserbt render: dwell clips always carry depth (the spot pipeline needs it)\n";
     return 2;
@@ -189,6 +224,9 @@ int runRender(const RenderArgs& args) {
   options.hard_no_spot_fraction = args.no_spot_fraction;
   options.flicker = args.flicker;
   options.light_changes = args.light_changes;
+  const std::optional<drivers::CameraIntrinsics> K = parseResolution(args.resolution);
+  if (!K) return 2;
+  options.intrinsics = *K;
   if (args.frames < 0 || args.no_spot_fraction < 0.0 || args.no_spot_fraction > 1.0) {
     std::cerr << "laserbt render: --frames must be >= 0 (got " << args.frames
               << ") and --no-spot-fraction in [0, 1] (got " << args.no_spot_fraction << ")\n";
@@ -269,6 +307,9 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
                   "auto exposure caught up (gain off by 1/2.5..2.5)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  cmd->add_option("--resolution", args->resolution,
+                  "Image size WIDTHxHEIGHT as a D435 colour mode (focal length 615 px per 480 "
+                  "rows, principal point centred); default 640x480");
   cmd->add_flag("--no-depth", args->no_depth, "Do not write the depth/ folder");
   cmd->add_flag("--json", args->json, "End with one JSON object on the last line");
   cmd->add_flag("--bench", args->bench,

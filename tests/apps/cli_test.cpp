@@ -837,6 +837,43 @@ TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
   EXPECT_NE(r.out.find("--clip-s"), std::string::npos) << r.out;
 }
 
+// Another camera mode: the images have its size, and the spots lie where a D435 in that mode
+// (focal length 615 px per 480 rows) would see them: the same scene at 720 rows is 1.5 times
+// as large about the centre.
+TEST(CliRender, ResolutionGivesTheImagesOfAnotherCameraMode) {
+  const auto small = tempDir("render_480");
+  const auto large = tempDir("render_720");
+  RunResult r = laserbt("render --out " + small.string() + " --set easy --frames 3 --seed 4");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = laserbt("render --out " + large.string() +
+              " --set easy --frames 3 --seed 4 --resolution 1280x720");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const cv::Mat image = cv::imread((large / "000001.png").string());
+  EXPECT_EQ(image.cols, 1280);
+  EXPECT_EQ(image.rows, 720);
+  const cv::Mat depth = cv::imread((large / "depth" / "000001.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(depth.cols, 1280);
+  EXPECT_EQ(depth.rows, 720);
+  const std::string labels_480 = readFile(small / "labels.csv");
+  const std::string labels_720 = readFile(large / "labels.csv");
+  std::istringstream a(labels_480), b(labels_720);
+  std::string row_a, row_b;
+  std::getline(a, row_a);
+  std::getline(b, row_b);
+  int compared = 0;
+  while (std::getline(a, row_a) && std::getline(b, row_b)) {
+    const std::vector<std::string> fa = csvFields(row_a), fb = csvFields(row_b);
+    ASSERT_EQ(fa.size(), 4u) << row_a;
+    ASSERT_EQ(fb.size(), 4u) << row_b;
+    if (fa[3] != "1" || fb[3] != "1") continue;
+    // (u - 320) * 1.5 + 640 and (v - 240) * 1.5 + 360, up to the labels' two decimals
+    EXPECT_NEAR((std::stod(fa[1]) - 320.0) * 1.5 + 640.0, std::stod(fb[1]), 0.02) << row_b;
+    EXPECT_NEAR((std::stod(fa[2]) - 240.0) * 1.5 + 360.0, std::stod(fb[2]), 0.02) << row_b;
+    ++compared;
+  }
+  EXPECT_GE(compared, 2);
+}
+
 TEST(CliRender, DwellClipsTakeClipsNotFrames) {
   const auto dir = tempDir("dwell_clips_args");
   const std::string only_clips =
@@ -860,6 +897,9 @@ TEST(CliRender, DwellClipsTakeClipsNotFrames) {
       {"--set dwell_clips --clips 1 --changing-leds 1.5", "--changing-leds"},
       {"--set dwell_clips --clips 1 --tremor -1", "--tremor"},
       {"--set dwell_clips --clips 1 --clip-frames 1", "frames_per_clip must be >= 2"},
+      {"--set hard --frames 2 --resolution 1280x71", "--resolution must be WIDTHxHEIGHT, even"},
+      {"--set dwell_clips --clips 1 --resolution 1280", "got '1280'"},
+      {"--set easy --frames 1 --resolution 32x24", "from 64x48 to 4096x4096"},
   };
   for (const auto& [args, message] : refused) {
     const RunResult r = laserbt("render --out " + dir.string() + " " + args);
