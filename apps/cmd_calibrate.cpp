@@ -115,8 +115,7 @@ std::optional<std::vector<View>> recordingViews(const CalibrateArgs& a, int& cod
   }
   std::vector<View> views;
   drivers::RgbdFrame frame;
-  for (std::size_t i = 0; i < rec->frameCount() && static_cast<int>(views.size()) < a.frames;
-       ++i) {
+  for (std::size_t i = 0; i < rec->frameCount() && static_cast<int>(views.size()) < a.frames; ++i) {
     if (rec->frame(i).color_file.empty()) continue;
     const drivers::RecordResult r = rec->loadFrame(i, frame);
     if (!r.ok()) {
@@ -216,8 +215,8 @@ int calibrate(const CalibrateArgs& a) {
   const Eigen::Quaterniond q(pose.X_BaseCamera.rotation());
   std::cout << "X_BaseCamera: position [m] " << t.transpose() << ", quaternion (w x y z) " << q.w()
             << " " << q.x() << " " << q.y() << " " << q.z() << "\n"
-            << "reprojection error " << reprojection << " px (corners); refined on "
-            << edge_points << " cell-edge points, RMS " << edge_rms << " px"
+            << "reprojection error " << reprojection << " px (corners); refined on " << edge_points
+            << " cell-edge points, RMS " << edge_rms << " px"
             << (views.size() > 1 ? " (the worst frame's)" : "") << "\n";
   if (views.size() > 1) {
     std::cout << "from " << pose.used << " of " << views.size() << " frames";

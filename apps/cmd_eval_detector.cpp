@@ -584,9 +584,9 @@ int evalDetector(const std::vector<std::string>& dirs,
               << "  pixel error median " << out["median_px_error"].get<double>() << ", p95 "
               << out["p95_px_error"].get<double>() << "; " << out["ms_per_frame"].get<double>()
               << " ms per frame\n";
-    for (const auto& [key, what] : {std::pair<const char*, const char*>{"false_positive_places",
-                                                                         "false positives"},
-                                     {"spot_path_false_places", "the spot path's false frames"}}) {
+    for (const auto& [key, what] :
+         {std::pair<const char*, const char*>{"false_positive_places", "false positives"},
+          {"spot_path_false_places", "the spot path's false frames"}}) {
       if (!out.contains(key)) continue;
       std::cout << "  recordings: " << what << " by place (" << kPlaceCellPx << " px cells):";
       if (out[key].empty()) std::cout << " none";

@@ -10,9 +10,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <ctime>
 #include <iostream>
-#include <cstdio>
 #include <memory>
 #include <optional>
 #include <stdexcept>

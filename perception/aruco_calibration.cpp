@@ -360,8 +360,8 @@ CombinedPose combineCameraPoses(const std::vector<Eigen::Isometry3d>& poses, dou
   q.coeffs() = q_sum.normalized();
   out.X_BaseCamera = Eigen::Translation3d(position / out.used) * q;
   for (const Eigen::Isometry3d* pose : used) {
-    out.position_spread_m = std::max(
-        out.position_spread_m, (pose->translation() - out.X_BaseCamera.translation()).norm());
+    out.position_spread_m = std::max(out.position_spread_m,
+                                     (pose->translation() - out.X_BaseCamera.translation()).norm());
     const double angle =
         Eigen::AngleAxisd(out.X_BaseCamera.rotation().transpose() * pose->rotation()).angle();
     out.angle_spread_deg = std::max(out.angle_spread_deg, angle * 180.0 / M_PI);

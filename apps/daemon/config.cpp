@@ -167,8 +167,8 @@ class Parser {
     const double v = number(e, attr, static_cast<double>(fallback), static_cast<double>(max),
                             allowed.c_str(), true);
     if (v != std::floor(v)) {
-      fail(e->GetLineNum(), std::string("attribute '") + attr + "': '" + e->Attribute(attr) +
-                                "' is not " + allowed);
+      fail(e->GetLineNum(),
+           std::string("attribute '") + attr + "': '" + e->Attribute(attr) + "' is not " + allowed);
     }
     return static_cast<long>(v);
   }

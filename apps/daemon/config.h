@@ -83,7 +83,7 @@ struct DaemonConfig {
   /// Which way is up in base_link, for split_rise_m (`<perception up="x y z">`,
   /// perception::SpotPipelineParams::up): +z unless the arm hangs on a wall or from above.
   Eigen::Vector3d up = perception::SpotPipelineParams{}.up;
-  int perception_line = 0;  ///< where `<perception>` was declared (0: not given)
+  int perception_line = 0;        ///< where `<perception>` was declared (0: not given)
   std::filesystem::path run_log;  ///< JSON-lines run log (empty = none)
   std::optional<RecordConfig> record;  ///< recording of the camera frames (none: not recorded)
   RateConfig rates;

@@ -104,14 +104,14 @@ std::string statusToJson(const DaemonStatus& s) {
         {"last", s.latency.last_ms},
         {"mean", s.latency.mean_ms},
         {"max", s.latency.max_ms}}},
-      {"recording", s.recording ? json({{"dir", s.recording->dir.string()},
-                                        {"frames", s.recording->frames},
-                                        {"dropped", s.recording->dropped},
-                                        {"limit_reached", s.recording->limit_reached},
-                                        {"error", s.recording->error.empty()
-                                                      ? json(nullptr)
-                                                      : json(s.recording->error)}})
-                                : json(nullptr)},
+      {"recording", s.recording
+                        ? json({{"dir", s.recording->dir.string()},
+                                {"frames", s.recording->frames},
+                                {"dropped", s.recording->dropped},
+                                {"limit_reached", s.recording->limit_reached},
+                                {"error", s.recording->error.empty() ? json(nullptr)
+                                                                     : json(s.recording->error)}})
+                        : json(nullptr)},
   };
   return body.dump();
 }

@@ -12,6 +12,7 @@
 #include <deque>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 #include <thread>
@@ -593,7 +594,8 @@ struct Daemon::Impl final : RobotContext {
   std::unique_ptr<bt::NodeRegistry> registry;
   std::ofstream run_log;
   std::unique_ptr<FrameRecorder> recorder;  // <record>: camera frames (camera thread only)
-  bool record_end_logged = false;  // the failure or the limit that ended it was logged
+  bool record_end_logged = false;           // the failure or the limit that ended it was logged
+  bool first_frame_logged = false;          // the camera's mode was logged at its first frame
 
   // Lock order: tree_mutex before state_mutex; obs_mutex and sample_mutex are leaves.
   mutable std::mutex tree_mutex;  // the tree and the watched files
@@ -713,11 +715,31 @@ Daemon::~Daemon() {
     impl_->log.info("recorded " + std::to_string(r.written) + " camera frames to " +
                     impl_->recorder->directory().string() + " (" + std::to_string(r.dropped) +
                     " dropped while the writer was busy)" +
-                    (r.failed ? "; the recording ended on an error: " + r.error
+                    (r.failed          ? "; the recording ended on an error: " + r.error
                      : r.limit_reached ? "; it ended at its max_frames"
                                        : ""));
   }
 }
+
+namespace {
+
+// The camera's mode, said once at its first frame. The detectors were built for a D435's
+// 640x480 (focal length 615 px): a camera that shows the spot larger than about 1.25 times that
+// gets more false frames and a slower detector (perception/README.md, "Camera modes").
+void logCameraMode(Logger& log, const drivers::CameraIntrinsics& K) {
+  std::ostringstream mode;
+  mode << "camera: " << K.width << "x" << K.height << " frames, focal length " << K.fx << " x "
+       << K.fy << " px";
+  log.info(mode.str());
+  constexpr double kBuiltForFocalPx = 615.0;
+  if (std::max(K.fx, K.fy) > 1.25 * kBuiltForFocalPx) {
+    log.warn(mode.str() + ": the spot detectors were built for 640x480 at 615 px; at this scale " +
+             "they report more false spots and take longer (perception/README.md, \"Camera " +
+             "modes\"); a 640x480 or 848x480 mode is better");
+  }
+}
+
+}  // namespace
 
 bool Daemon::stepCamera(Duration wait) {
   Impl& d = *impl_;
@@ -728,6 +750,10 @@ bool Daemon::stepCamera(Duration wait) {
   d.have_sequence = true;
   d.last_sequence = frame->sequence;
   if (d.rejectedFrame(*frame, d.clock_.now()) != nullptr) return false;
+  if (!d.first_frame_logged) {
+    d.first_frame_logged = true;
+    logCameraMode(d.log, frame->intrinsics);
+  }
   if (d.recorder) {
     d.recorder->offer(*frame);
     if (!d.record_end_logged) {

@@ -810,11 +810,11 @@ TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
 
   // The camera pose from a calibration file (for the split-beam rule's "up"): the same
   // detections; a file that is not one is named.
-  const std::string cal = writeTemp(
-      "recording_calibration.xml",
-      "<?xml version=\"1.0\"?>\n<calibration>\n  <camera_pose parent=\"base_link\" "
-      "child=\"camera_optical\" x=\"0.4\" y=\"-0.9\" z=\"0.9\" qw=\"-0.38\" qx=\"0.925\" "
-      "qy=\"0\" qz=\"0\"/>\n</calibration>\n");
+  const std::string cal =
+      writeTemp("recording_calibration.xml",
+                "<?xml version=\"1.0\"?>\n<calibration>\n  <camera_pose parent=\"base_link\" "
+                "child=\"camera_optical\" x=\"0.4\" y=\"-0.9\" z=\"0.9\" qw=\"-0.38\" qx=\"0.925\" "
+                "qy=\"0\" qz=\"0\"/>\n</calibration>\n");
   r = laserbt("eval-detector --dataset " + on.string() +
               " --laser-off --clip-s 1 --detector classical --json --calibration " + cal);
   ASSERT_EQ(r.exit_code, 0) << r.out;
@@ -980,16 +980,14 @@ TEST(CliCalibrate, WritesTheCameraPoseOfAMarkerImageForTheDaemon) {
       j["quaternion_wxyz"][2].get<double>(), j["quaternion_wxyz"][3].get<double>());
   EXPECT_LT((position - truth.translation()).norm(), 0.005) << position.transpose();
   const double angle_deg =
-      Eigen::AngleAxisd(q.toRotationMatrix().transpose() * truth.rotation()).angle() * 180.0 /
-      M_PI;
+      Eigen::AngleAxisd(q.toRotationMatrix().transpose() * truth.rotation()).angle() * 180.0 / M_PI;
   EXPECT_LT(angle_deg, 0.5);
   EXPECT_GE(j["edge_points"].get<int>(), 24);
   EXPECT_EQ(j["out"], out.string());
   // The daemon's reader gets the pose that was printed.
   const laserbt::perception::Calibration c = laserbt::perception::loadCalibration(out.string());
   EXPECT_LT((c.X_BaseCamera.translation() - position).norm(), 1e-9);
-  EXPECT_LT(Eigen::AngleAxisd(c.X_BaseCamera.rotation().transpose() * q.toRotationMatrix())
-                .angle(),
+  EXPECT_LT(Eigen::AngleAxisd(c.X_BaseCamera.rotation().transpose() * q.toRotationMatrix()).angle(),
             1e-9);
 }
 
@@ -1045,7 +1043,8 @@ TEST(CliCalibrate, SaysWhyNoPoseCameOfTheImage) {
   // A marker pose that turns the printed face down puts the camera under the table.
   r = laserbt("calibrate --image " + marker +
               " --marker-pose 0.45,0,0.001,3.14159265,0,0.3 --marker-side 0.15 --marker-id 7 "
-              "--out " + (dir / "upside_down.xml").string());
+              "--out " +
+              (dir / "upside_down.xml").string());
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("warning: --marker-pose turns the printed face down, so the camera "
                        "comes out "),
@@ -1062,8 +1061,7 @@ TEST(CliCalibrate, SaysWhyNoPoseCameOfTheImage) {
   r = laserbt("calibrate --image " + marker + " " + kMarkerPose + " --marker-id 7 --out " +
               (dir / "no_such_dir" / "calibration.xml").string());
   EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_NE(r.out.find("error: cannot write '" + (dir / "no_such_dir").string()),
-            std::string::npos)
+  EXPECT_NE(r.out.find("error: cannot write '" + (dir / "no_such_dir").string()), std::string::npos)
       << r.out;
 }
 

@@ -210,10 +210,10 @@ TEST(ConfigTest, RecordNamesAFolderAndACompressionLevel) {
             "cfg.xml:4: error: unknown attribute 'fps' on <record> (known: dir, max_frames, "
             "png_compression)");
   EXPECT_EQ(c.record->max_frames, 18000);  // 10 minutes of a 30 Hz camera
-  EXPECT_EQ(parseDaemonConfig(withBody("  <record dir=\"/r\" max_frames=\"0\"/>\n"), "cfg.xml",
-                              "/base")
-                .record->max_frames,
-            0);
+  EXPECT_EQ(
+      parseDaemonConfig(withBody("  <record dir=\"/r\" max_frames=\"0\"/>\n"), "cfg.xml", "/base")
+          .record->max_frames,
+      0);
   for (const std::string bad : {"-1", "2.5", "many", "", "2e9"}) {
     EXPECT_EQ(errorOf(withBody("  <record dir=\"/r\" max_frames=\"" + bad + "\"/>\n")),
               "cfg.xml:4: error: attribute 'max_frames': '" + bad +

@@ -245,6 +245,31 @@ TEST_F(DaemonTest, FramesArrivingLaterThanTheCameraTimeoutAfterTheirStampsAreNot
                        "delivered frame 0 2.004 s after its stamp (camera_timeout_s 0.200 s)");
 }
 
+// The camera's mode is in the log at its first frame, with a warning for a mode that shows
+// the spot larger than the detectors were built for (perception/README.md, "Camera modes").
+TEST_F(DaemonTest, LogsTheCameraModeAndWarnsOfOneTheDetectorsWereNotBuiltFor) {
+  make(kSleepTree);
+  run(100ms);
+  EXPECT_NE(allLog().find("camera: 640x480 frames, focal length 615 x 615 px"), std::string::npos)
+      << allLog();
+  EXPECT_EQ(allLog().find("the spot detectors were built for"), std::string::npos) << allLog();
+  const auto logged_once = [&](const std::string& text) {
+    const std::string log = allLog();
+    const std::size_t first = log.find(text);
+    return first != std::string::npos && log.find(text, first + 1) == std::string::npos;
+  };
+  EXPECT_TRUE(logged_once("camera: 640x480")) << allLog();
+
+  make(kSleepTree, "",
+       "<param key=\"width\" value=\"1280\"/><param key=\"height\" value=\"720\"/>");
+  run(100ms);
+  EXPECT_TRUE(
+      logged_once("camera: 1280x720 frames, focal length 1230 x 922.5 px: the spot "
+                  "detectors were built for 640x480 at 615 px"))
+      << allLog();
+  EXPECT_NE(allLog().find("a 640x480 or 848x480 mode is better"), std::string::npos) << allLog();
+}
+
 TEST_F(DaemonTest, EStopRefusesStartUntilReset) {
   make(kJogTree);
   ASSERT_TRUE(daemon_->start().ok);

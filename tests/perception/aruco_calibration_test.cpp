@@ -192,8 +192,8 @@ TEST(ArucoCalibration, CombinedPoseIsTheMeanOfTheFramesThatAgree) {
     pose.linear() = truth.linear() * Eigen::AngleAxisd(sign * tilt, -Eigen::Vector3d::UnitX());
     poses.push_back(pose);
   }
-  const double q0 = Eigen::Quaterniond(poses[0].rotation()).dot(
-      Eigen::Quaterniond(poses[1].rotation()));
+  const double q0 =
+      Eigen::Quaterniond(poses[0].rotation()).dot(Eigen::Quaterniond(poses[1].rotation()));
   EXPECT_LT(q0, 0.0) << "the two quaternions should come out on opposite sides";
   Eigen::Isometry3d misread = truth;
   misread.translation() += Eigen::Vector3d(0.0, 0.03, 0.0);
