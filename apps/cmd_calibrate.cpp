@@ -67,11 +67,10 @@ std::string seenMarkers(const std::set<int>& ids, int dictionary) {
   return s.str();
 }
 
-// One image to solve: the colour picture, its intrinsics and where it came from.
+// One image to solve: the colour picture and its intrinsics.
 struct View {
   drivers::ColorImage image;
   drivers::CameraIntrinsics K;
-  std::string name;
 };
 
 // The image of --image, or nothing after an error message (exit code in `code`).
@@ -83,7 +82,6 @@ std::optional<View> imageView(const CalibrateArgs& a, int& code) {
     return std::nullopt;
   }
   View v;
-  v.name = a.image;
   v.image = drivers::ColorImage{bgr.cols, bgr.rows, {}};
   v.image.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
   v.K.width = bgr.cols;
@@ -122,7 +120,7 @@ std::optional<std::vector<View>> recordingViews(const CalibrateArgs& a, int& cod
       std::cerr << "laserbt calibrate: error: " << r.message << "\n";
       return std::nullopt;
     }
-    views.push_back({frame.color, frame.intrinsics, rec->frame(i).color_file.string()});
+    views.push_back({frame.color, frame.intrinsics});
   }
   if (views.empty()) {
     std::cerr << "laserbt calibrate: error: recording '" << a.recording

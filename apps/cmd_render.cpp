@@ -53,13 +53,14 @@ struct RenderArgs {
 };
 
 // The colour intrinsics of a D435 mode of `width` x `height`: its colour camera's focal length
-// scales with the image height (615 px at 480 rows, about 922 at 720), the principal point at
-// the centre.
+// scales with the image height from the default 640x480 mode's (615 px at 480 rows, about 922
+// at 720), the principal point at the centre.
 drivers::CameraIntrinsics d435Mode(int width, int height) {
+  const drivers::CameraIntrinsics vga;
   drivers::CameraIntrinsics K;
   K.width = width;
   K.height = height;
-  K.fx = K.fy = 615.0 * height / 480.0;
+  K.fx = K.fy = vga.fy * height / vga.height;
   K.cx = 0.5 * width;
   K.cy = 0.5 * height;
   return K;

@@ -731,11 +731,14 @@ void logCameraMode(Logger& log, const drivers::CameraIntrinsics& K) {
   mode << "camera: " << K.width << "x" << K.height << " frames, focal length " << K.fx << " x "
        << K.fy << " px";
   log.info(mode.str());
-  constexpr double kBuiltForFocalPx = 615.0;
-  if (std::max(K.fx, K.fy) > 1.25 * kBuiltForFocalPx) {
-    log.warn(mode.str() + ": the spot detectors were built for 640x480 at 615 px; at this scale " +
-             "they report more false spots and take longer (perception/README.md, \"Camera " +
-             "modes\"); a 640x480 or 848x480 mode is better");
+  const drivers::CameraIntrinsics built_for;  // the default: a D435 at 640x480
+  if (std::max(K.fx, K.fy) > 1.25 * built_for.fy) {
+    std::ostringstream warning;
+    warning << mode.str() << ": the spot detectors were built for " << built_for.width << "x"
+            << built_for.height << " at " << built_for.fy
+            << " px; at this scale they report more false spots and take longer "
+               "(perception/README.md, \"Camera modes\"); a 640x480 or 848x480 mode is better";
+    log.warn(warning.str());
   }
 }
 

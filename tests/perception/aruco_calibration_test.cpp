@@ -219,6 +219,11 @@ TEST(ArucoCalibration, CombinedPoseIsTheMeanOfTheFramesThatAgree) {
   EXPECT_EQ(scattered.used, 1);
   EXPECT_EQ(scattered.rejected, 2);
   EXPECT_TRUE(scattered.X_BaseCamera.isApprox(truth, 1e-12));
+  // Two poses apart: the per-axis median is (+0.1, +0.2) off, near neither; the nearer stands.
+  const CombinedPose apart = combineCameraPoses({far, farther}, 0.01);
+  EXPECT_EQ(apart.used, 1);
+  EXPECT_EQ(apart.rejected, 1);
+  EXPECT_TRUE(apart.X_BaseCamera.isApprox(farther, 1e-12));
 
   EXPECT_THROW(combineCameraPoses({}, 0.01), std::invalid_argument);
   EXPECT_THROW(combineCameraPoses({truth}, 0.0), std::invalid_argument);
