@@ -50,6 +50,7 @@ struct RenderArgs {
   bool tremor_given = false;
   bool changing_leds_given = false;
   std::string resolution;  // WxH; empty: 640x480
+  double exposure_target = 1.0;
 };
 
 // The colour intrinsics of a D435 mode of `width` x `height`: its colour camera's focal length
@@ -97,6 +98,7 @@ int runRenderClips(const RenderArgs& args) {
   options.moving_objects = args.moving_objects;
   options.flicker = args.flicker;
   options.light_changes = args.light_changes;
+  options.exposure_target = args.exposure_target;
   const std::optional<drivers::CameraIntrinsics> K = parseResolution(args.resolution);
   if (!K) return 2;
   options.intrinsics = *K;
@@ -225,6 +227,7 @@ int runRender(const RenderArgs& args) {
   options.hard_no_spot_fraction = args.no_spot_fraction;
   options.flicker = args.flicker;
   options.light_changes = args.light_changes;
+  options.exposure_target = args.exposure_target;
   const std::optional<drivers::CameraIntrinsics> K = parseResolution(args.resolution);
   if (!K) return 2;
   options.intrinsics = *K;
@@ -311,6 +314,11 @@ void addRenderCommand(CLI::App& app, CommandResult& result) {
   cmd->add_option("--resolution", args->resolution,
                   "Image size WIDTHxHEIGHT as a D435 colour mode (focal length 615 px per 480 "
                   "rows, principal point centred); default 640x480");
+  cmd->add_option("--exposure-target", args->exposure_target,
+                  "Where the camera's exposure puts white paper, as a share of the white level "
+                  "(1: just below clipping)")
+      ->check(CLI::Range(0.2, 1.0))
+      ->capture_default_str();
   cmd->add_flag("--no-depth", args->no_depth, "Do not write the depth/ folder");
   cmd->add_flag("--json", args->json, "End with one JSON object on the last line");
   cmd->add_flag("--bench", args->bench,

@@ -15,6 +15,7 @@ add_library(laserbt_perception
   crop_cnn_kernels_avx2.cpp
   cloud_filters.cpp
   dwell_tracker.cpp
+  exposure_check.cpp
   half_res_maps.cpp
   hsv_baseline_detector.cpp
   keyboard_layout.cpp

@@ -23,6 +23,7 @@
 #include "bt_nodes/xml_loader.h"
 #include "motion/reference_scene.h"
 #include "motion/twist_controller.h"
+#include "perception/exposure_check.h"
 
 namespace laserbt::daemon {
 
@@ -596,6 +597,8 @@ struct Daemon::Impl final : RobotContext {
   std::unique_ptr<FrameRecorder> recorder;  // <record>: camera frames (camera thread only)
   bool record_end_logged = false;           // the failure or the limit that ended it was logged
   bool first_frame_logged = false;          // the camera's mode was logged at its first frame
+  perception::ExposureWatch exposure_watch;  // camera thread only: is the picture too bright?
+  Timestamp last_exposure_check{0};          // camera thread only
 
   // Lock order: tree_mutex before state_mutex; obs_mutex and sample_mutex are leaves.
   mutable std::mutex tree_mutex;  // the tree and the watched files
@@ -742,6 +745,38 @@ void logCameraMode(Logger& log, const drivers::CameraIntrinsics& K) {
   }
 }
 
+using ExposureWatchChange = perception::ExposureWatch::Change;
+
+// How often the camera thread reads how brightly the pictures are exposed (a few microseconds'
+// work on one frame in 300 of a 30 Hz camera).
+constexpr Duration kExposureCheckPeriod = std::chrono::seconds(10);
+
+// The camera's exposure: the first frame's is logged; later a warning when the pictures become
+// so bright that their brightest parts clip (a spot on white paper then hardly shows), and a
+// line when they are fine again (perception/exposure_check.h).
+void checkExposure(Logger& log, perception::ExposureWatch& watch, const drivers::ColorImage& image,
+                   bool first) {
+  const perception::ExposureReading r = perception::readExposure(image);
+  const ExposureWatchChange change = watch.update(r);
+  std::ostringstream said;
+  said << "camera exposure: the brightest 2 % of the picture reach level " << r.bright_level
+       << " of 255";
+  const std::string aim = " (the detectors are built for white paper near " +
+                          std::to_string(perception::srgbLevel(perception::kWhitePaperExposure)) +
+                          "; perception/README.md, \"Camera exposure\")";
+  if (change == ExposureWatchChange::kBecameOverexposed) {
+    said << ": white and pale things are at the white level, where a spot on them cannot show; "
+            "lower the colour camera's exposure"
+         << aim;
+    log.warn(said.str());
+  } else if (change == ExposureWatchChange::kRecovered) {
+    said << ": no longer over-exposed" << aim;
+    log.info(said.str());
+  } else if (first) {
+    log.info(said.str() + aim);
+  }
+}
+
 }  // namespace
 
 bool Daemon::stepCamera(Duration wait) {
@@ -753,9 +788,15 @@ bool Daemon::stepCamera(Duration wait) {
   d.have_sequence = true;
   d.last_sequence = frame->sequence;
   if (d.rejectedFrame(*frame, d.clock_.now()) != nullptr) return false;
+  const Timestamp now = d.clock_.now();
   if (!d.first_frame_logged) {
     d.first_frame_logged = true;
     logCameraMode(d.log, frame->intrinsics);
+    checkExposure(d.log, d.exposure_watch, frame->color, /*first=*/true);
+    d.last_exposure_check = now;
+  } else if (now - d.last_exposure_check >= kExposureCheckPeriod) {
+    checkExposure(d.log, d.exposure_watch, frame->color, /*first=*/false);
+    d.last_exposure_check = now;
   }
   if (d.recorder) {
     d.recorder->offer(*frame);

@@ -464,6 +464,10 @@ SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction, std:
   return c;
 }
 
+void applyExposureTarget(SceneConditions& c, double target) {
+  c.exposure = std::min(c.exposure, target / (0.85 * (c.ambient + c.key)));
+}
+
 RenderedFrame renderConditions(const SceneConditions& c, CameraRenderer& renderer,
                                std::mt19937_64& rng) {
   renderer.setPose(jitteredPose(c, rng));
@@ -662,6 +666,10 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
     throw std::invalid_argument("writeDataset: hard_no_spot_fraction must be in [0, 1], got " +
                                 std::to_string(options.hard_no_spot_fraction));
   }
+  if (!(options.exposure_target >= 0.2 && options.exposure_target <= 1.0)) {
+    throw std::invalid_argument("writeDataset: exposure_target must be in [0.2, 1], got " +
+                                std::to_string(options.exposure_target));
+  }
   const bool hard = options.kind != DatasetKind::kEasy;
   const auto share = [](double v) { return v >= 0.0 && v <= 1.0; };
   if (!share(options.flicker) || !share(options.light_changes) ||
@@ -694,6 +702,7 @@ DatasetResult writeDataset(const DatasetOptions& options, const std::filesystem:
                       static_cast<std::uint32_t>(options.kind)};
     std::mt19937_64 rng(seq);
     SceneConditions c = sampleConditions(options.kind, options.hard_no_spot_fraction, rng);
+    if (options.exposure_target != 1.0) applyExposureTarget(c, options.exposure_target);
     if (hard) {
       // A stream of its own, so the scenes are the same whatever the shares are.
       std::seed_seq light_seq{static_cast<std::uint32_t>(options.seed),

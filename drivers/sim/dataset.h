@@ -89,7 +89,17 @@ struct DatasetOptions {
   /// factor of 1/2.5 to 2.5 (log-uniform; kept within 0.3..3), so white paper clips or the image
   /// is dark. 0..1.
   double light_changes = 0.0;
+  /// Where the camera's auto exposure puts white paper facing the key light, as a share of the
+  /// white level (0.2..1; 1: just below clipping, the hard sets' kind auto exposure). Below 1 the
+  /// camera runs darker than its auto exposure would (applyExposureTarget); a gain that is
+  /// already at its limit in a dim room stays there.
+  double exposure_target = 1.0;
 };
+
+/// `c` taken by a camera whose exposure puts white paper facing the key light at `target` of
+/// the white level (DatasetOptions::exposure_target): the gain becomes at most
+/// target / (0.85 (ambient + key)), the rule the hard sets' auto exposure follows at 1.
+void applyExposureTarget(SceneConditions& c, double target);
 
 /// Lamps that flicker: their light is 1 + depth * cos(2 pi (2 mains_hz) (t + phase_s)), seen
 /// by a rolling shutter whose rows start readout_s / rows apart. mains_hz 0: steady lamps.

@@ -874,6 +874,41 @@ TEST(CliRender, ResolutionGivesTheImagesOfAnotherCameraMode) {
   EXPECT_GE(compared, 2);
 }
 
+TEST(CliRender, ExposureTargetTakesDarkerPicturesOfTheSameScenes) {
+  const auto full = tempDir("render_exposure_full");
+  const auto dark = tempDir("render_exposure_dark");
+  RunResult r = laserbt("render --out " + full.string() + " --set hard --frames 4 --seed 6 --no-depth");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = laserbt("render --out " + dark.string() +
+              " --set hard --frames 4 --seed 6 --no-depth --exposure-target 0.5");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  // conditions.csv: the same surfaces and light (columns 1-3), a gain (column 4) at most
+  // 0.5 / (0.85 (ambient + key)) and never above the auto exposure's.
+  std::istringstream a(readFile(full / "conditions.csv")), b(readFile(dark / "conditions.csv"));
+  std::string row_a, row_b;
+  std::getline(a, row_a);
+  std::getline(b, row_b);
+  int rows = 0;
+  while (std::getline(a, row_a) && std::getline(b, row_b)) {
+    const std::vector<std::string> fa = csvFields(row_a), fb = csvFields(row_b);
+    ASSERT_GE(fa.size(), 5u) << row_a;
+    ASSERT_GE(fb.size(), 5u) << row_b;
+    EXPECT_EQ(fa[1], fb[1]);
+    EXPECT_EQ(fa[2], fb[2]);
+    EXPECT_EQ(fa[3], fb[3]);
+    const double light = std::stod(fa[2]) + std::stod(fa[3]);
+    EXPECT_NEAR(std::stod(fb[4]), std::min(std::stod(fa[4]), 0.5 / (0.85 * light)), 1e-4) << row_b;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 4);
+  for (const char* bad : {"0.1", "1.5"}) {
+    r = laserbt("render --out " + dark.string() + " --set hard --frames 1 --exposure-target " +
+                bad);
+    EXPECT_EQ(r.exit_code, 2) << r.out;
+    EXPECT_NE(r.out.find("--exposure-target"), std::string::npos) << r.out;
+  }
+}
+
 TEST(CliRender, DwellClipsTakeClipsNotFrames) {
   const auto dir = tempDir("dwell_clips_args");
   const std::string only_clips =

@@ -270,6 +270,37 @@ TEST_F(DaemonTest, LogsTheCameraModeAndWarnsOfOneTheDetectorsWereNotBuiltFor) {
   EXPECT_NE(allLog().find("a 640x480 or 848x480 mode is better"), std::string::npos) << allLog();
 }
 
+TEST_F(DaemonTest, LogsTheCameraExposureAndWarnsWhenThePicturesClip) {
+  const auto count = [&](const std::string& text) {
+    const std::string log = allLog();
+    int n = 0;
+    for (std::size_t at = log.find(text); at != std::string::npos; at = log.find(text, at + 1)) {
+      ++n;
+    }
+    return n;
+  };
+  make(kSleepTree);  // the example pattern's gradient tops out at 200 (199 where it is read)
+  run(100ms);
+  EXPECT_EQ(count("camera exposure: the brightest 2 % of the picture reach level 199 of 255 (the "
+                  "detectors are built for white paper near 218; perception/README.md, \"Camera "
+                  "exposure\")"),
+            1)
+      << allLog();
+  EXPECT_EQ(count("lower the colour camera's exposure"), 0) << allLog();
+
+  // A picture whose brightest parts clip: one warning, however long it stays so (the check
+  // comes every 10 s).
+  make(kSleepTree, "", "<param key=\"max_level\" value=\"255\"/>");
+  run(25s);
+  EXPECT_EQ(count("camera exposure: the brightest 2 % of the picture reach level 25"), 1)
+      << allLog();
+  EXPECT_EQ(count(": white and pale things are at the white level, where a spot on them cannot "
+                  "show; lower the colour camera's exposure (the detectors are built for white "
+                  "paper near 218"),
+            1)
+      << allLog();
+}
+
 TEST_F(DaemonTest, EStopRefusesStartUntilReset) {
   make(kJogTree);
   ASSERT_TRUE(daemon_->start().ok);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 
 #include "drivers/plugins/example/example_camera.h"
 #include "tests/drivers/drivers_test_support.h"
@@ -84,6 +85,33 @@ TEST(ExampleCamera, FrozenCameraStopsDelivering) {
     clock.advance(milliseconds(10));
     EXPECT_FALSE(cam->grab(Duration{0}).has_value()) << i;
   }
+}
+
+TEST(ExampleCamera, MaxLevelTopsTheGradientNotTheSquare) {
+  example::ExampleCameraParams p;
+  p.width = 64;
+  p.height = 48;
+  RgbdFrame frame;
+  example::drawTestPattern(p, 100, frame);  // 200 by default
+  const auto above200 = [&] {  // bytes above 200 outside the square (and the first pixel)
+    int n = 0;
+    for (std::size_t i = 3; i < frame.color.bgr.size(); ++i) {
+      n += frame.color.bgr[i] > 200 && frame.color.bgr[i] != 255 ? 1 : 0;
+    }
+    return n;
+  };
+  EXPECT_EQ(above200(), 0);
+  const int square = 6 * 6 * 3;  // side min(64, 48) / 8, all three channels
+  EXPECT_EQ(std::count(frame.color.bgr.begin() + 3, frame.color.bgr.end(), 255), square);
+  p.max_level = 255;
+  example::drawTestPattern(p, 100, frame);
+  EXPECT_GT(above200(), 100);
+  EXPECT_EQ(std::count(frame.color.bgr.begin() + 3, frame.color.bgr.end(), 255), square);
+  ManualClock clock;
+  p.max_level = 0;
+  EXPECT_THROW(example::ExampleCamera(p, clock), std::invalid_argument);
+  p.max_level = 256;
+  EXPECT_THROW(example::ExampleCamera(p, clock), std::invalid_argument);
 }
 
 TEST(ExampleCamera, EveryFrameIsADifferentPictureEvenWhereTheSquareCannotMove) {

@@ -39,6 +39,7 @@ target_compile_definitions(perception_crop_cnn_test PRIVATE
 if(TARGET laserbt::sim)
   laserbt_perception_test(aruco_calibration_test laserbt::sim ${OpenCV_LIBS})
   laserbt_perception_test(classical_detector_test laserbt::sim ${OpenCV_LIBS})
+  laserbt_perception_test(exposure_check_test laserbt::sim)
   laserbt_perception_test(spot_pipeline_test laserbt::sim ${OpenCV_LIBS})
   laserbt_perception_test(steady_light_filter_test laserbt::sim laserbt::sim_world)
   find_package(nlohmann_json REQUIRED)

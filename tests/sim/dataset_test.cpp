@@ -312,6 +312,63 @@ TEST(Dataset, FlickerAndLightChangesKeepTheScenesAndSayWhatTheyDid) {
   EXPECT_THROW(writeDataset(o, freshDir("lights_share")), std::invalid_argument);
 }
 
+TEST(Dataset, ExposureTargetDarkensTheCameraNotTheScene) {
+  // The rule: gain at most target / (0.85 (ambient + key)); a dim room's gain at its limit stays.
+  SceneConditions bright;
+  bright.ambient = 0.6;
+  bright.key = 0.9;
+  bright.exposure = 1.0 / (0.85 * 1.5);  // white paper just below the white level
+  SceneConditions dim;
+  dim.ambient = 0.1;
+  dim.key = 0.2;
+  dim.exposure = 2.0;  // the gain limit: 1 / (0.85 * 0.3) would be 3.9
+  applyExposureTarget(bright, 0.7);
+  applyExposureTarget(dim, 0.7);
+  EXPECT_NEAR(bright.exposure, 0.7 / (0.85 * 1.5), 1e-12);
+  EXPECT_EQ(dim.exposure, 2.0);
+  applyExposureTarget(dim, 0.4);
+  EXPECT_NEAR(dim.exposure, 0.4 / (0.85 * 0.3), 1e-12);
+
+  const fs::path full = freshDir("exposure_full");
+  const fs::path dark = freshDir("exposure_dark");
+  DatasetOptions o = smallOptions(DatasetKind::kHard, 10, 41);
+  o.write_depth = false;
+  ASSERT_TRUE(writeDataset(o, full).ok);
+  o.exposure_target = 0.6;
+  ASSERT_TRUE(writeDataset(o, dark).ok);
+  const auto cond0 = csvRows(full / "conditions.csv");
+  const auto cond1 = csvRows(dark / "conditions.csv");
+  ASSERT_EQ(cond0.size(), 10u);
+  ASSERT_EQ(cond1.size(), 10u);
+  int darker = 0;
+  for (std::size_t i = 0; i < 10; ++i) {
+    // The same scene and spot...
+    for (const std::size_t column : {1u, 2u, 3u, 5u, 6u, 7u, 8u, 9u, 10u}) {
+      EXPECT_EQ(cond0[i][column], cond1[i][column]) << "frame " << i << " column " << column;
+    }
+    // ... with the gain the rule gives.
+    SceneConditions c;
+    c.ambient = std::stod(cond0[i][2]);
+    c.key = std::stod(cond0[i][3]);
+    c.exposure = std::stod(cond0[i][4]);
+    applyExposureTarget(c, 0.6);
+    EXPECT_NEAR(std::stod(cond1[i][4]), c.exposure, 1e-4 * c.exposure) << "frame " << i;
+    const double ratio = std::stod(cond1[i][4]) / std::stod(cond0[i][4]);
+    if (ratio < 0.8) {
+      ++darker;
+      // Darker pictures: the mean level falls.
+      const cv::Mat a = cv::imread((full / cond0[i][0]).string());
+      const cv::Mat b = cv::imread((dark / cond1[i][0]).string());
+      EXPECT_LT(cv::mean(b)[1], 0.9 * cv::mean(a)[1]) << "frame " << i;
+    }
+  }
+  EXPECT_GE(darker, 2);
+  o.exposure_target = 0.1;
+  EXPECT_THROW(writeDataset(o, freshDir("exposure_bad")), std::invalid_argument);
+  o.exposure_target = 1.2;
+  EXPECT_THROW(writeDataset(o, freshDir("exposure_bad")), std::invalid_argument);
+}
+
 TEST(Dataset, FlickeringLampsBandTheRowsAsLightsCsvSays) {
   const fs::path steady = freshDir("flicker_steady");
   const fs::path banded = freshDir("flicker_banded");

@@ -25,7 +25,10 @@
   <!-- The caregiver keyboard lies flat beside the workspace; its pose and buttons are the
        layout file's (the same file perception reads). -->
   <keyboard layout="../keyboards/caregiver_keyboard.xml" sheet_width="0.25" sheet_height="0.62"/>
-  <lighting ambient="0.3" key="0.7" key_position="0.6 -0.3 1.8" exposure="1"/>
+  <!-- exposure 0.82: the camera runs as laserbt's should, white paper facing the lamp at 0.7 of
+       the white level (0.82 * 0.85 * (0.3 + 0.7)), not just below clipping as an auto
+       exposure would put it (perception/README.md, "Camera exposure"). -->
+  <lighting ambient="0.3" key="0.7" key_position="0.6 -0.3 1.8" exposure="0.82"/>
 
   <!-- A round loaf standing on the table, held from above by its top 3 cm. -->
   <object name="bread" x="0.55" y="-0.24" z="0.0">

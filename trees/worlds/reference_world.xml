@@ -20,7 +20,10 @@
   <!-- The paper keyboard lies flat beside the workspace; its pose and buttons are the layout
        file's (the same file perception reads). -->
   <keyboard layout="../keyboards/paper_keyboard.xml" sheet_width="0.25" sheet_height="0.53"/>
-  <lighting ambient="0.3" key="0.7" key_position="0.6 -0.3 1.8" exposure="1"/>
+  <!-- exposure 0.82: the camera runs as laserbt's should, white paper facing the lamp at 0.7 of
+       the white level (0.82 * 0.85 * (0.3 + 0.7)), not just below clipping as an auto
+       exposure would put it (perception/README.md, "Camera exposure"). -->
+  <lighting ambient="0.3" key="0.7" key_position="0.6 -0.3 1.8" exposure="0.82"/>
 
   <object name="bread" x="0.55" y="-0.24" z="0.04" yaw="0.2">
     <box size="0.18 0.09 0.08" material="plain" color="0.62 0.40 0.18"/>

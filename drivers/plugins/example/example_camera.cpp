@@ -16,6 +16,7 @@ ExampleCameraParams ExampleCameraParams::fromParameters(plugin::Parameters& p) {
   out.freeze_after = p.getInt("freeze_after", out.freeze_after);
   out.repeat_after = p.getInt("repeat_after", out.repeat_after);
   out.stamp_lead_ms = p.getInt("stamp_lead_ms", out.stamp_lead_ms);
+  out.max_level = static_cast<int>(p.getInt("max_level", out.max_level));
   return out;
 }
 
@@ -33,9 +34,11 @@ void drawTestPattern(const ExampleCameraParams& params, std::uint64_t sequence, 
     for (int x = 0; x < w; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
       const bool square = x >= sx && x < sx + side && y >= sy && y < sy + side;
-      frame.color.bgr[3 * i + 0] = static_cast<std::uint8_t>(square ? 255 : x * 255 / w);
-      frame.color.bgr[3 * i + 1] = static_cast<std::uint8_t>(square ? 255 : y * 255 / h);
-      frame.color.bgr[3 * i + 2] = static_cast<std::uint8_t>(square ? 255 : (x + y) % 256);
+      const int top = params.max_level;
+      frame.color.bgr[3 * i + 0] = static_cast<std::uint8_t>(square ? 255 : x * top / w);
+      frame.color.bgr[3 * i + 1] = static_cast<std::uint8_t>(square ? 255 : y * top / h);
+      frame.color.bgr[3 * i + 2] =
+          static_cast<std::uint8_t>(square ? 255 : (x + y) % 256 * top / 255);
       frame.depth.mm[i] = static_cast<std::uint16_t>(std::min(65535, params.depth_mm + y));
     }
   }
@@ -61,6 +64,10 @@ ExampleCamera::ExampleCamera(const ExampleCameraParams& params, const Clock& clo
   if (params.depth_mm < 1 || params.depth_mm > 65000) {
     throw std::invalid_argument("depth_mm must be 1..65000, got " +
                                 std::to_string(params.depth_mm));
+  }
+  if (params.max_level < 1 || params.max_level > 255) {
+    throw std::invalid_argument("max_level must be 1..255, got " +
+                                std::to_string(params.max_level));
   }
   if (params.repeat_after < 0) {
     throw std::invalid_argument("repeat_after must be >= 0, got " +

@@ -27,6 +27,10 @@ struct ExampleCameraParams {
   /// clock, or before it when negative (a driver stamping with a clock of its own, for tests
   /// of the daemon's stamp checks); 0 = on the given clock.
   long stamp_lead_ms = 0;
+  /// [max_level] 1..255: the gradient's brightest level (the square is always 255), so that
+  /// the pattern reads as a picture exposed as laserbt's camera should be (perception/
+  /// exposure_check.h); 255 makes it over-exposed, for tests of the daemon's exposure check.
+  int max_level = 200;
 
   static ExampleCameraParams fromParameters(plugin::Parameters& p);
 };

@@ -85,6 +85,10 @@ struct ClipSetOptions {
   /// (so a dim room that gets dimmer stays darker). Same stream as flicker; 0 (the default):
   /// the light stays.
   double light_changes = 0.0;
+  /// As DatasetOptions::exposure_target: where the camera's exposure puts white paper facing
+  /// the key light, as a share of the white level (0.2..1; 1 is the hard sets' auto exposure).
+  /// Applied to the sampled conditions, not to `conditions`.
+  double exposure_target = 1.0;
   /// Every clip uses these conditions instead of sampling the hard mix (scene layout, camera
   /// jitter and target are still drawn); for tests.
   std::optional<SceneConditions> conditions;
