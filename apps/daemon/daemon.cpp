@@ -599,6 +599,7 @@ struct Daemon::Impl final : RobotContext {
   bool first_frame_logged = false;          // the camera's mode was logged at its first frame
   perception::ExposureWatch exposure_watch;  // camera thread only: is the picture too bright?
   Timestamp last_exposure_check{0};          // camera thread only
+  bool exposure_logged = false;              // camera thread only: the first reading was said
 
   // Lock order: tree_mutex before state_mutex; obs_mutex and sample_mutex are leaves.
   mutable std::mutex tree_mutex;  // the tree and the watched files
@@ -754,9 +755,12 @@ constexpr Duration kExposureCheckPeriod = std::chrono::seconds(10);
 // The camera's exposure: the first frame's is logged; later a warning when the pictures become
 // so bright that their brightest parts clip (a spot on white paper then hardly shows), and a
 // line when they are fine again (perception/exposure_check.h).
-void checkExposure(Logger& log, perception::ExposureWatch& watch, const drivers::ColorImage& image,
+// `first`: nothing said yet. Returns false for a frame without a picture (the simulated
+// world's fast mode), of which nothing is said.
+bool checkExposure(Logger& log, perception::ExposureWatch& watch, const drivers::ColorImage& image,
                    bool first) {
   const perception::ExposureReading r = perception::readExposure(image);
+  if (r.samples == 0) return false;
   const ExposureWatchChange change = watch.update(r);
   std::ostringstream said;
   said << "camera exposure: the brightest 2 % of the picture reach level " << r.bright_level
@@ -775,6 +779,7 @@ void checkExposure(Logger& log, perception::ExposureWatch& watch, const drivers:
   } else if (first) {
     log.info(said.str() + aim);
   }
+  return true;
 }
 
 }  // namespace
@@ -792,11 +797,12 @@ bool Daemon::stepCamera(Duration wait) {
   if (!d.first_frame_logged) {
     d.first_frame_logged = true;
     logCameraMode(d.log, frame->intrinsics);
-    checkExposure(d.log, d.exposure_watch, frame->color, /*first=*/true);
+  }
+  if (!d.exposure_logged || now - d.last_exposure_check >= kExposureCheckPeriod) {
     d.last_exposure_check = now;
-  } else if (now - d.last_exposure_check >= kExposureCheckPeriod) {
-    checkExposure(d.log, d.exposure_watch, frame->color, /*first=*/false);
-    d.last_exposure_check = now;
+    if (checkExposure(d.log, d.exposure_watch, frame->color, !d.exposure_logged)) {
+      d.exposure_logged = true;
+    }
   }
   if (d.recorder) {
     d.recorder->offer(*frame);

@@ -156,6 +156,10 @@ TEST(RunCommandTest, WithoutConfigRunsTheSimulatedWorldWithTheShippedTree) {
   EXPECT_EQ(child.waitExit(std::chrono::seconds(5)), 0) << child.stderrText();
   EXPECT_NE(child.stderrText().find("daemon stopped; arm stopped"), std::string::npos)
       << child.stderrText();
+  // Fast mode's frames carry no picture: its exposure is not said (it would read as black).
+  EXPECT_NE(child.stderrText().find("camera: 640x480 frames"), std::string::npos)
+      << child.stderrText();
+  EXPECT_EQ(child.stderrText().find("camera exposure"), std::string::npos) << child.stderrText();
 }
 
 TEST(RunCommandTest, SimConfigWithAnUnknownParameterNamesIt) {
