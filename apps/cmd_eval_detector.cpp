@@ -44,6 +44,7 @@
 #include "drivers/recording.h"
 #include "perception/aruco_calibration.h"
 #include "perception/dwell_tracker.h"
+#include "perception/exposure_check.h"
 #include "perception/spot_detector.h"
 #include "perception/spot_pipeline.h"
 
@@ -90,6 +91,24 @@ struct Dataset {
   std::vector<int> clip_first_label;  // index in labels of each clip's first image
   std::optional<drivers::Recording> recording;  // a recording: labels[i] is its frame i
 };
+
+// The exposure of the recorded frames (their bright levels, perception::readExposure): median,
+// 5th and 95th percentiles, and how many reach the clip level. Nothing without frames.
+std::optional<nlohmann::json> recordingExposure(std::vector<int> levels) {
+  if (levels.empty()) return std::nullopt;
+  std::sort(levels.begin(), levels.end());
+  const auto at = [&](double q) {
+    return levels[static_cast<std::size_t>(std::lround(q * static_cast<double>(levels.size() - 1)))];
+  };
+  const auto over = std::count_if(levels.begin(), levels.end(), [](int level) {
+    return level >= perception::ExposureReading::kClipLevel;
+  });
+  return nlohmann::json{{"frames", levels.size()},
+                        {"bright_level_median", at(0.5)},
+                        {"bright_level_p5", at(0.05)},
+                        {"bright_level_p95", at(0.95)},
+                        {"overexposed_frames", over}};
+}
 
 // How recordings are read (--laser-off, --clip-s).
 struct RecordingOptions {
@@ -443,6 +462,8 @@ int evalDetector(const std::vector<std::string>& dirs,
   drivers::RgbdFrame rgbd;
   drivers::ColorImage& image = rgbd.color;
   drivers::DepthImage& depth = rgbd.depth;
+  // Recordings: how brightly each frame is exposed (perception/exposure_check.h).
+  std::vector<int> recorded_levels;
   for (const Dataset& d : datasets) {
     std::size_t next_clip = 0;
     int clip_frame = -1;  // index in the clip under way, -1 outside clips
@@ -460,6 +481,7 @@ int evalDetector(const std::vector<std::string>& dirs,
           std::cerr << "laserbt eval-detector: error: " << loaded.message << "\n";
           return 2;
         }
+        recorded_levels.push_back(perception::readExposure(image).bright_level);
       } else {
         const std::string path = (std::filesystem::path(d.dir) / l.image).string();
         const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
@@ -570,12 +592,30 @@ int evalDetector(const std::vector<std::string>& dirs,
     }
   }
   const nlohmann::json dataset = datasetJson(datasets);
+  const std::optional<nlohmann::json> exposure = recordingExposure(recorded_levels);
+  if (exposure) {
+    const nlohmann::json& e = *exposure;
+    std::cout << "recordings: exposure: the brightest 2 % of a frame reach level "
+              << e["bright_level_median"].get<int>() << " of 255 (median; "
+              << e["bright_level_p5"].get<int>() << " to " << e["bright_level_p95"].get<int>()
+              << " in 90 % of the frames); " << e["overexposed_frames"].get<int>() << " of "
+              << e["frames"].get<int>() << " frames at " << perception::ExposureReading::kClipLevel
+              << " or more"
+              << (e["overexposed_frames"].get<int>() > 0
+                      ? ", where white and pale things clip and a spot on them cannot show: lower "
+                        "the camera's exposure"
+                      : "")
+              << " (the detectors are built for white paper near "
+              << perception::srgbLevel(perception::kWhitePaperExposure)
+              << "; perception/README.md, \"Camera exposure\")\n";
+  }
   std::string names;
   for (const Dataset& d : datasets) names += (names.empty() ? "" : " + ") + d.dir;
   nlohmann::json all = nlohmann::json::array();
   for (const DetectorRun& run : runs) {
     nlohmann::json out = summary(dataset, run, with_conditions, any_recording);
     out["gate"] = spot_path.gate.min_confidence;
+    if (exposure) out["recording_exposure"] = *exposure;
     std::cout << "eval-detector " << run.detector->name() << " on " << names << ": "
               << out["frames"].get<int>() << " frames (" << run.with_spot << " with a spot)\n"
               << "  at gate " << spot_path.gate.min_confidence << ": recall "

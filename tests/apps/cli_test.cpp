@@ -28,6 +28,7 @@
 #include "drivers/sim/reference_scene.h"
 #include "drivers/sim/textures.h"
 #include "perception/aruco_calibration.h"
+#include "perception/exposure_check.h"
 
 namespace {
 
@@ -739,6 +740,33 @@ TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
   EXPECT_EQ(j_off["clips"]["clips"], 3);  // 3 s of frames in clips of 1 s
   EXPECT_EQ(j_off["clips"]["laser_off_clips"], 3);
   EXPECT_EQ(j_off["clips"]["frames"], 90);
+  // How brightly the recorded frames are exposed: their bright levels (the images' own,
+  // perception::readExposure) summed up, and said in a line of its own.
+  std::vector<int> levels;
+  for (int k = 1; k <= 90; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", k);
+    const cv::Mat bgr = cv::imread((dir / "off" / name).string());
+    ASSERT_FALSE(bgr.empty()) << name;
+    laserbt::drivers::ColorImage image;
+    image.width = bgr.cols;
+    image.height = bgr.rows;
+    image.bgr.assign(bgr.data, bgr.data + bgr.total() * 3);
+    levels.push_back(laserbt::perception::readExposure(image).bright_level);
+  }
+  const auto& exposure = j_off["recording_exposure"];
+  EXPECT_EQ(exposure["frames"], 90) << exposure.dump();
+  EXPECT_EQ(exposure["overexposed_frames"].get<long>(),
+            std::count_if(levels.begin(), levels.end(), [](int l) { return l >= 250; }))
+      << exposure.dump();
+  EXPECT_GE(exposure["bright_level_median"].get<int>(), *std::min_element(levels.begin(), levels.end()));
+  EXPECT_LE(exposure["bright_level_median"].get<int>(), *std::max_element(levels.begin(), levels.end()));
+  EXPECT_LE(exposure["bright_level_p5"].get<int>(), exposure["bright_level_median"].get<int>());
+  EXPECT_LE(exposure["bright_level_median"].get<int>(), exposure["bright_level_p95"].get<int>());
+  EXPECT_NE(r.out.find("recordings: exposure: the brightest 2 % of a frame reach level " +
+                       std::to_string(exposure["bright_level_median"].get<int>()) + " of 255"),
+            std::string::npos)
+      << r.out;
 
   // The same frames as the labelled folder they came from give the same per-frame detections.
   const std::string per_frame = (dir / "per_frame_on.csv").string();
