@@ -748,8 +748,8 @@ void logCameraMode(Logger& log, const drivers::CameraIntrinsics& K) {
 
 using ExposureWatchChange = perception::ExposureWatch::Change;
 
-// How often the camera thread reads how brightly the pictures are exposed (a few microseconds'
-// work on one frame in 300 of a 30 Hz camera).
+// How often the camera thread reads how brightly the pictures are exposed (up to about 1 ms
+// of work, on one frame in 300 of a 30 Hz camera).
 constexpr Duration kExposureCheckPeriod = std::chrono::seconds(10);
 
 // The camera's exposure: the first frame's is logged; later a warning when the pictures become
