@@ -477,6 +477,35 @@ TEST(DwellClips, TheRoomLightChangesAndAutoExposureFollows) {
   EXPECT_GT((jumped - start) * (key - 1.0), 0.0);  // brighter when the key light went up
 }
 
+TEST(DwellClips, ExposureTargetDarkensTheCameraOfTheSameClips) {
+  const ScratchDir dir;
+  ClipSetOptions o = plainOptions(4, 3);
+  o.conditions.reset();  // the hard mix, where the target applies
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "full").frames.ok);
+  o.exposure_target = 0.6;
+  ASSERT_TRUE(writeClipSet(o, dir.path() / "dark").frames.ok);
+  // The same users, targets and cameras...
+  EXPECT_EQ(readFile(dir.path() / "full" / "clips.csv"), readFile(dir.path() / "dark" / "clips.csv"));
+  // ... with every frame's gain as the rule gives (conditions.csv column 4).
+  const auto full = rows(dir.path() / "full" / "conditions.csv");
+  const auto dark = rows(dir.path() / "dark" / "conditions.csv");
+  ASSERT_EQ(full.size(), 12u);
+  ASSERT_EQ(dark.size(), 12u);
+  int lower = 0;
+  for (std::size_t j = 0; j < full.size(); ++j) {
+    EXPECT_EQ(full[j][1], dark[j][1]) << j;  // surface
+    const double ambient = std::stod(full[j][2]), key = std::stod(full[j][3]);
+    const double gain = std::stod(full[j][4]);
+    const double expected = std::min(gain, 0.6 / (0.85 * (ambient + key)));
+    EXPECT_NEAR(std::stod(dark[j][4]), expected, 1e-5 * expected) << j;
+    lower += expected < 0.99 * gain ? 1 : 0;
+  }
+  EXPECT_GE(lower, 3);  // at least one clip not in a dim room
+  o.exposure_target = 0.1;
+  EXPECT_EQ(errorOf<std::invalid_argument>([&] { writeClipSet(o, dir.path() / "bad"); }),
+            "writeClipSet: exposure_target must be in [0.2, 1], got 0.1");
+}
+
 TEST(DwellClips, SharesMustBeSharesAndCountsNotNegative) {
   ClipSetOptions o = plainOptions(1, 2);
   o.changing_leds = 1.5;
