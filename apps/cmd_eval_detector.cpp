@@ -605,9 +605,7 @@ int evalDetector(const std::vector<std::string>& dirs,
                       ? ", where white and pale things clip and a spot on them cannot show: lower "
                         "the camera's exposure"
                       : "")
-              << " (the detectors are built for white paper near "
-              << perception::srgbLevel(perception::kWhitePaperExposure)
-              << "; perception/README.md, \"Camera exposure\")\n";
+              << perception::exposureAim() << "\n";
   }
   std::string names;
   for (const Dataset& d : datasets) names += (names.empty() ? "" : " + ") + d.dir;

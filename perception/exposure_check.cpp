@@ -15,6 +15,12 @@ int srgbLevel(double share) {
   return static_cast<int>(std::lround(255.0 * v));
 }
 
+std::string exposureAim() {
+  return " (the detectors are built for white paper near " +
+         std::to_string(srgbLevel(kWhitePaperExposure)) +
+         "; perception/README.md, \"Camera exposure\")";
+}
+
 ExposureReading readExposure(const drivers::ColorImage& image) {
   ExposureReading r;
   if (!image.wellFormed()) return r;

@@ -9,6 +9,7 @@
 // when the picture is exposed so brightly that its brightest parts clip.
 
 #include <cstdint>
+#include <string>
 
 #include "drivers/types.h"
 
@@ -21,6 +22,10 @@ inline constexpr double kWhitePaperExposure = 0.7;
 
 /// The 8-bit sRGB level of linear light at `share` of the white level (0 below 0, 255 above 1).
 int srgbLevel(double share);
+
+/// The end of every message about the exposure: " (the detectors are built for white paper
+/// near 218; perception/README.md, \"Camera exposure\")".
+std::string exposureAim();
 
 /// What readExposure finds in a picture.
 struct ExposureReading {

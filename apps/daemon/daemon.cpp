@@ -765,9 +765,7 @@ bool checkExposure(Logger& log, perception::ExposureWatch& watch, const drivers:
   std::ostringstream said;
   said << "camera exposure: the brightest 2 % of the picture reach level " << r.bright_level
        << " of 255";
-  const std::string aim = " (the detectors are built for white paper near " +
-                          std::to_string(perception::srgbLevel(perception::kWhitePaperExposure)) +
-                          "; perception/README.md, \"Camera exposure\")";
+  const std::string aim = perception::exposureAim();
   if (change == ExposureWatchChange::kBecameOverexposed) {
     said << ": white and pale things are at the white level, where a spot on them cannot show; "
             "lower the colour camera's exposure"

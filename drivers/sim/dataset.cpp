@@ -334,6 +334,12 @@ std::pair<Eigen::Vector3d, std::optional<LaserSpot>> placeBeam(const SceneCondit
 
 constexpr int kSpotAttempts = 6;
 
+// The camera gain that puts white paper (albedo 0.85) facing the key light at `target` of the
+// white level: the rule of the hard sets' auto exposure (target 1) and of applyExposureTarget.
+double whitePaperGain(const SceneConditions& c, double target) {
+  return target / (0.85 * (c.ambient + c.key));
+}
+
 }  // namespace
 
 DatasetKind parseDatasetKind(const std::string& name) {
@@ -426,7 +432,7 @@ SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction, std:
   }
   if (light != 0) {
     // Auto exposure: white paper facing the key light stays just below the white level.
-    c.exposure = std::min(1.0, 1.0 / (0.85 * (c.ambient + c.key)));
+    c.exposure = std::min(1.0, whitePaperGain(c, 1.0));
   }
   const double tint = uniform(rng, -0.15, 0.15);  // warm (>0) or cool (<0) light
   c.light_tint = Eigen::Vector3d(1.0 + tint, 1.0, 1.0 - tint);
@@ -465,7 +471,7 @@ SceneConditions sampleConditions(DatasetKind kind, double no_spot_fraction, std:
 }
 
 void applyExposureTarget(SceneConditions& c, double target) {
-  c.exposure = std::min(c.exposure, target / (0.85 * (c.ambient + c.key)));
+  c.exposure = std::min(c.exposure, whitePaperGain(c, target));
 }
 
 RenderedFrame renderConditions(const SceneConditions& c, CameraRenderer& renderer,

@@ -258,6 +258,15 @@ std::vector<std::vector<std::string>> csvRows(const fs::path& file) {
   return rows;
 }
 
+// Two conditions.csv rows of frame i of one seed describe the same scene: surface, lights,
+// distractors, placement, spot power and blur (every column but the image and the gain).
+void expectSameScene(const std::vector<std::string>& a, const std::vector<std::string>& b,
+                     std::size_t i) {
+  for (const std::size_t column : {1u, 2u, 3u, 5u, 6u, 7u, 8u, 9u, 10u}) {
+    EXPECT_EQ(a.at(column), b.at(column)) << "frame " << i << " column " << column;
+  }
+}
+
 TEST(Dataset, FlickerAndLightChangesKeepTheScenesAndSayWhatTheyDid) {
   const fs::path steady = freshDir("lights_steady");
   const fs::path changed = freshDir("lights_changed");
@@ -293,9 +302,7 @@ TEST(Dataset, FlickerAndLightChangesKeepTheScenesAndSayWhatTheyDid) {
     EXPECT_GE(factor, 1.0 / 2.5 - 1e-6);
     EXPECT_LE(factor, 2.5 + 1e-6);
     // The same scene (surface, lights, distractors, placement, spot power, blur)...
-    for (const std::size_t column : {1u, 2u, 3u, 5u, 6u, 7u, 8u, 9u, 10u}) {
-      EXPECT_EQ(cond0[i][column], cond1[i][column]) << "frame " << i << " column " << column;
-    }
+    expectSameScene(cond0[i], cond1[i], i);
     // ... taken with the gain off by the factor.
     const double gain0 = std::stod(cond0[i][4]);
     EXPECT_NEAR(std::stod(cond1[i][4]), std::clamp(gain0 * factor, 0.3, 3.0), 1e-4 * gain0)
@@ -343,9 +350,7 @@ TEST(Dataset, ExposureTargetDarkensTheCameraNotTheScene) {
   int darker = 0;
   for (std::size_t i = 0; i < 10; ++i) {
     // The same scene and spot...
-    for (const std::size_t column : {1u, 2u, 3u, 5u, 6u, 7u, 8u, 9u, 10u}) {
-      EXPECT_EQ(cond0[i][column], cond1[i][column]) << "frame " << i << " column " << column;
-    }
+    expectSameScene(cond0[i], cond1[i], i);
     // ... with the gain the rule gives.
     SceneConditions c;
     c.ambient = std::stod(cond0[i][2]);
