@@ -98,7 +98,8 @@ std::optional<nlohmann::json> recordingExposure(std::vector<int> levels) {
   if (levels.empty()) return std::nullopt;
   std::sort(levels.begin(), levels.end());
   const auto at = [&](double q) {
-    return levels[static_cast<std::size_t>(std::lround(q * static_cast<double>(levels.size() - 1)))];
+    return levels[static_cast<std::size_t>(
+        std::lround(q * static_cast<double>(levels.size() - 1)))];
   };
   const auto over = std::count_if(levels.begin(), levels.end(), [](int level) {
     return level >= perception::ExposureReading::kClipLevel;

@@ -759,8 +759,10 @@ TEST(CliEvalDetector, JudgesARecordingTakenWithTheLaserOff) {
   EXPECT_EQ(exposure["overexposed_frames"].get<long>(),
             std::count_if(levels.begin(), levels.end(), [](int l) { return l >= 250; }))
       << exposure.dump();
-  EXPECT_GE(exposure["bright_level_median"].get<int>(), *std::min_element(levels.begin(), levels.end()));
-  EXPECT_LE(exposure["bright_level_median"].get<int>(), *std::max_element(levels.begin(), levels.end()));
+  EXPECT_GE(exposure["bright_level_median"].get<int>(),
+            *std::min_element(levels.begin(), levels.end()));
+  EXPECT_LE(exposure["bright_level_median"].get<int>(),
+            *std::max_element(levels.begin(), levels.end()));
   EXPECT_LE(exposure["bright_level_p5"].get<int>(), exposure["bright_level_median"].get<int>());
   EXPECT_LE(exposure["bright_level_median"].get<int>(), exposure["bright_level_p95"].get<int>());
   EXPECT_NE(r.out.find("recordings: exposure: the brightest 2 % of a frame reach level " +
@@ -905,7 +907,8 @@ TEST(CliRender, ResolutionGivesTheImagesOfAnotherCameraMode) {
 TEST(CliRender, ExposureTargetTakesDarkerPicturesOfTheSameScenes) {
   const auto full = tempDir("render_exposure_full");
   const auto dark = tempDir("render_exposure_dark");
-  RunResult r = laserbt("render --out " + full.string() + " --set hard --frames 4 --seed 6 --no-depth");
+  RunResult r =
+      laserbt("render --out " + full.string() + " --set hard --frames 4 --seed 6 --no-depth");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   r = laserbt("render --out " + dark.string() +
               " --set hard --frames 4 --seed 6 --no-depth --exposure-target 0.5");

@@ -485,7 +485,8 @@ TEST(DwellClips, ExposureTargetDarkensTheCameraOfTheSameClips) {
   o.exposure_target = 0.6;
   ASSERT_TRUE(writeClipSet(o, dir.path() / "dark").frames.ok);
   // The same users, targets and cameras...
-  EXPECT_EQ(readFile(dir.path() / "full" / "clips.csv"), readFile(dir.path() / "dark" / "clips.csv"));
+  EXPECT_EQ(readFile(dir.path() / "full" / "clips.csv"),
+            readFile(dir.path() / "dark" / "clips.csv"));
   // ... with every frame's gain as the rule gives (conditions.csv column 4).
   const auto full = rows(dir.path() / "full" / "conditions.csv");
   const auto dark = rows(dir.path() / "dark" / "conditions.csv");

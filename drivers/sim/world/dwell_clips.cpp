@@ -240,8 +240,8 @@ ClipSetResult writeClipSet(const ClipSetOptions& o, const std::filesystem::path&
   check(o.flicker >= 0.0 && o.flicker <= 1.0, "flicker must be in [0, 1]", o.flicker);
   check(o.light_changes >= 0.0 && o.light_changes <= 1.0, "light_changes must be in [0, 1]",
         o.light_changes);
-  check(o.exposure_target >= 0.2 && o.exposure_target <= 1.0,
-        "exposure_target must be in [0.2, 1]", o.exposure_target);
+  check(o.exposure_target >= 0.2 && o.exposure_target <= 1.0, "exposure_target must be in [0.2, 1]",
+        o.exposure_target);
 
   ClipSetResult result;
   LabelledFolderWriter writer(dir, /*write_depth=*/true, o.min_spot_contrast);
