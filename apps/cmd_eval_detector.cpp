@@ -38,6 +38,7 @@
 
 #include "apps/commands.h"
 #include "apps/csv_file.h"
+#include "apps/daemon/config.h"
 #include "apps/daemon/perception_processor.h"
 #include "apps/eval_clips.h"
 #include "core/clock.h"
@@ -740,7 +741,8 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
                   "and ',forward=opencv' to run their networks with OpenCV DNN; "
                   "learned+motion and combined+motion also use the image sequence, which only "
                   "clip folders have); repeat it to compare several on the same frames "
-                  "(default: classical)")
+                  "(default: the daemon's default detector, " +
+                      daemon::DaemonConfig{}.detector + ")")
       ->take_all();
   cmd->add_option("--per-frame", *per_frame,
                   "Write one CSV row per image and detector: folder (as given), image, "
@@ -789,7 +791,8 @@ void addEvalDetectorCommand(CLI::App& app, CommandResult& result) {
   cmd->add_flag("--json", *json, "End with one JSON object on the last line");
   cmd->callback([datasets, detectors, per_frame, per_clip, json, path, dwell, no_retractions,
                  recordings, &result] {
-    if (detectors->empty()) detectors->push_back("classical");
+    // Without --detector, what the daemon runs when its config names none (DESIGN.md).
+    if (detectors->empty()) detectors->push_back(daemon::DaemonConfig{}.detector);
     dwell->retractions = !*no_retractions;
     result.exit_code = evalDetector(*datasets, *detectors, *per_frame, *per_clip, *json, *path,
                                     *dwell, *recordings);

@@ -395,6 +395,19 @@ TEST(CliEvalDetector, PerFrameFileQuotesADetectorNameWithOptions) {
   EXPECT_EQ(rows, 2);
 }
 
+// Without --detector, eval-detector judges what the daemon runs when its config names no
+// detector (DESIGN.md, "The command line").
+TEST(CliEvalDetector, WithoutADetectorJudgesTheDaemonsDefault) {
+  const auto dir = tempDir("eval_default");
+  ASSERT_EQ(laserbt("render --out " + dir.string() + " --set hard --frames 2 --seed 37 --no-depth")
+                .exit_code,
+            0);
+  const RunResult r = laserbt("eval-detector --dataset " + dir.string() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(lastLine(r.out))["detector"], "combined");
+  EXPECT_NE(r.out.find("eval-detector combined on"), std::string::npos) << r.out;
+}
+
 // eval-detector on a small rendered folder: several detectors side by side on the same frames,
 // and a per-frame file whose outcomes add up to the summary.
 TEST(CliEvalDetector, ComparesDetectorsAndWritesPerFrameOutcomes) {
@@ -534,7 +547,7 @@ TEST(CliEvalDetector, MissingLabelsInALaterFolderStopsBeforeEvaluating) {
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.out.find((b / "labels.csv").string() + ": error: cannot open"), std::string::npos)
       << r.out;
-  EXPECT_EQ(r.out.find("eval-detector classical on"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("eval-detector combined on"), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(csv));
 }
 
