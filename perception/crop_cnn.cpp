@@ -7,6 +7,8 @@
 #include <opencv2/dnn/all_layers.hpp>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstddef>
 #include <stdexcept>
 #include <utility>
@@ -58,8 +60,11 @@ class LayerReader {
       ++next_;
     }
     int channels = 3;
-    for (CropCnnLayers::Conv& c : l.conv) {
-      if (!conv(c, channels, why) || !relu(why) || !maxPool(why)) return std::nullopt;
+    for (std::size_t k = 0; k < l.conv.size(); ++k) {
+      CropCnnLayers::Conv& c = l.conv[k];
+      if (!conv(c, channels, why) || !relu(why) || !pool(c.outputs, k == 0, l.blur_pool, why)) {
+        return std::nullopt;
+      }
       channels = c.outputs;
     }
     while (peek() != nullptr && peek()->type == "Flatten") ++next_;
@@ -125,17 +130,58 @@ class LayerReader {
     return true;
   }
 
-  bool maxPool(std::string& why) {
+  // A 2x2 max-pool of stride 2, or the anti-aliased pooling: a 2x2 max-pool of stride 1, then
+  // the binomial low-pass (lowPass). `blur` says which; the first pooling sets it, and the
+  // others must be of the same kind.
+  bool pool(int channels, bool first, bool& blur, std::string& why) {
     const auto* layer = dynamic_cast<const cv::dnn::PoolingLayer*>(peek());
     // OpenCV's pooling kinds are not public; 0 is max (its first), as its ONNX importer sets it.
     constexpr int kOpenCvMaxPooling = 0;
+    const auto zeros = [](const std::vector<std::size_t>& v) {
+      return std::all_of(v.begin(), v.end(), [](std::size_t p) { return p == 0; });
+    };
     if (layer == nullptr || layer->type != kOpenCvMaxPooling || layer->globalPooling ||
-        !isSizes(layer->kernel_size, 2, 2) || !isSizes(layer->strides, 2, 2) ||
-        !std::all_of(layer->pads_begin.begin(), layer->pads_begin.end(),
-                     [](std::size_t p) { return p == 0; }) ||
-        !std::all_of(layer->pads_end.begin(), layer->pads_end.end(),
-                     [](std::size_t p) { return p == 0; })) {
-      return fail(why, "not a 2x2 max-pool of stride 2");
+        !isSizes(layer->kernel_size, 2, 2) || !zeros(layer->pads_begin) ||
+        !zeros(layer->pads_end) ||
+        !(isSizes(layer->strides, 2, 2) || isSizes(layer->strides, 1, 1))) {
+      return fail(why, "not a 2x2 max-pool of stride 2 (or of stride 1 before a low-pass)");
+    }
+    const bool anti_aliased = isSizes(layer->strides, 1, 1);
+    if (!first && anti_aliased != blur) return fail(why, "poolings of two kinds");
+    blur = anti_aliased;
+    ++next_;
+    return !blur || lowPass(channels, why);
+  }
+
+  // The fixed low-pass of the anti-aliased pooling: a depthwise 3x3 convolution of stride 2 and
+  // padding 1 whose every kernel is [1 2 1] x [1 2 1] / 16, without a bias.
+  bool lowPass(int channels, std::string& why) {
+    const auto* layer = dynamic_cast<const cv::dnn::ConvolutionLayer*>(peek());
+    const std::string what =
+        "a max-pool of stride 1 not followed by the binomial 3x3 low-pass "
+        "of stride 2 over each of its " +
+        std::to_string(channels) + " channels";
+    if (layer == nullptr || !isSizes(layer->kernel_size, 3, 3) || !isSizes(layer->strides, 2, 2) ||
+        !isSizes(layer->pads_begin, 1, 1) || !isSizes(layer->pads_end, 1, 1) ||
+        !isSizes(layer->dilations, 1, 1) || layer->blobs.empty()) {
+      return fail(why, what);
+    }
+    const cv::Mat& w = layer->blobs[0];
+    if (w.dims != 4 || w.size[0] != channels || w.size[1] != 1 || w.size[2] != 3 ||
+        w.size[3] != 3) {
+      return fail(why, what + " (weights " + sizesOf(w) + ")");
+    }
+    const std::vector<float> weights = floatsOf(w);
+    constexpr std::array<float, 3> k = {1.0f, 2.0f, 1.0f};
+    for (std::size_t i = 0; i < weights.size(); ++i) {
+      const float want = k[i % 9 / 3] * k[i % 3] / 16.0f;
+      if (std::abs(weights[i] - want) > 1e-6f) return fail(why, what + " (other weights)");
+    }
+    if (layer->blobs.size() > 1) {
+      const std::vector<float> bias = floatsOf(layer->blobs[1]);
+      if (std::any_of(bias.begin(), bias.end(), [](float b) { return b != 0.0f; })) {
+        return fail(why, what + " (a bias)");
+      }
     }
     ++next_;
     return true;
@@ -205,6 +251,7 @@ CropCnn::CropCnn(CropCnnLayers layers, CropCnnKernel kernel) {
                 ? (cropCnnAvx2Available() ? CropCnnKernel::kAvx2 : CropCnnKernel::kPortable)
                 : kernel;
   side_ = layers.side;
+  blur_pool_ = layers.blur_pool;
   input_shift_ = layers.input_shift;
   channels_[0] = 3;
   for (std::size_t k = 0; k < 3; ++k) {
@@ -276,16 +323,24 @@ CropCnn::CropCnn(CropCnnLayers layers, CropCnnKernel kernel) {
   const auto padded = [](int s, int ch) { return static_cast<std::size_t>(s + 2) * (s + 2) * ch; };
   buffer_a_.assign(padded(side_, 3) + padded(side_ / 4, channels_[2]), 0.0f);
   buffer_b_.assign(padded(side_ / 2, channels_[1]), 0.0f);
-  rows_.assign(static_cast<std::size_t>(2) * side_ *
-                   *std::max_element(channels_.begin() + 1, channels_.end()),
-               0.0f);
+  // Scratch of the kernels: two rows of a convolution's output, or with the anti-aliased
+  // pooling its whole map and the map low-passed along the rows (crop_cnn_kernels.h).
+  std::size_t scratch = 0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t s = static_cast<std::size_t>(side_ >> k);
+    const std::size_t c = static_cast<std::size_t>(channels_[k + 1]);
+    scratch = std::max(scratch, blur_pool_ ? (s * s + (s - 1) * (s / 2)) * c : 2 * s * c);
+  }
+  rows_.assign(scratch, 0.0f);
   features_.assign(static_cast<std::size_t>(hidden_in_) + hidden_out_, 0.0f);
 }
 
 void CropCnn::forward(const std::uint8_t* crops, int n, float* out) {
   namespace k = crop_cnn_kernels;
   const bool avx2 = kernel_ == CropCnnKernel::kAvx2;
-  const auto conv = avx2 ? &k::avx2::convReluPool : &k::portable::convReluPool;
+  const auto conv = blur_pool_
+                        ? (avx2 ? &k::avx2::convReluBlurPool : &k::portable::convReluBlurPool)
+                        : (avx2 ? &k::avx2::convReluPool : &k::portable::convReluPool);
   const auto dense = avx2 ? &k::avx2::dense : &k::portable::dense;
   const int s = side_;
   float* in0 = buffer_a_.data();

@@ -7,8 +7,10 @@
 // where the CPU has them, portable code otherwise).
 //
 // Only the family that tools/train_learned_detector.py trains is accepted: the input plus a
-// constant, then three times conv 3x3 (padding 1) - ReLU - max-pool 2x2 (stride 2), then
+// constant, then three times conv 3x3 (padding 1) - ReLU - pooling, then
 // flatten (channel-major, as PyTorch) - dense - ReLU - dense to 3 outputs (spot logit, dx, dy).
+// The pooling is a 2x2 max-pool of stride 2, or in all three places the anti-aliased pooling of
+// CropCnnLayers::blur_pool.
 // The learned detector reads a model's layers through OpenCV DNN (readCropCnnLayers), checks at
 // load that both passes agree, and uses this one (LearnedDetectorParams::forward).
 // OpenCV stays inside the .cpp.
@@ -37,6 +39,10 @@ struct CropCnnLayers {
   };
   int side = 0;              ///< crop side [px]; a multiple of 8
   float input_shift = 0.0f;  ///< added to every channel value / 255 before the first layer
+  /// The poolings are anti-aliased: a 2x2 max-pool of stride 1, then the binomial low-pass
+  /// [1 2 1] x [1 2 1] / 16 of stride 2 and padding 1 over each channel (false: a 2x2 max-pool of
+  /// stride 2). Both halve the map.
+  bool blur_pool = false;
   std::array<Conv, 3> conv;  ///< in order; conv[0].inputs = 3 (B, G, R)
   Dense hidden;              ///< inputs = conv[2].outputs x (side / 8)^2
   Dense head;                ///< outputs = 3
@@ -80,6 +86,7 @@ class CropCnn {
 
  private:
   int side_ = 0;
+  bool blur_pool_ = false;
   CropCnnKernel kernel_ = CropCnnKernel::kPortable;
   float input_shift_ = 0.0f;
   std::array<int, 4> channels_{};             // 3, conv outputs

@@ -153,6 +153,61 @@ void convReluPool(const float* in, int h, int w, int cin, const float* weights, 
   }
 }
 
+void convReluBlurPool(const float* in, int h, int w, int cin, const float* weights,
+                      const float* bias, int cout, float* scratch, float* out, int pad) {
+  const int blocks = cout / 8;
+  const int oh = h / 2, ow = w / 2;
+  const int row = w * cout;
+  // The whole conv - ReLU map, h rows of w pixels.
+  float* map = scratch;
+  for (int y = 0; y < h; ++y) {
+    const float* iy = in + y * (w + 2) * cin;
+    float* r = map + y * row;
+    int b = 0;
+    for (; b + 2 <= blocks; b += 2) convRow<2>(iy, w, cin, weights, bias, cout, b, r);
+    for (; b < blocks; ++b) convRow<1>(iy, w, cin, weights, bias, cout, b, r);
+  }
+  // The 2x2 max-pool at stride 1 gives an (h - 1) x (w - 1) map m; the binomial low-pass at
+  // stride 2 with a zero border gives out[i][j] = sum k[a] k[b] m[2i + a][2j + b] / 16 over
+  // a, b in -1..1, k = (1, 2, 1). First along the rows: across[y][j] for y in 0..h - 2.
+  float* across = scratch + h * row;
+  const v8 zero = {};
+  for (int y = 0; y + 1 < h; ++y) {
+    const float* r0 = map + y * row;
+    const float* r1 = r0 + row;
+    float* a = across + y * ow * cout;
+    for (int j = 0; j < ow; ++j) {
+      for (int c = 0; c < cout; c += 8) {
+        v8 sum = zero;
+        for (int t = -1; t <= 1; ++t) {
+          const int x = 2 * j + t;
+          if (x < 0 || x + 1 >= w) continue;  // outside m: the low-pass's zero border
+          const int i = x * cout + c;
+          const v8 m = vmax(vmax(load(r0 + i), load(r0 + i + cout)),
+                            vmax(load(r1 + i), load(r1 + i + cout)));
+          sum += t == 0 ? m * 2.0f : m;
+        }
+        store(a + j * cout + c, sum);
+      }
+    }
+  }
+  // Then down the columns, into the padded output.
+  const int out_stride = (ow + 2 * pad) * cout;
+  for (int i = 0; i < oh; ++i) {
+    float* o = out + (i + pad) * out_stride + pad * cout;
+    for (int j = 0; j < ow * cout; j += 8) {
+      v8 sum = zero;
+      for (int t = -1; t <= 1; ++t) {
+        const int y = 2 * i + t;
+        if (y < 0 || y + 1 >= h) continue;
+        const v8 v = load(across + y * ow * cout + j);
+        sum += t == 0 ? v * 2.0f : v;
+      }
+      store(o + j, sum * (1.0f / 16.0f));
+    }
+  }
+}
+
 void dense(const float* in, int nin, const float* weights, const float* bias, int nout, bool relu,
            float* out) {
   const int blocks = nout / 8;

@@ -13,6 +13,10 @@
 //   out      the pooled (h / 2) x (w / 2) x cout map, written at `pad` rows and columns into a
 //            buffer of rows of (w / 2 + 2 pad) x cout floats (pad 1: the next layer's zero
 //            border is left as it is)
+// convReluBlurPool: conv 3x3 - ReLU - max-pool 2x2 (stride 1) - binomial low-pass 3x3
+//   ([1 2 1] x [1 2 1] / 16, stride 2, zero padding 1) of one crop: the anti-aliased pooling of
+//   tools/train_learned_detector.py --blur-pool. The same arguments as convReluPool, except
+//   scratch: h x w x cout + (h - 1) x (w / 2) x cout floats.
 // dense: out[o] = bias[o] + sum_i in[i] x weights[i][o] (weights [nin][nout]), then max(0, .)
 //   when relu; nout a multiple of 8.
 
@@ -21,6 +25,8 @@ namespace laserbt::perception::crop_cnn_kernels {
 namespace portable {
 void convReluPool(const float* in, int h, int w, int cin, const float* weights, const float* bias,
                   int cout, float* rows, float* out, int pad);
+void convReluBlurPool(const float* in, int h, int w, int cin, const float* weights,
+                      const float* bias, int cout, float* scratch, float* out, int pad);
 void dense(const float* in, int nin, const float* weights, const float* bias, int nout, bool relu,
            float* out);
 }  // namespace portable
@@ -28,6 +34,8 @@ void dense(const float* in, int nin, const float* weights, const float* bias, in
 namespace avx2 {
 void convReluPool(const float* in, int h, int w, int cin, const float* weights, const float* bias,
                   int cout, float* rows, float* out, int pad);
+void convReluBlurPool(const float* in, int h, int w, int cin, const float* weights,
+                      const float* bias, int cout, float* scratch, float* out, int pad);
 void dense(const float* in, int nin, const float* weights, const float* bias, int nout, bool relu,
            float* out);
 }  // namespace avx2

@@ -123,16 +123,42 @@ def build_samples(folders, rng, pos_radius, neg_radius, jitter_copies, ranker, c
     return np.stack(crops), np.array(targets, dtype=np.float32), stats
 
 
-class SpotCropNet(nn.Module):
-    """CROPxCROP BGR crop (values 0..1) -> (spot logit, dx, dy [px from the crop centre])."""
+class BlurDown(nn.Module):
+    """Anti-aliased downsampling: a fixed binomial [1 2 1] x [1 2 1] / 16 low-pass over each
+    channel, then every second pixel (a depthwise 3x3 convolution at stride 2, padding 1).
+    After a 2x2 max-pool at stride 1 it halves the size as the plain 2x2 max-pool does, but a
+    feature that moves by one pixel changes the output smoothly instead of jumping between
+    pooling cells."""
 
-    def __init__(self, widths=(8, 16, 24, 32)):
+    def __init__(self, channels):
+        super().__init__()
+        k = torch.tensor([1.0, 2.0, 1.0])
+        k = torch.outer(k, k) / 16.0
+        # A plain attribute, not a buffer: the ONNX export then writes each layer's kernel as a
+        # constant of its own. Buffers of equal shape would be merged into one initializer read
+        # through Identity nodes, which OpenCV DNN 4.6 cannot load.
+        self.kernel = k.expand(channels, 1, 3, 3).contiguous()
+        self.channels = channels
+
+    def forward(self, x):
+        return nn.functional.conv2d(x, self.kernel, stride=2, padding=1, groups=self.channels)
+
+
+def pool(channels, blur):
+    return [nn.MaxPool2d(2, stride=1), BlurDown(channels)] if blur else [nn.MaxPool2d(2)]
+
+
+class SpotCropNet(nn.Module):
+    """CROPxCROP BGR crop (values 0..1) -> (spot logit, dx, dy [px from the crop centre]).
+    With `blur` the three poolings are anti-aliased (BlurDown; --blur-pool)."""
+
+    def __init__(self, widths=(8, 16, 24, 32), blur=False):
         super().__init__()
         c1, c2, c3, fc = widths
         self.features = nn.Sequential(
-            nn.Conv2d(3, c1, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
-            nn.Conv2d(c1, c2, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
-            nn.Conv2d(c2, c3, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2))
+            nn.Conv2d(3, c1, 3, padding=1), nn.ReLU(), *pool(c1, blur),
+            nn.Conv2d(c1, c2, 3, padding=1), nn.ReLU(), *pool(c2, blur),
+            nn.Conv2d(c2, c3, 3, padding=1), nn.ReLU(), *pool(c3, blur))
         self.head = nn.Sequential(nn.Flatten(1), nn.Linear(c3 * (CROP // 8) ** 2, fc), nn.ReLU(),
                                   nn.Linear(fc, 3))
 
@@ -160,19 +186,31 @@ def augment(x, t, gen):
     return (x * gain).clamp(0.0, 1.0), t
 
 
-def state_from_onnx(path, widths):
+def state_from_onnx(path, widths, blur=False):
     """The state_dict of a crop network this tool exported to `path` (read back through OpenCV
-    DNN), checked: the network rebuilt from it agrees with OpenCV's on random crops."""
+    DNN), checked: the network rebuilt from it agrees with OpenCV's on random crops. The file
+    may have plain or anti-aliased pooling; the state returned is for a network with `blur`
+    pooling either way (the learned weights are the same; only the fixed low-pass differs)."""
     onnx = cv2.dnn.readNetFromONNX(path)
     blobs = {"Convolution": [], "InnerProduct": []}
+    file_blur = False
     for name in onnx.getLayerNames():
         layer = onnx.getLayer(onnx.getLayerId(name))
-        if layer.type in blobs:
-            blobs[layer.type].append([b.copy() for b in layer.blobs])
+        if layer.type not in blobs:
+            continue
+        if layer.type == "Convolution" and len(layer.blobs) == 1:
+            file_blur = True  # a BlurDown: a depthwise convolution without a bias, not learned
+            continue
+        blobs[layer.type].append([b.copy() for b in layer.blobs])
     layers = blobs["Convolution"] + blobs["InnerProduct"]
-    net = SpotCropNet(tuple(widths))
+
+    def learned_keys(net):
+        keys = [f"features.{i}" for i, m in enumerate(net.features) if isinstance(m, nn.Conv2d)]
+        return keys + ["head.1", "head.3"]
+
+    net = SpotCropNet(tuple(widths), file_blur)
     state = net.state_dict()
-    keys = ["features.0", "features.3", "features.6", "head.1", "head.3"]
+    keys = learned_keys(net)
     if len(layers) != len(keys) or any(len(b) != 2 for b in layers):
         sys.exit(f"{path}: not a crop network of this tool (layers {[len(b) for b in layers]})")
     for key, (w, b) in zip(keys, layers):
@@ -189,17 +227,24 @@ def state_from_onnx(path, widths):
         diff = float(np.abs(onnx.forward() - net(torch.from_numpy(x)).numpy()).max())
     if diff > 1e-4:
         sys.exit(f"{path}: the rebuilt network differs from OpenCV's by {diff}")
-    return net.state_dict()
+    if file_blur == blur:
+        return net.state_dict()
+    out = SpotCropNet(tuple(widths), blur)
+    moved = out.state_dict()
+    for src, dst in zip(keys, learned_keys(out)):
+        moved[dst + ".weight"] = state[src + ".weight"]
+        moved[dst + ".bias"] = state[src + ".bias"]
+    return moved
 
 
 def train(crops, targets, args):
     gen = torch.Generator().manual_seed(args.seed)
     torch.manual_seed(args.seed)
-    net = SpotCropNet(tuple(args.widths))
+    net = SpotCropNet(tuple(args.widths), args.blur_pool)
     if args.init:
         net.load_state_dict(torch.load(args.init))
     elif args.init_onnx:
-        net.load_state_dict(state_from_onnx(args.init_onnx, args.widths))
+        net.load_state_dict(state_from_onnx(args.init_onnx, args.widths, args.blur_pool))
     n = len(crops)
     perm = torch.randperm(n, generator=gen)
     n_val = n // 10
@@ -426,6 +471,10 @@ def main():
     ap.add_argument("--focal-gamma", type=float, default=0.0, metavar="G",
                     help="weigh each crop's classification loss by (1 - p)^G, p the probability "
                          "the network gives its true class (focal loss; 0: plain cross-entropy)")
+    ap.add_argument("--blur-pool", action="store_true",
+                    help="anti-aliased pooling (a 2x2 max-pool at stride 1, then a fixed "
+                         "binomial low-pass at stride 2): the score changes smoothly when the "
+                         "spot moves by a pixel in the crop (perception/models/README.md)")
     ap.add_argument("--negative-jitter", type=float, default=0.0, metavar="P",
                     help="share of the negative crops moved off their proposal by a random "
                          "offset of up to 4 px per axis, as the extra positives are (0: all "

@@ -33,7 +33,8 @@ laserbt_perception_test(temporal_gate_test)
 # CropCnn against OpenCV DNN on the checked-in ONNX models (perception/models/, the test's data).
 laserbt_perception_test(crop_cnn_test ${OpenCV_LIBS})
 target_compile_definitions(perception_crop_cnn_test PRIVATE
-  LASERBT_PERCEPTION_MODELS_DIR="${PROJECT_SOURCE_DIR}/perception/models")
+  LASERBT_PERCEPTION_MODELS_DIR="${PROJECT_SOURCE_DIR}/perception/models"
+  LASERBT_PERCEPTION_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # Tests on frames from the simulated camera (and images drawn with OpenCV).
 if(TARGET laserbt::sim)

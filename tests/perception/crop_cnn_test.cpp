@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -46,6 +47,11 @@ const std::array<Model, 2> kShippedModels = {{
     {"Spot24", kModels + "/spot_crop_cnn.onnx", 24},
     {"Spot32", kModels + "/spot_crop_cnn32.onnx", 32},
 }};
+
+// A network with anti-aliased pooling (tests/perception/data/README.md).
+const Model kAntiAliasedModel = {
+    "AntiAliased", std::string(LASERBT_PERCEPTION_TEST_DATA_DIR) + "/anti_aliased_crop_cnn.onnx",
+    24};
 
 using Crop = std::vector<std::uint8_t>;
 
@@ -771,6 +777,226 @@ TEST(CropCnnByHand, ConvTapsAreRowThenColumn) {
     const std::array<float, 3> got = runHand(l, kernel, edge);
     for (int j = 0; j < 3; ++j) EXPECT_NEAR(got[j], j == 2 ? 0.5f : 0.0f, 1e-6f);
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// A network with anti-aliased pooling, as tools/train_learned_detector.py --blur-pool writes it.
+
+TEST(ReadCropCnnLayers, AntiAliasedNetworkIsReadWithItsLowPass) {
+  std::string why = "not cleared";
+  const std::optional<CropCnnLayers> l =
+      readCropCnnLayers(kAntiAliasedModel.path, kAntiAliasedModel.side, &why);
+  ASSERT_TRUE(l.has_value()) << why;
+  EXPECT_EQ(why, "");
+  EXPECT_TRUE(l->blur_pool);
+  for (const CropCnnLayers::Conv& c : l->conv) EXPECT_EQ(c.outputs, 8);
+  EXPECT_EQ(l->hidden.inputs, 8 * 3 * 3);
+  // The shipped networks pool plainly.
+  for (const Model& m : kShippedModels) EXPECT_FALSE(layersOf(m).blur_pool) << m.name;
+}
+
+TEST(CropCnnOnAntiAliasedModel, MatchesOpenCvDnnWithEachKernel) {
+  std::vector<Crop> crops = testCrops(kAntiAliasedModel.side, 41);
+  const std::vector<float> want = runOpenCv(kAntiAliasedModel, crops);
+  for (CropCnnKernel kernel : availableKernels()) {
+    SCOPED_TRACE(kernelName(kernel));
+    CropCnn cnn(layersOf(kAntiAliasedModel), kernel);
+    expectAllNear(runCropCnn(cnn, crops), want, 1e-5f, 1e-4f);
+  }
+}
+
+TEST(ReadCropCnnLayers, LowPassWithOtherWeightsIsNotThisNetwork) {
+  // The file with the centre tap of one low-pass kernel changed from 4 / 16 to 5 / 16: OpenCV
+  // reads it, but the reader does not take it for the anti-aliased pooling.
+  std::ifstream in(kAntiAliasedModel.path, std::ios::binary);
+  std::string model((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::array<float, 9> binomial = {1, 2, 1, 2, 4, 2, 1, 2, 1};
+  std::string kernel(9 * sizeof(float), '\0');
+  for (std::size_t i = 0; i < 9; ++i) {
+    const float v = binomial[i] / 16.0f;
+    std::memcpy(&kernel[i * sizeof(float)], &v, sizeof v);
+  }
+  const std::size_t at = model.find(kernel);
+  ASSERT_NE(at, std::string::npos) << "no binomial kernel in " << kAntiAliasedModel.path;
+  const float changed = 5.0f / 16.0f;
+  std::memcpy(&model[at + 4 * sizeof(float)], &changed, sizeof changed);
+  const std::string path = ::testing::TempDir() + "/crop_cnn_test_other_low_pass.onnx";
+  std::ofstream(path, std::ios::binary) << model;
+  EXPECT_NO_THROW(cv::dnn::readNetFromONNX(path));
+  std::string why;
+  EXPECT_FALSE(readCropCnnLayers(path, 24, &why).has_value());
+  EXPECT_THAT(why, HasSubstr("not followed by the binomial 3x3 low-pass of stride 2 over each of "
+                             "its 8 channels (other weights)"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Random layers against a plain implementation of the network, written out straight from its
+// definition (planes of floats, channel-major), for both kinds of pooling.
+
+// One channel-major map: [channel][y][x].
+struct Planes {
+  int channels = 0, size = 0;
+  std::vector<float> v;
+  float& at(int c, int y, int x) { return v[(static_cast<std::size_t>(c) * size + y) * size + x]; }
+  float get(int c, int y, int x) const {
+    if (y < 0 || x < 0 || y >= size || x >= size) return 0.0f;  // zero padding
+    return v[(static_cast<std::size_t>(c) * size + y) * size + x];
+  }
+};
+
+Planes plainConvRelu(const Planes& in, const CropCnnLayers::Conv& c) {
+  Planes out{c.outputs, in.size,
+             std::vector<float>(static_cast<std::size_t>(c.outputs) * in.size * in.size)};
+  for (int o = 0; o < c.outputs; ++o) {
+    for (int y = 0; y < in.size; ++y) {
+      for (int x = 0; x < in.size; ++x) {
+        double sum = c.bias[static_cast<std::size_t>(o)];
+        for (int i = 0; i < c.inputs; ++i) {
+          for (int ty = 0; ty < 3; ++ty) {
+            for (int tx = 0; tx < 3; ++tx) {
+              sum += c.weights[((static_cast<std::size_t>(o) * c.inputs + i) * 3 + ty) * 3 + tx] *
+                     in.get(i, y + ty - 1, x + tx - 1);
+            }
+          }
+        }
+        out.at(o, y, x) = std::max(0.0f, static_cast<float>(sum));
+      }
+    }
+  }
+  return out;
+}
+
+// A 2x2 max-pool of stride 2; or of stride 1 followed by [1 2 1] x [1 2 1] / 16 at stride 2
+// with a zero border.
+Planes plainPool(const Planes& in, bool blur) {
+  const int half = in.size / 2;
+  Planes out{in.channels, half,
+             std::vector<float>(static_cast<std::size_t>(in.channels) * half * half)};
+  for (int c = 0; c < in.channels; ++c) {
+    const auto max4 = [&](int y, int x) {
+      return std::max(std::max(in.get(c, y, x), in.get(c, y, x + 1)),
+                      std::max(in.get(c, y + 1, x), in.get(c, y + 1, x + 1)));
+    };
+    for (int y = 0; y < half; ++y) {
+      for (int x = 0; x < half; ++x) {
+        if (!blur) {
+          out.at(c, y, x) = max4(2 * y, 2 * x);
+          continue;
+        }
+        const int m = in.size - 1;  // the stride-1 max-pool's map is m x m
+        double sum = 0.0;
+        for (int a = -1; a <= 1; ++a) {
+          for (int b = -1; b <= 1; ++b) {
+            const int my = 2 * y + a, mx = 2 * x + b;
+            if (my < 0 || mx < 0 || my >= m || mx >= m) continue;
+            sum += (a == 0 ? 2.0 : 1.0) * (b == 0 ? 2.0 : 1.0) / 16.0 * max4(my, mx);
+          }
+        }
+        out.at(c, y, x) = static_cast<float>(sum);
+      }
+    }
+  }
+  return out;
+}
+
+std::array<float, 3> plainForward(const CropCnnLayers& l, const Crop& crop) {
+  const int s = l.side;
+  Planes p{3, s, std::vector<float>(static_cast<std::size_t>(3) * s * s)};
+  for (int c = 0; c < 3; ++c) {
+    for (int y = 0; y < s; ++y) {
+      for (int x = 0; x < s; ++x) {
+        p.at(c, y, x) =
+            crop[(static_cast<std::size_t>(y) * s + x) * 3 + c] / 255.0f + l.input_shift;
+      }
+    }
+  }
+  for (const CropCnnLayers::Conv& c : l.conv) p = plainPool(plainConvRelu(p, c), l.blur_pool);
+  std::vector<float> hidden(static_cast<std::size_t>(l.hidden.outputs));
+  for (int o = 0; o < l.hidden.outputs; ++o) {
+    double sum = l.hidden.bias[static_cast<std::size_t>(o)];
+    for (int i = 0; i < l.hidden.inputs; ++i) {
+      sum += l.hidden.weights[static_cast<std::size_t>(o) * l.hidden.inputs + i] *
+             p.v[static_cast<std::size_t>(i)];  // channel-major flatten, as ONNX
+    }
+    hidden[static_cast<std::size_t>(o)] = std::max(0.0f, static_cast<float>(sum));
+  }
+  std::array<float, 3> out{};
+  for (int j = 0; j < 3; ++j) {
+    double sum = l.head.bias[static_cast<std::size_t>(j)];
+    for (int h = 0; h < l.head.inputs; ++h) {
+      sum += l.head.weights[static_cast<std::size_t>(j) * l.head.inputs + h] *
+             hidden[static_cast<std::size_t>(h)];
+    }
+    out[static_cast<std::size_t>(j)] = static_cast<float>(sum);
+  }
+  return out;
+}
+
+// Layers of the trained shapes (16, 32, 48 channels, 64 hidden) with weights drawn at random at
+// about the scale that keeps activations near 1.
+CropCnnLayers randomLayers(int side, bool blur, unsigned seed) {
+  std::mt19937 rng(seed);
+  const auto fill = [&](std::vector<float>& v, std::size_t n, double fan_in) {
+    std::normal_distribution<float> d(0.0f, static_cast<float>(std::sqrt(2.0 / fan_in)));
+    v.resize(n);
+    for (float& x : v) x = d(rng);
+  };
+  CropCnnLayers l;
+  l.side = side;
+  l.input_shift = -0.5f;
+  l.blur_pool = blur;
+  const std::array<int, 4> widths = {3, 16, 32, 48};
+  for (std::size_t k = 0; k < 3; ++k) {
+    CropCnnLayers::Conv& c = l.conv[k];
+    c.inputs = widths[k];
+    c.outputs = widths[k + 1];
+    fill(c.weights, static_cast<std::size_t>(c.outputs) * c.inputs * 9, 9.0 * c.inputs);
+    fill(c.bias, static_cast<std::size_t>(c.outputs), 100.0);
+  }
+  l.hidden.inputs = 48 * (side / 8) * (side / 8);
+  l.hidden.outputs = 64;
+  fill(l.hidden.weights, static_cast<std::size_t>(64) * l.hidden.inputs, l.hidden.inputs);
+  fill(l.hidden.bias, 64, 100.0);
+  l.head.inputs = 64;
+  l.head.outputs = 3;
+  fill(l.head.weights, 3 * 64, 64.0);
+  fill(l.head.bias, 3, 100.0);
+  return l;
+}
+
+TEST(CropCnnPlain, BothPoolingsMatchAPlainImplementationOnRandomLayers) {
+  for (const bool blur : {false, true}) {
+    for (const int side : {24, 32}) {
+      SCOPED_TRACE(std::string(blur ? "anti-aliased" : "max") + " pooling, side " +
+                   std::to_string(side));
+      const CropCnnLayers l = randomLayers(side, blur, 7u + static_cast<unsigned>(side));
+      const std::vector<Crop> crops = testCrops(side, 31);
+      std::vector<float> want;
+      for (const Crop& c : crops) {
+        const std::array<float, 3> o = plainForward(l, c);
+        want.insert(want.end(), o.begin(), o.end());
+      }
+      for (CropCnnKernel kernel : availableKernels()) {
+        SCOPED_TRACE(kernelName(kernel));
+        CropCnn cnn(l, kernel);
+        expectAllNear(runCropCnn(cnn, crops), want, 1e-4f, 1e-4f);
+      }
+    }
+  }
+}
+
+TEST(CropCnnPlain, TheTwoPoolingsGiveDifferentOutputs) {
+  // The same weights with the other pooling: the test above would pass for a pass that ignored
+  // blur_pool only if the two kinds agreed, which they must not.
+  CropCnnLayers blur = randomLayers(24, true, 5u);
+  CropCnnLayers plain = blur;
+  plain.blur_pool = false;
+  const std::vector<Crop> crops = testCrops(24, 32);
+  CropCnn a(blur), b(plain);
+  const std::vector<float> oa = runCropCnn(a, crops), ob = runCropCnn(b, crops);
+  int differ = 0;
+  for (std::size_t i = 0; i < oa.size(); ++i) differ += std::abs(oa[i] - ob[i]) > 1e-3f;
+  EXPECT_GT(differ, static_cast<int>(oa.size()) / 2);
 }
 
 }  // namespace
