@@ -107,6 +107,15 @@ void convRow(const float* in, int w, int cin, const float* weights, const float*
   for (; x < w; ++x) convBlock<1, NB>(in + x * cin, row_stride, cin, wb, bb, dst + x * cout, cout);
 }
 
+// One output row (ReLU applied) of all cout channels, two blocks of 8 at a time.
+void convRowAllBlocks(const float* in, int w, int cin, const float* weights, const float* bias,
+                      int cout, float* row) {
+  const int blocks = cout / 8;
+  int b = 0;
+  for (; b + 2 <= blocks; b += 2) convRow<2>(in, w, cin, weights, bias, cout, b, row);
+  for (; b < blocks; ++b) convRow<1>(in, w, cin, weights, bias, cout, b, row);
+}
+
 // Up to 8 blocks of outputs at once (independent accumulators keep the FMA units busy).
 template <int NB>
 void denseBlocks(const float* in, int nin, const float* weights, const float* bias, int nout,
@@ -129,15 +138,11 @@ void denseBlocks(const float* in, int nin, const float* weights, const float* bi
 
 void convReluPool(const float* in, int h, int w, int cin, const float* weights, const float* bias,
                   int cout, float* rows, float* out, int pad) {
-  const int blocks = cout / 8;
   const int ow = w / 2;
   const int out_stride = (ow + 2 * pad) * cout;
   for (int y = 0; y < h; ++y) {
     float* row = rows + (y & 1) * w * cout;
-    const float* iy = in + y * (w + 2) * cin;
-    int b = 0;
-    for (; b + 2 <= blocks; b += 2) convRow<2>(iy, w, cin, weights, bias, cout, b, row);
-    for (; b < blocks; ++b) convRow<1>(iy, w, cin, weights, bias, cout, b, row);
+    convRowAllBlocks(in + y * (w + 2) * cin, w, cin, weights, bias, cout, row);
     if ((y & 1) == 0) continue;
     const float* r0 = rows;
     const float* r1 = rows + w * cout;
@@ -155,17 +160,12 @@ void convReluPool(const float* in, int h, int w, int cin, const float* weights, 
 
 void convReluBlurPool(const float* in, int h, int w, int cin, const float* weights,
                       const float* bias, int cout, float* scratch, float* out, int pad) {
-  const int blocks = cout / 8;
   const int oh = h / 2, ow = w / 2;
   const int row = w * cout;
   // The whole conv - ReLU map, h rows of w pixels.
   float* map = scratch;
   for (int y = 0; y < h; ++y) {
-    const float* iy = in + y * (w + 2) * cin;
-    float* r = map + y * row;
-    int b = 0;
-    for (; b + 2 <= blocks; b += 2) convRow<2>(iy, w, cin, weights, bias, cout, b, r);
-    for (; b < blocks; ++b) convRow<1>(iy, w, cin, weights, bias, cout, b, r);
+    convRowAllBlocks(in + y * (w + 2) * cin, w, cin, weights, bias, cout, map + y * row);
   }
   // The 2x2 max-pool at stride 1 gives an (h - 1) x (w - 1) map m; the binomial low-pass at
   // stride 2 with a zero border gives out[i][j] = sum k[a] k[b] m[2i + a][2j + b] / 16 over
